@@ -1,0 +1,46 @@
+# COMAN for the climbing toolbox: what the planner needs beyond the URDF.
+# Lengths [m], angles [rad], torques [N m]. Frame names are frames of coman.urdf.
+name: coman
+urdf: coman.urdf            # generated from model.yaml by `climb urdf robots/coman/model.yaml`
+model_table: model.yaml
+base_frame: base_link
+
+# Kinematic chains: root link -> tip link (the root must be an ancestor of the tip).
+chains:
+  torso:     {root: Waist,    tip: DWYTorso}
+  left_leg:  {root: Waist,    tip: LFoot}
+  right_leg: {root: Waist,    tip: RFoot}
+  left_arm:  {root: DWYTorso, tip: LSoftHand}
+  right_arm: {root: DWYTorso, tip: RSoftHand}
+
+# Contact sites. kind: surface (flat contact, forces at the corner `points`) or point (one
+# point force at `frame`). precedence ranks sites of one chain (wrist 0 < elbow 1 < shoulder 2;
+# foot 0 < knee 1 < hip 2): when two sites of a chain are active together the one of higher
+# precedence gets soft weight 1, the other 0.1. support_mass is the frame whose horizontal
+# position the stability cost compares with the contact (hip over foot, shoulder over hand).
+contact_sites:
+  l_foot:  {chain: left_leg,  frame: l_sole,  kind: surface, precedence: 0, support_mass: l_hip,
+            points: [l_foot_upper_left_link, l_foot_upper_right_link, l_foot_lower_right_link, l_foot_lower_left_link]}
+  r_foot:  {chain: right_leg, frame: r_sole,  kind: surface, precedence: 0, support_mass: r_hip,
+            points: [r_foot_upper_left_link, r_foot_upper_right_link, r_foot_lower_right_link, r_foot_lower_left_link]}
+  l_knee:  {chain: left_leg,  frame: l_knee,  kind: point,   precedence: 1, support_mass: l_hip}
+  r_knee:  {chain: right_leg, frame: r_knee,  kind: point,   precedence: 1, support_mass: r_hip}
+  l_hand:  {chain: left_arm,  frame: l_palm,  kind: surface, precedence: 0, support_mass: l_shoulder,
+            points: [l_hand_upper_left_link, l_hand_upper_right_link, l_hand_lower_right_link, l_hand_lower_left_link]}
+  r_hand:  {chain: right_arm, frame: r_palm,  kind: surface, precedence: 0, support_mass: r_shoulder,
+            points: [r_hand_upper_left_link, r_hand_upper_right_link, r_hand_lower_right_link, r_hand_lower_left_link]}
+  l_elbow: {chain: left_arm,  frame: l_elbow, kind: point,   precedence: 1, support_mass: l_shoulder}
+  r_elbow: {chain: right_arm, frame: r_elbow, kind: point,   precedence: 1, support_mass: r_shoulder}
+
+# Torque limits [N m]. The upstream efforts (50 N m, 5 N m at the forearm and wrists) are
+# placeholders ("Velocity and effort limits are fake!" says the upstream file); they are the
+# defaults here, and a scenario may override them.
+torque_limits:
+  default: urdf_effort
+  overrides: {}
+
+# Home posture: standing, knees slightly bent, soles on z = 0.
+home:
+  base: {position: [0.0, 0.0, 0.50829242], quaternion: [0.0, 0.0, 0.0, 1.0]}
+  joints: {LHipSag: -0.2, LKneeSag: 0.4, LAnkSag: -0.2, RHipSag: -0.2, RKneeSag: 0.4, RAnkSag: -0.2,
+           LElbj: -0.3, RElbj: -0.3, LShLat: 0.1, RShLat: -0.1}

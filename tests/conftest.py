@@ -1,0 +1,31 @@
+"""Shared fixtures. Paths are resolved from this file, never from the working directory."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+REFERENCE_COMAN = REPO.parent / "shared" / "reference" / "coman" / "coman.urdf"
+
+
+@pytest.fixture(scope="session")
+def robot():
+    from toolbox.robot import Robot
+
+    return Robot.load(REPO / "robots" / "coman")
+
+
+@pytest.fixture(scope="session")
+def reference_model():
+    if not REFERENCE_COMAN.is_file():
+        pytest.skip(f"COMAN reference description not found at {REFERENCE_COMAN} (../shared/reference absent)")
+    import pinocchio as pin
+
+    return pin.buildModelFromUrdf(str(REFERENCE_COMAN), pin.JointModelFreeFlyer())
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)

@@ -1,0 +1,306 @@
+"""Robot: a URDF plus robot.yaml (chains, contact sites, precedence, support masses, limits).
+
+``Robot.load("robots/coman")`` (a folder holding robot.yaml, or the robot.yaml itself) validates
+everything at construction: every frame robot.yaml names must be a frame of the URDF, every chain
+must be a chain, every contact site must lie on its chain.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import yaml
+
+from .errors import ChainError, FrameNotFoundError, ModelFileError, RobotConfigError, UnknownNameError
+from .urdf_io import pinocchio_model, read_urdf
+
+__all__ = ["Robot", "Chain", "ContactSite", "ROBOTS_DIR", "default_robot_dir"]
+
+ROBOTS_DIR = Path(__file__).resolve().parents[1] / "robots"
+
+
+def default_robot_dir(name: str = "coman") -> Path:
+    return ROBOTS_DIR / name
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A serial chain from ``root`` link to ``tip`` link; ``links`` and movable ``joints`` root to tip."""
+
+    name: str
+    root: str
+    tip: str
+    links: tuple[str, ...]
+    joints: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class ContactSite:
+    """A place on the robot that may touch the environment.
+
+    kind "surface": a flat patch (sole, palm) whose forces act at the corner ``points``;
+    kind "point": one point force at ``frame`` (knee, elbow). The contact frame's z-axis is the
+    inward normal: the surface normal when the site is flat on a surface.
+    """
+
+    name: str
+    chain: str
+    frame: str
+    kind: str
+    precedence: int
+    support_mass: str
+    points: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def force_frames(self) -> tuple[str, ...]:
+        """Frames at which contact forces act."""
+        return self.points if self.kind == "surface" else (self.frame,)
+
+
+class Robot:
+    """A validated robot description. Attributes: ``model`` (pinocchio.Model with a free-flyer
+    root), ``chains``, ``contact_sites``, ``torque_limits`` [N m] per actuated joint, ``q_home``."""
+
+    def __init__(self, config_path: Path, config: dict, urdf_path: Path):
+        import pinocchio as pin
+
+        self.config_path = config_path
+        self.urdf_path = urdf_path
+        self.name: str = str(config.get("name", urdf_path.stem))
+        self.urdf = read_urdf(urdf_path)
+        self.model = pinocchio_model(urdf_path, floating=True)
+        self.frame_names: list[str] = [f.name for f in self.model.frames]
+        self.joint_names: list[str] = [self.model.names[i] for i in range(2, self.model.njoints)]
+        self.base_frame = self._frame_key(config.get("base_frame", self.model.frames[1].name), "base_frame")
+        parent_of = {j.child: (j.parent, j.name, j.type) for j in self.urdf.robot.joints}
+        self._parent_of = parent_of
+        self.chains = {n: self._chain(n, c) for n, c in self._mapping(config, "chains").items()}
+        self.contact_sites = {n: self._site(n, s) for n, s in self._mapping(config, "contact_sites").items()}
+        self.torque_limits = self._torque_limits(config.get("torque_limits") or {})
+        self.q_home = self._home(config.get("home") or {})
+        self.total_mass = float(pin.computeTotalMass(self.model))
+
+    # ---------------------------------------------------------------- construction
+    @classmethod
+    def load(cls, path: Path | str | None = None) -> "Robot":
+        path = Path(path) if path is not None else default_robot_dir()
+        config_path = path / "robot.yaml" if path.is_dir() else path
+        if not config_path.is_file():
+            raise ModelFileError(config_path, "robot.yaml not found")
+        try:
+            config = yaml.safe_load(config_path.read_text())
+        except yaml.YAMLError as exc:
+            raise ModelFileError(config_path, f"not valid YAML: {exc}") from None
+        if not isinstance(config, dict):
+            raise ModelFileError(config_path, "expected a mapping at the top level")
+        if "urdf" not in config:
+            raise RobotConfigError(config_path, "urdf", "missing: give the URDF path (relative to robot.yaml)")
+        urdf_path = (config_path.parent / str(config["urdf"])).resolve()
+        if not urdf_path.is_file():
+            raise RobotConfigError(config_path, "urdf", f"file {urdf_path} not found")
+        return cls(config_path, config, urdf_path)
+
+    def _mapping(self, config: dict, key: str) -> dict:
+        value = config.get(key) or {}
+        if not isinstance(value, dict):
+            raise RobotConfigError(self.config_path, key, f"expected a mapping, got {type(value).__name__}")
+        return value
+
+    def _frame_key(self, name, key: str) -> str:
+        if name not in self.frame_names:
+            raise RobotConfigError(self.config_path, key,
+                                   str(FrameNotFoundError(str(name), self.frame_names, str(self.urdf_path))))
+        return str(name)
+
+    def _chain(self, name: str, spec: dict) -> Chain:
+        key = f"chains.{name}"
+        if not isinstance(spec, dict) or "root" not in spec or "tip" not in spec:
+            raise RobotConfigError(self.config_path, key, "expected {root: <link>, tip: <link>}")
+        links = {link.name for link in self.urdf.robot.links}
+        for role in ("root", "tip"):
+            if spec[role] not in links:
+                raise RobotConfigError(self.config_path, f"{key}.{role}",
+                                       f"'{spec[role]}' is not a link of {self.urdf_path.name}; "
+                                       f"links: {', '.join(sorted(links))}")
+        path, joints, node = [spec["tip"]], [], spec["tip"]
+        while node != spec["root"]:
+            if node not in self._parent_of:
+                raise ChainError(self.config_path, name, spec["root"], spec["tip"],
+                                 f"'{spec['root']}' is not an ancestor of '{spec['tip']}'")
+            parent, jname, jtype = self._parent_of[node]
+            if jtype != "fixed":
+                joints.append(jname)
+            node = parent
+            path.append(node)
+        if not joints:
+            raise ChainError(self.config_path, name, spec["root"], spec["tip"], "it has no movable joint")
+        return Chain(name, spec["root"], spec["tip"], tuple(reversed(path)), tuple(reversed(joints)))
+
+    def _frame_link(self, frame: str) -> str:
+        """The URDF link a frame belongs to (a link is its own; a joint frame its child link)."""
+        f = self.model.frames[self.model.getFrameId(frame)]
+        import pinocchio as pin
+
+        if f.type == pin.FrameType.BODY:
+            return f.name
+        for j in self.urdf.robot.joints:
+            if j.name == f.name:
+                return j.child
+        return f.name
+
+    def _on_chain(self, frame: str, chain: Chain) -> bool:
+        """True if the frame's link is on the chain or hangs (through fixed joints) off its links."""
+        node = self._frame_link(frame)
+        while node not in chain.links:
+            if node not in self._parent_of:
+                return False
+            parent, _, jtype = self._parent_of[node]
+            if jtype != "fixed" and node not in chain.links:
+                # a movable joint off the chain: only allowed below the tip
+                return self._is_below(parent, chain.tip)
+            node = parent
+        return True
+
+    def _is_below(self, link: str, ancestor: str) -> bool:
+        node = link
+        while True:
+            if node == ancestor:
+                return True
+            if node not in self._parent_of:
+                return False
+            node = self._parent_of[node][0]
+
+    def _site(self, name: str, spec: dict) -> ContactSite:
+        key = f"contact_sites.{name}"
+        if not isinstance(spec, dict):
+            raise RobotConfigError(self.config_path, key, "expected a mapping")
+        missing = [k for k in ("chain", "frame", "kind", "precedence", "support_mass") if k not in spec]
+        if missing:
+            raise RobotConfigError(self.config_path, key, f"missing keys: {', '.join(missing)}")
+        if spec["chain"] not in self.chains:
+            raise RobotConfigError(self.config_path, f"{key}.chain",
+                                   f"unknown chain '{spec['chain']}'; chains: {', '.join(self.chains)}")
+        if spec["kind"] not in ("surface", "point"):
+            raise RobotConfigError(self.config_path, f"{key}.kind", f"expected 'surface' or 'point', got {spec['kind']!r}")
+        frame = self._frame_key(spec["frame"], f"{key}.frame")
+        points = tuple(self._frame_key(p, f"{key}.points") for p in spec.get("points") or ())
+        if spec["kind"] == "surface" and len(points) < 3:
+            raise RobotConfigError(self.config_path, f"{key}.points",
+                                   f"a surface contact needs at least 3 corner frames, got {len(points)}")
+        chain = self.chains[spec["chain"]]
+        for f in (frame,) + points:
+            if not self._on_chain(f, chain):
+                raise RobotConfigError(self.config_path, f"{key}.frame",
+                                       f"frame '{f}' is not on chain '{chain.name}' ({chain.root} -> {chain.tip})")
+        return ContactSite(name, chain.name, frame, spec["kind"], int(spec["precedence"]),
+                           self._frame_key(spec["support_mass"], f"{key}.support_mass"), points)
+
+    def _torque_limits(self, spec: dict) -> dict[str, float]:
+        limits = {}
+        for j in self.urdf.robot.joints:
+            if j.type != "fixed":
+                limits[j.name] = float(j.limit.effort) if j.limit is not None and j.limit.effort else np.inf
+        default = spec.get("default", "urdf_effort")
+        if default != "urdf_effort":
+            try:
+                limits = {k: float(default) for k in limits}
+            except (TypeError, ValueError):
+                raise RobotConfigError(self.config_path, "torque_limits.default",
+                                       f"expected 'urdf_effort' or a number [N m], got {default!r}") from None
+        for jname, value in (spec.get("overrides") or {}).items():
+            if jname not in limits:
+                raise RobotConfigError(self.config_path, f"torque_limits.overrides.{jname}",
+                                       str(UnknownNameError(jname, list(limits), "the URDF's joints")))
+            limits[jname] = float(value)
+        return limits
+
+    def _home(self, spec: dict) -> np.ndarray:
+        import pinocchio as pin
+
+        q = pin.neutral(self.model)
+        base = spec.get("base") or {}
+        q[:3] = np.asarray(base.get("position", [0.0, 0.0, 0.0]), dtype=float)
+        quat = np.asarray(base.get("quaternion", [0.0, 0.0, 0.0, 1.0]), dtype=float)
+        q[3:7] = quat / np.linalg.norm(quat)
+        for jname, value in (spec.get("joints") or {}).items():
+            q[self.joint_index_q(jname, where="home.joints")] = float(value)
+        return q
+
+    # ---------------------------------------------------------------- queries
+    def frame_id(self, name: str) -> int:
+        if not self.model.existFrame(name):
+            raise FrameNotFoundError(name, self.frame_names, self.urdf_path.name)
+        return self.model.getFrameId(name)
+
+    def joint_index_q(self, name: str, where: Optional[str] = None) -> int:
+        """Index of a 1-dof joint in q (Pinocchio layout: base position, quaternion xyzw, joints)."""
+        if name not in self.joint_names:
+            err = UnknownNameError(name, self.joint_names, where or "the robot's joints")
+            if where:
+                raise RobotConfigError(self.config_path, where, str(err))
+            raise err
+        return self.model.joints[self.model.getJointId(name)].idx_q
+
+    def contact_site(self, name: str) -> ContactSite:
+        if name not in self.contact_sites:
+            raise UnknownNameError(name, list(self.contact_sites), f"{self.config_path}: contact_sites")
+        return self.contact_sites[name]
+
+    @property
+    def q_lower(self) -> np.ndarray:
+        lo = np.array(self.model.lowerPositionLimit, dtype=float)
+        lo[:3], lo[3:7] = -np.inf, -1.0
+        return lo
+
+    @property
+    def q_upper(self) -> np.ndarray:
+        hi = np.array(self.model.upperPositionLimit, dtype=float)
+        hi[:3], hi[3:7] = np.inf, 1.0
+        return hi
+
+    def random_configuration(self, rng: np.random.Generator, base_box: float = 1.0) -> np.ndarray:
+        """A configuration with joints uniform within limits and a random base pose."""
+        return random_configuration(self.model, rng, base_box)
+
+    def summary(self) -> str:
+        lines = [f"robot {self.name}: {self.urdf_path}",
+                 f"  total mass {self.total_mass:.6f} kg, nq={self.model.nq}, nv={self.model.nv}",
+                 f"  joints ({len(self.joint_names)}):"]
+        for jname in self.joint_names:
+            jid = self.model.getJointId(jname)
+            iq = self.model.joints[jid].idx_q
+            lines.append(f"    {jname:16s} [{self.model.lowerPositionLimit[iq]:+.4f}, "
+                         f"{self.model.upperPositionLimit[iq]:+.4f}] rad, tau_max {self.torque_limits[jname]:g} N m")
+        lines.append(f"  chains ({len(self.chains)}):")
+        for c in self.chains.values():
+            lines.append(f"    {c.name:10s} {c.root} -> {c.tip}: {', '.join(c.joints)}")
+        lines.append(f"  contact sites ({len(self.contact_sites)}):")
+        for s in self.contact_sites.values():
+            pts = f", points {', '.join(s.points)}" if s.points else ""
+            lines.append(f"    {s.name:8s} {s.kind:7s} frame {s.frame} on {s.chain}, precedence {s.precedence}, "
+                         f"support mass {s.support_mass}{pts}")
+        lines.append(f"  frames ({len(self.frame_names)}): {', '.join(self.frame_names)}")
+        return "\n".join(lines)
+
+
+def random_configuration(model, rng: np.random.Generator, base_box: float = 1.0) -> np.ndarray:
+    """Joints uniform within the model's limits; base position uniform in a cube of half-size
+    ``base_box`` [m] and a uniformly random unit quaternion, for any Pinocchio model."""
+    import pinocchio as pin
+
+    lo = np.array(model.lowerPositionLimit, dtype=float)
+    hi = np.array(model.upperPositionLimit, dtype=float)
+    lo = np.where(np.isfinite(lo), lo, -np.pi)
+    hi = np.where(np.isfinite(hi), hi, np.pi)
+    q = pin.randomConfiguration(model, np.maximum(lo, -1e3), np.minimum(hi, 1e3)).copy()
+    for j in model.joints[1:]:
+        name = j.shortname()
+        if name == "JointModelFreeFlyer":
+            q[j.idx_q:j.idx_q + 3] = rng.uniform(-base_box, base_box, 3)
+            quat = rng.normal(size=4)
+            q[j.idx_q + 3:j.idx_q + 7] = quat / np.linalg.norm(quat)
+        elif j.nq == 1:
+            q[j.idx_q] = rng.uniform(lo[j.idx_q], hi[j.idx_q])
+    return q
