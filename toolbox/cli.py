@@ -49,6 +49,67 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_demo_synth(args) -> int:
+    from .demo.io import write_all_formats
+    from .demo.stages import extract_stages
+    from .demo.synth import SynthSpec, synthesize
+
+    demo = synthesize(SynthSpec(seed=args.seed, table_height=args.table_height))
+    paths = write_all_formats(demo, args.out, args.name, extract_stages(demo))
+    for kind, path in paths.items():
+        print(f"wrote {kind:10s} {path}")
+    return 0
+
+
+def _cmd_demo_import(args) -> int:
+    from .demo.io import load_demonstration
+    from .demo.mcap_log import write_demo_mcap
+    from .demo.stages import extract_stages
+
+    demo = load_demonstration(args.file, args.format, args.meta, args.events)
+    stages = extract_stages(demo) if demo.events else None
+    write_demo_mcap(demo, args.out, stages)
+    print(f"wrote {args.out}: {len(demo.markers.names)} markers, {demo.markers.times.size} frames, "
+          f"{len(demo.events)} events, {len(stages or [])} stages")
+    return 0
+
+
+def _cmd_demo_tag(args) -> int:
+    from .demo.io import load_demonstration
+    from .demo.tagging import compare_events, suggest_events, write_events_yaml
+
+    demo = load_demonstration(args.file, meta=args.meta)
+    suggested = suggest_events(demo)
+    if args.out:
+        write_events_yaml(suggested, args.out)
+        print(f"wrote {len(suggested)} suggested events to {args.out}")
+    if demo.events:
+        r = compare_events(demo.events, suggested)
+        print(f"{'part':10s} {'kind':6s} {'tagged [s]':>10s} {'suggested':>10s} {'error [ms]':>10s}")
+        for m in r["matched"]:
+            print(f"{m['part']:10s} {m['kind']:6s} {m['time']:10.3f} {m['suggested']:10.3f} {1e3 * m['error_s']:10.1f}")
+        print(f"matched {len(r['matched'])}, missing {len(r['missing'])}, extra {len(r['extra'])}, "
+              f"max |error| {1e3 * r['max_abs_error_s']:.1f} ms, median {1e3 * r['median_abs_error_s']:.1f} ms")
+    return 0
+
+
+def _cmd_demo_show(args) -> int:
+    from .demo.io import load_demonstration
+    from .demo.stages import extract_stages
+    from .plots.demo import plot_marker_heights, plot_stage_snapshots
+
+    demo = load_demonstration(args.file, meta=args.meta)
+    stages = extract_stages(demo)
+    for st in stages:
+        print(f"stage {st.index}: {st.t_start:6.2f}-{st.t_end:6.2f} s  " + ", ".join(st.contacts))
+    out = Path(args.out)
+    paths = plot_marker_heights(demo, stages, out / "demo_marker_heights", formats=args.formats)
+    paths += plot_stage_snapshots(demo, stages, out / "demo_stages", formats=args.formats)
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="climb", description="Humanoid obstacle climbing from human demonstrations.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
@@ -65,6 +126,34 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="only check that the URDF is current")
     p.set_defaults(func=_cmd_urdf)
 
+    demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show")
+    dsub = demo.add_subparsers(dest="demo_command", metavar="SUBCOMMAND")
+    dsub.required = True
+    p = dsub.add_parser("synth", help="generate the synthetic table-climbing demonstration (MCAP, Motive CSV, C3D)")
+    p.add_argument("--out", default="scenarios/demos", help="output folder")
+    p.add_argument("--name", default="table_climb", help="file name stem")
+    p.add_argument("--seed", type=int, default=7)
+    p.add_argument("--table-height", type=float, default=0.65, help="[m]")
+    p.set_defaults(func=_cmd_demo_synth)
+    p = dsub.add_parser("import", help="convert a Motive CSV / C3D recording (+ side file) to the MCAP log")
+    p.add_argument("file")
+    p.add_argument("--format", choices=["motive-csv", "c3d", "mcap"], default=None)
+    p.add_argument("--meta", default=None, help="side file (default: <name>.demo.yaml beside the file)")
+    p.add_argument("--events", default=None, help="tags YAML (overrides the side file's)")
+    p.add_argument("--out", required=True, help="MCAP file to write")
+    p.set_defaults(func=_cmd_demo_import)
+    p = dsub.add_parser("tag", help="suggest contact tags from marker kinematics; compare with the file's tags")
+    p.add_argument("file")
+    p.add_argument("--meta", default=None)
+    p.add_argument("--out", default=None, help="write the suggested tags as YAML")
+    p.set_defaults(func=_cmd_demo_tag)
+    p = dsub.add_parser("show", help="print the contact stages and plot the demonstration")
+    p.add_argument("file")
+    p.add_argument("--meta", default=None)
+    p.add_argument("--out", default="figures", help="folder for the figures")
+    p.add_argument("--formats", nargs="+", default=["png", "pdf"])
+    p.set_defaults(func=_cmd_demo_show)
+
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
     p.add_argument("what", choices=["kinematics"], help="what to benchmark")
     p.add_argument("--robot", default=None, help="robot folder (default: robots/coman)")
@@ -76,8 +165,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    import warnings
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    previous = warnings.formatwarning
+    warnings.formatwarning = lambda message, *a, **k: f"climb: warning: {message}\n"
     try:
         return int(args.func(args) or 0)
     except ToolboxError as exc:
@@ -85,6 +178,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             raise
         print(f"climb: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        warnings.formatwarning = previous
 
 
 if __name__ == "__main__":  # pragma: no cover

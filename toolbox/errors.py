@@ -18,6 +18,7 @@ __all__ = [
     "ChainError",
     "BackendNotFoundError",
     "UnsupportedJointError",
+    "DemonstrationError",
 ]
 
 
@@ -104,3 +105,11 @@ class UnsupportedJointError(ToolboxError):
             f"joint '{joint}' has type {joint_type}, which the transcribed kinematics backend does not "
             f"support; supported: {', '.join(self.supported)}"
         )
+
+
+class DemonstrationError(ToolboxError):
+    """A demonstration (marker recording, tags, stages) that cannot be used as it is."""
+
+    def __init__(self, source: str, item: str, reason: str):
+        self.source, self.item, self.reason = source, item, reason
+        super().__init__(f"{source}: {item}: {reason}")

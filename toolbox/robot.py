@@ -80,6 +80,7 @@ class Robot:
         self.contact_sites = {n: self._site(n, s) for n, s in self._mapping(config, "contact_sites").items()}
         self.torque_limits = self._torque_limits(config.get("torque_limits") or {})
         self.q_home = self._home(config.get("home") or {})
+        self.demonstration_markers = self._markers(config.get("demonstration_markers") or {})
         self.total_mass = float(pin.computeTotalMass(self.model))
 
     # ---------------------------------------------------------------- construction
@@ -215,6 +216,15 @@ class Robot:
                                        str(UnknownNameError(jname, list(limits), "the URDF's joints")))
             limits[jname] = float(value)
         return limits
+
+    def _markers(self, spec: dict) -> dict[str, str]:
+        if not isinstance(spec, dict):
+            raise RobotConfigError(self.config_path, "demonstration_markers", "expected {marker: contact site}")
+        for marker, site in spec.items():
+            if site not in self.contact_sites:
+                raise RobotConfigError(self.config_path, f"demonstration_markers.{marker}",
+                                       str(UnknownNameError(str(site), list(self.contact_sites), "contact_sites")))
+        return {str(k): str(v) for k, v in spec.items()}
 
     def _home(self, spec: dict) -> np.ndarray:
         import pinocchio as pin

@@ -44,3 +44,7 @@ home:
   base: {position: [0.0, 0.0, 0.50829242], quaternion: [0.0, 0.0, 0.0, 1.0]}
   joints: {LHipSag: -0.2, LKneeSag: 0.4, LAnkSag: -0.2, RHipSag: -0.2, RKneeSag: 0.4, RAnkSag: -0.2,
            LElbj: -0.3, RElbj: -0.3, LShLat: 0.1, RShLat: -0.1}
+
+# Demonstration marker -> contact site (toolbox.demo.retarget).
+demonstration_markers: {l_ankle: l_foot, r_ankle: r_foot, l_knee: l_knee, r_knee: r_knee,
+                        l_wrist: l_hand, r_wrist: r_hand, l_elbow: l_elbow, r_elbow: r_elbow}

@@ -1,0 +1,105 @@
+"""Human -> robot contact references.
+
+Scaling (documented in docs/demonstrations.md): sagittal coordinates (x forward, z up) scale by
+``s = robot leg length / demonstrator leg length`` (hip joint to sole at the robot's neutral
+posture; hip to floor for the demonstrator), the lateral coordinate y by the ratio of hip
+half-widths (so that feet and hands keep the robot's own stance width). Each reference is taken
+relative to the surface it touches (table top or floor), scaled, and placed on the robot's
+surface of the same name; the robot's obstacle frame is the top front edge centre of the
+scenario's table (a box named like the demonstration's obstacle surface).
+
+Markers map to contact sites through robot.yaml's ``demonstration_markers``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contacts import ContactSpec, StageSpec
+from ..errors import DemonstrationError, RobotConfigError
+from .model import ContactStage, Demonstration
+
+__all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table"]
+
+
+@dataclass(frozen=True)
+class RetargetScale:
+    sagittal: float
+    lateral: float
+
+    def apply(self, d) -> np.ndarray:
+        d = np.asarray(d, float)
+        return np.array([d[0] * self.sagittal, d[1] * self.lateral, d[2] * self.sagittal])
+
+
+def robot_scale(demo: Demonstration, robot) -> RetargetScale:
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    q = pin.neutral(robot.model)
+    pin.framesForwardKinematics(robot.model, data, q)
+    site = robot.contact_sites[next(s for s in robot.contact_sites if robot.contact_sites[s].kind == "surface"
+                                    and "leg" in robot.contact_sites[s].chain)]
+    hip = data.oMf[robot.frame_id(site.support_mass)].translation
+    sole = data.oMf[robot.frame_id(site.frame)].translation
+    robot_leg = float(hip[2] - sole[2])
+    robot_half = abs(float(hip[1]))
+    human_leg = demo.leg_length or 0.53 * demo.subject_height
+    m = demo.markers.positions
+    human_half = 0.5 * float(np.nanmedian(np.abs(m["l_hip"][:, 1] - m["r_hip"][:, 1]))) if {"l_hip", "r_hip"} <= set(m) else 0.09
+    return RetargetScale(robot_leg / human_leg, robot_half / human_half)
+
+
+def scaled_table(demo: Demonstration, scale: RetargetScale, front_x: float, name: str = "table", friction: float = 0.5):
+    """The demonstration's obstacle scaled to the robot, its front face at x = ``front_x`` [m]."""
+    from ..environment import Box
+
+    ob = demo.obstacle
+    size = scale.apply(ob.size)
+    return Box(name, np.array([front_x + size[0] / 2, 0.0, size[2] / 2]), size, friction)
+
+
+def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment,
+             scale: RetargetScale | None = None, marker_sites: dict | None = None) -> list[StageSpec]:
+    """Robot stages with world references [m] for every contact of every demonstration stage."""
+    scale = scale or robot_scale(demo, robot)
+    config = marker_sites if marker_sites is not None else getattr(robot, "demonstration_markers", {})
+    if not config:
+        raise RobotConfigError(robot.config_path, "demonstration_markers",
+                               "missing: map each demonstration marker to a contact site")
+    surfaces = demo.obstacle.surfaces()
+    out = []
+    for st in stages:
+        contacts = []
+        for part in st.contacts:
+            if part not in config:
+                raise RobotConfigError(robot.config_path, "demonstration_markers",
+                                       f"no contact site for marker '{part}' (stage {st.index}); "
+                                       f"mapped: {', '.join(sorted(config))}")
+            site = config[part]
+            surface = st.surfaces.get(part) or _nearest_surface(st.references[part], surfaces)
+            if surface not in surfaces:
+                raise DemonstrationError(demo.markers.source, f"stage {st.index} contact '{part}'",
+                                         f"surface '{surface}' is not one of {', '.join(surfaces)}")
+            rel = st.references[part] - np.array([0.0, 0.0, surfaces[surface][0]])
+            robot_surface = environment.surface(surface)
+            origin = _robot_obstacle_origin(environment, surface)
+            ref = origin + scale.apply(rel)
+            ref[2] = robot_surface.point[2] + scale.sagittal * rel[2]
+            if not np.all(np.isfinite(ref)):
+                raise DemonstrationError(demo.markers.source, f"stage {st.index} contact '{part}'", "reference is not finite")
+            contacts.append(ContactSpec(site, surface, ref))
+        out.append(StageSpec(st.index, tuple(contacts), tuple(config[p] for p in st.made if p in config),
+                             name=f"stage{st.index}", meta={"t_start": st.t_start, "t_end": st.t_end}))
+    return out
+
+
+def _nearest_surface(ref, surfaces) -> str:
+    return min(surfaces, key=lambda n: abs(ref[2] - surfaces[n][0]))
+
+
+def _robot_obstacle_origin(environment, surface: str) -> np.ndarray:
+    """Top front edge centre of the table in the robot's world (the floor uses the same x, y)."""
+    box = environment.box(surface if surface != "floor" else environment.boxes[0].name)
+    return np.array([box.lower[0], box.center[1], box.upper[2]])
