@@ -557,7 +557,7 @@
       <geometry>
         <sphere radius="0.035"/>
       </geometry>
-      <origin xyz="-0.015 0.0 -0.07" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.005 0.0 -0.07" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="RElb_collision_0">
       <geometry>
@@ -569,7 +569,7 @@
       <geometry>
         <sphere radius="0.035"/>
       </geometry>
-      <origin xyz="-0.015 0.0 -0.07" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.005 0.0 -0.07" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="LShp">
@@ -645,7 +645,7 @@
       <geometry>
         <sphere radius="0.035"/>
       </geometry>
-      <origin xyz="-0.015 0.0 -0.07" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.005 0.0 -0.07" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="LElb_collision_0">
       <geometry>
@@ -657,7 +657,7 @@
       <geometry>
         <sphere radius="0.035"/>
       </geometry>
-      <origin xyz="-0.015 0.0 -0.07" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.005 0.0 -0.07" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="LForearm">
@@ -668,13 +668,13 @@
     </inertial>
     <visual name="LForearm_visual_0">
       <geometry>
-        <sphere radius="0.03"/>
+        <sphere radius="0.022"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.04" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="LForearm_collision_0">
       <geometry>
-        <sphere radius="0.03"/>
+        <sphere radius="0.022"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.04" rpy="0.0 0.0 0.0"/>
     </collision>
@@ -708,13 +708,13 @@
     </inertial>
     <visual name="RForearm_visual_0">
       <geometry>
-        <sphere radius="0.03"/>
+        <sphere radius="0.022"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.04" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="RForearm_collision_0">
       <geometry>
-        <sphere radius="0.03"/>
+        <sphere radius="0.022"/>
       </geometry>
       <origin xyz="0.0 0.0 -0.04" rpy="0.0 0.0 0.0"/>
     </collision>
@@ -778,13 +778,13 @@
       <geometry>
         <box size="0.08 0.03 0.06"/>
       </geometry>
-      <origin xyz="0.0 -0.015 0.0" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.015 0.0" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="RSoftHand_collision_0">
       <geometry>
         <box size="0.08 0.03 0.06"/>
       </geometry>
-      <origin xyz="0.0 -0.015 0.0" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.015 0.0" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="LSoftHand">
@@ -797,13 +797,13 @@
       <geometry>
         <box size="0.08 0.03 0.06"/>
       </geometry>
-      <origin xyz="0.0 0.015 0.0" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 -0.015 0.0" rpy="0.0 0.0 0.0"/>
     </visual>
     <collision name="LSoftHand_collision_0">
       <geometry>
         <box size="0.08 0.03 0.06"/>
       </geometry>
-      <origin xyz="0.0 0.015 0.0" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 -0.015 0.0" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="l_hand_upper_right_link">
@@ -877,6 +877,62 @@
     </inertial>
   </link>
   <link name="r_palm">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="l_palm_upper_left">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="l_palm_upper_right">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="l_palm_lower_right">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="l_palm_lower_left">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="r_palm_upper_left">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="r_palm_upper_right">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="r_palm_lower_right">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <mass value="0.0"/>
+      <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
+    </inertial>
+  </link>
+  <link name="r_palm_lower_left">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <mass value="0.0"/>
@@ -1315,12 +1371,52 @@
   <joint name="l_palm_joint" type="fixed">
     <parent link="LSoftHand"/>
     <child link="l_palm"/>
-    <origin xyz="0.0 0.0 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
+    <origin xyz="0.0 -0.03 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
   </joint>
   <joint name="r_palm_joint" type="fixed">
     <parent link="RSoftHand"/>
     <child link="r_palm"/>
-    <origin xyz="0.0 0.0 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+    <origin xyz="0.0 0.03 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+  </joint>
+  <joint name="l_palm_upper_left_joint" type="fixed">
+    <parent link="LSoftHand"/>
+    <child link="l_palm_upper_left"/>
+    <origin xyz="0.04 -0.03 0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="l_palm_upper_right_joint" type="fixed">
+    <parent link="LSoftHand"/>
+    <child link="l_palm_upper_right"/>
+    <origin xyz="0.04 -0.03 -0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="l_palm_lower_right_joint" type="fixed">
+    <parent link="LSoftHand"/>
+    <child link="l_palm_lower_right"/>
+    <origin xyz="-0.04 -0.03 -0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="l_palm_lower_left_joint" type="fixed">
+    <parent link="LSoftHand"/>
+    <child link="l_palm_lower_left"/>
+    <origin xyz="-0.04 -0.03 0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="r_palm_upper_left_joint" type="fixed">
+    <parent link="RSoftHand"/>
+    <child link="r_palm_upper_left"/>
+    <origin xyz="0.04 0.03 0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="r_palm_upper_right_joint" type="fixed">
+    <parent link="RSoftHand"/>
+    <child link="r_palm_upper_right"/>
+    <origin xyz="0.04 0.03 -0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="r_palm_lower_right_joint" type="fixed">
+    <parent link="RSoftHand"/>
+    <child link="r_palm_lower_right"/>
+    <origin xyz="-0.04 0.03 -0.03" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="r_palm_lower_left_joint" type="fixed">
+    <parent link="RSoftHand"/>
+    <child link="r_palm_lower_left"/>
+    <origin xyz="-0.04 0.03 0.03" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="l_knee_joint" type="fixed">
     <parent link="LLowLeg"/>

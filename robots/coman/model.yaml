@@ -114,8 +114,18 @@ joints:
 # Project frames: fixed to a parent link. Contact frames have their z-axis along the inward
 # normal (the surface normal when the contact is flat on a surface).
 frames:
-  - {name: l_palm, parent: LSoftHand, xyz: [0.0, 0.0, 0.0], rpy: [-1.5707963267948966, 0.0, 0.0]}
-  - {name: r_palm, parent: RSoftHand, xyz: [0.0, 0.0, 0.0], rpy: [1.5707963267948966, 0.0, 0.0]}
+  # palms: the palm surface 0.03 m on the palm side of the hand's mid-plane (the upstream
+  # *_hand_* corner frames lie on that mid-plane, through the forearm axis)
+  - {name: l_palm, parent: LSoftHand, xyz: [0.0, -0.03, 0.0], rpy: [-1.5707963267948966, 0.0, 0.0]}
+  - {name: r_palm, parent: RSoftHand, xyz: [0.0, 0.03, 0.0], rpy: [1.5707963267948966, 0.0, 0.0]}
+  - {name: l_palm_upper_left, parent: LSoftHand, xyz: [0.04, -0.03, 0.03]}
+  - {name: l_palm_upper_right, parent: LSoftHand, xyz: [0.04, -0.03, -0.03]}
+  - {name: l_palm_lower_right, parent: LSoftHand, xyz: [-0.04, -0.03, -0.03]}
+  - {name: l_palm_lower_left, parent: LSoftHand, xyz: [-0.04, -0.03, 0.03]}
+  - {name: r_palm_upper_left, parent: RSoftHand, xyz: [0.04, 0.03, 0.03]}
+  - {name: r_palm_upper_right, parent: RSoftHand, xyz: [0.04, 0.03, -0.03]}
+  - {name: r_palm_lower_right, parent: RSoftHand, xyz: [-0.04, 0.03, -0.03]}
+  - {name: r_palm_lower_left, parent: RSoftHand, xyz: [-0.04, 0.03, 0.03]}
   - {name: l_knee, parent: LLowLeg, xyz: [0.045, 0.0, -0.03], rpy: [0.0, -1.5707963267948966, 0.0]}
   - {name: r_knee, parent: RLowLeg, xyz: [0.045, 0.0, -0.03], rpy: [0.0, -1.5707963267948966, 0.0]}
   - {name: l_elbow, parent: LElb, xyz: [-0.04, 0.0, -0.02], rpy: [0.0, 1.5707963267948966, 0.0]}
@@ -127,7 +137,8 @@ frames:
 
 # Collision primitives per link, in the link frame: spheres {sphere: radius, xyz} and boxes
 # {box: [sx, sy, sz], xyz}. The sole boxes span the upstream sole corners (0.20 x 0.10 m);
-# the palm boxes span the palm corners (0.08 x 0.06 m) behind the palm plane y = 0.
+# the palm boxes span the palm corners (0.08 x 0.06 m) between the palm plane and the hand's
+# mid-plane y = 0.
 collision:
   Waist:
     - {sphere: 0.065, xyz: [-0.02, 0.04, 0.03]}
@@ -150,9 +161,9 @@ collision:
   RShr: [{sphere: 0.045, xyz: [0.0, 0.0, 0.0]}]
   LShy: [{sphere: 0.04, xyz: [0.0, 0.0, -0.03]}, {sphere: 0.04, xyz: [0.01, 0.0, -0.09]}]
   RShy: [{sphere: 0.04, xyz: [0.0, 0.0, -0.03]}, {sphere: 0.04, xyz: [0.01, 0.0, -0.09]}]
-  LElb: [{sphere: 0.035, xyz: [-0.005, 0.0, -0.01]}, {sphere: 0.035, xyz: [-0.015, 0.0, -0.07]}]
-  RElb: [{sphere: 0.035, xyz: [-0.005, 0.0, -0.01]}, {sphere: 0.035, xyz: [-0.015, 0.0, -0.07]}]
-  LForearm: [{sphere: 0.03, xyz: [0.0, 0.0, -0.04]}]
-  RForearm: [{sphere: 0.03, xyz: [0.0, 0.0, -0.04]}]
-  LSoftHand: [{box: [0.08, 0.03, 0.06], xyz: [0.0, 0.015, 0.0]}]
-  RSoftHand: [{box: [0.08, 0.03, 0.06], xyz: [0.0, -0.015, 0.0]}]
+  LElb: [{sphere: 0.035, xyz: [-0.005, 0.0, -0.01]}, {sphere: 0.035, xyz: [-0.005, 0.0, -0.07]}]
+  RElb: [{sphere: 0.035, xyz: [-0.005, 0.0, -0.01]}, {sphere: 0.035, xyz: [-0.005, 0.0, -0.07]}]
+  LForearm: [{sphere: 0.022, xyz: [0.0, 0.0, -0.04]}]
+  RForearm: [{sphere: 0.022, xyz: [0.0, 0.0, -0.04]}]
+  LSoftHand: [{box: [0.08, 0.03, 0.06], xyz: [0.0, -0.015, 0.0]}]
+  RSoftHand: [{box: [0.08, 0.03, 0.06], xyz: [0.0, 0.015, 0.0]}]

@@ -26,9 +26,9 @@ contact_sites:
   l_knee:  {chain: left_leg,  frame: l_knee,  kind: point,   precedence: 1, support_mass: l_hip}
   r_knee:  {chain: right_leg, frame: r_knee,  kind: point,   precedence: 1, support_mass: r_hip}
   l_hand:  {chain: left_arm,  frame: l_palm,  kind: surface, precedence: 0, support_mass: l_shoulder,
-            points: [l_hand_upper_left_link, l_hand_upper_right_link, l_hand_lower_right_link, l_hand_lower_left_link]}
+            points: [l_palm_upper_left, l_palm_upper_right, l_palm_lower_right, l_palm_lower_left]}
   r_hand:  {chain: right_arm, frame: r_palm,  kind: surface, precedence: 0, support_mass: r_shoulder,
-            points: [r_hand_upper_left_link, r_hand_upper_right_link, r_hand_lower_right_link, r_hand_lower_left_link]}
+            points: [r_palm_upper_left, r_palm_upper_right, r_palm_lower_right, r_palm_lower_left]}
   l_elbow: {chain: left_arm,  frame: l_elbow, kind: point,   precedence: 1, support_mass: l_shoulder}
   r_elbow: {chain: right_arm, frame: r_elbow, kind: point,   precedence: 1, support_mass: r_shoulder}
 

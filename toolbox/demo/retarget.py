@@ -90,9 +90,84 @@ def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment
             if not np.all(np.isfinite(ref)):
                 raise DemonstrationError(demo.markers.source, f"stage {st.index} contact '{part}'", "reference is not finite")
             contacts.append(ContactSpec(site, surface, ref))
+        meta = {"t_start": st.t_start, "t_end": st.t_end}
+        hint = _base_hint(demo, st, scale, environment)
+        if hint is not None:
+            meta["base_hint"] = hint
         out.append(StageSpec(st.index, tuple(contacts), tuple(config[p] for p in st.made if p in config),
-                             name=f"stage{st.index}", meta={"t_start": st.t_start, "t_end": st.t_end}))
+                             name=f"stage{st.index}", meta=meta))
+    return _fit_chain_lengths(robot, out)
+
+
+def _site_distance(robot, a: str, b: str) -> float:
+    """Distance [m] between two contact frames of one chain at the neutral posture."""
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, pin.neutral(robot.model))
+    pa = data.oMf[robot.frame_id(robot.contact_site(a).frame)].translation
+    pb = data.oMf[robot.frame_id(robot.contact_site(b).frame)].translation
+    return float(np.linalg.norm(pa - pb))
+
+
+def _fit_chain_lengths(robot, stages: list[StageSpec]) -> list[StageSpec]:
+    """Robot proportions: where two contacts of one chain (elbow and hand) touch a surface in the
+    same stage, the lower-precedence one (the hand) is moved along the demonstrated direction to
+    the robot's own distance from the other, in that stage and in every stage where it holds the
+    same place (within 2 cm). Human and robot forearms differ in proportion; without this the
+    held hand makes the later elbow contact unreachable."""
+    moves: dict[tuple[str, tuple], np.ndarray] = {}
+    for st in stages:
+        by_chain: dict[str, list] = {}
+        for c in st.contacts:
+            if c.reference is not None:
+                by_chain.setdefault(robot.contact_site(c.site).chain, []).append(c)
+        for members in by_chain.values():
+            if len(members) != 2 or members[0].surface != members[1].surface:
+                continue
+            hi, lo = sorted(members, key=lambda c: -robot.contact_site(c.site).precedence)
+            d = lo.reference - hi.reference
+            d[2] = 0.0
+            if np.linalg.norm(d) < 1e-6:
+                continue
+            new = hi.reference + _site_distance(robot, hi.site, lo.site) * d / np.linalg.norm(d)
+            new[2] = lo.reference[2]
+            moves[(lo.site, tuple(np.round(lo.reference, 2)))] = new
+    if not moves:
+        return stages
+    out = []
+    for st in stages:
+        contacts = []
+        for c in st.contacts:
+            new = None
+            for (site, ref), target in moves.items():
+                if site == c.site and c.reference is not None and np.linalg.norm(c.reference - np.array(ref)) < 0.02:
+                    new = target
+            contacts.append(ContactSpec(c.site, c.surface, new) if new is not None else c)
+        out.append(StageSpec(st.index, tuple(contacts), st.made, st.name, st.phase, st.meta))
     return out
+
+
+def _base_hint(demo: Demonstration, st: ContactStage, scale: RetargetScale, environment):
+    """The demonstrator's pelvis position and trunk pitch at the start of a stage, scaled into the
+    robot's world: an initial guess for the robot's floating base (None without hip and shoulder
+    markers). Pitch [rad] about y, positive leaning forward."""
+    m = demo.markers.positions
+    if not {"l_hip", "r_hip", "l_shoulder", "r_shoulder"} <= set(m) or not environment.boxes:
+        return None
+    t = demo.markers.times
+    mask = (t >= st.t_start) & (t <= min(st.t_start + 0.5, st.t_end))
+    origin = np.nanmedian(demo.obstacle_origin(), axis=0)
+    hip = 0.5 * (np.nanmedian(m["l_hip"][mask], 0) + np.nanmedian(m["r_hip"][mask], 0)) - origin
+    shoulder = 0.5 * (np.nanmedian(m["l_shoulder"][mask], 0) + np.nanmedian(m["r_shoulder"][mask], 0)) - origin
+    trunk = shoulder - hip
+    pitch = float(np.arctan2(trunk[0], trunk[2]))
+    box = environment.boxes[0]
+    top = np.array([box.lower[0], box.center[1], box.upper[2]])
+    position = top + scale.apply(hip)
+    if not np.all(np.isfinite(position)):
+        return None
+    return {"position": position.tolist(), "pitch": pitch}
 
 
 def _nearest_surface(ref, surfaces) -> str:

@@ -1,0 +1,52 @@
+"""The robot's collision primitives (from its URDF), grouped by limb, as the planner uses them:
+spheres (centre in the link frame, radius) and boxes (their 8 corners in the link frame)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CollisionSphere", "CollisionBox", "collision_model"]
+
+
+@dataclass(frozen=True)
+class CollisionSphere:
+    link: str
+    center: np.ndarray  # in the link frame [m]
+    radius: float
+    limb: str
+
+
+@dataclass(frozen=True)
+class CollisionBox:
+    link: str
+    corners: np.ndarray  # (8, 3) in the link frame [m]
+    limb: str
+
+
+def _limb_of(robot, link: str) -> str:
+    """The first chain met walking from ``link`` towards the root ("body" if none)."""
+    node = link
+    while True:
+        for chain in robot.chains.values():
+            if node in chain.links[1:]:
+                return chain.name
+        if node not in robot._parent_of:
+            return "body"
+        node = robot._parent_of[node][0]
+
+
+def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
+    spheres, boxes = [], []
+    for link in robot.urdf.robot.links:
+        limb = _limb_of(robot, link.name)
+        for c in link.collisions:
+            T = np.eye(4) if c.origin is None else np.asarray(c.origin)
+            g = c.geometry
+            if g.sphere is not None:
+                spheres.append(CollisionSphere(link.name, T[:3, 3].copy(), float(g.sphere.radius), limb))
+            elif g.box is not None:
+                h = np.asarray(g.box.size) / 2
+                signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+                boxes.append(CollisionBox(link.name, (T[:3, :3] @ (signs * h).T).T + T[:3, 3], limb))
+    return spheres, boxes

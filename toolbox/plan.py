@@ -1,0 +1,273 @@
+"""Chaining: stance postures for every contact stage, transition postures between them.
+
+Stage k is solved warm-started from the posture before it. Contacts held from the previous
+stance (same site, same surface) keep their position (the transition constraint, as an
+equality on parameters set from the previous solution). Between stances k and k+1 a transition
+posture is statically stable on the contacts common to both; the contact being made or broken
+carries no load there, so the robot can lift that limb.
+
+A failed solve stops the chain; everything solved before it is kept (status "partial").
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .contacts import ContactSpec, StageSpec
+from .environment import Environment
+from .errors import ToolboxError
+from .nlp.stage import StageBuilder, StageStructure
+from .solvers import StageSolution, solve_stage
+
+__all__ = ["PlannerOptions", "Posture", "Plan", "plan_stages", "soft_weights", "PlanningError", "validate_stages"]
+
+
+class PlanningError(ToolboxError):
+    """A stage specification the planner cannot use (raised before any graph is built)."""
+
+
+@dataclass
+class PlannerOptions:
+    solver: str = "ipopt"
+    w_stability: float = 1.0
+    w_tracking: float = 10.0
+    w_posture: float = 0.01
+    w_force: float = 0.01
+    margin: float = 0.01           # [m] force points kept this far inside surface bounds
+    transitions: bool = True
+    self_collision: bool = True
+    collision: bool = True
+    soft_weight_low: float = 0.1   # weight of the lower-precedence contact of a chain
+    workspace: float = 3.0         # [m] references farther than this from the origin are rejected
+    torque_limits: dict = field(default_factory=dict)  # joint -> N m overrides
+
+
+@dataclass
+class Posture:
+    name: str
+    kind: str          # "stance" | "transition"
+    stage: int
+    contacts: tuple[ContactSpec, ...]
+    solution: StageSolution
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.solution.q
+
+
+@dataclass
+class Plan:
+    robot: object
+    environment: Environment
+    stages: list[StageSpec]
+    postures: list[Posture] = field(default_factory=list)
+    status: str = "complete"
+    failure: str = ""
+    options: PlannerOptions = field(default_factory=PlannerOptions)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "complete"
+
+
+def soft_weights(robot, sites, low: float = 0.1) -> dict[str, float]:
+    """1 for the highest-precedence active contact of each chain, ``low`` for the others."""
+    out = {}
+    by_chain: dict[str, list] = {}
+    for s in sites:
+        site = robot.contact_site(s)
+        by_chain.setdefault(site.chain, []).append(site)
+    for members in by_chain.values():
+        top = max(m.precedence for m in members)
+        for m in members:
+            out[m.name] = 1.0 if m.precedence == top else low
+    return out
+
+
+def validate_stages(robot, environment: Environment, stages: list[StageSpec], workspace: float = 3.0) -> None:
+    """Reject NaN or out-of-workspace references, unknown sites/surfaces, empty stages."""
+    if not stages:
+        raise PlanningError("no stages to plan")
+    surfaces = environment.surfaces()
+    for st in stages:
+        if not st.contacts:
+            raise PlanningError(f"stage {st.index} ({st.name}): has no contacts")
+        seen = set()
+        for c in st.contacts:
+            where = f"stage {st.index} ({st.name}) contact '{c.site}'"
+            if c.site in seen:
+                raise PlanningError(f"{where}: listed twice")
+            seen.add(c.site)
+            if c.site not in robot.contact_sites:
+                raise PlanningError(f"{where}: unknown contact site; sites: {', '.join(robot.contact_sites)}")
+            if c.surface not in surfaces:
+                raise PlanningError(f"{where}: unknown surface '{c.surface}'; surfaces: {', '.join(surfaces)}")
+            if c.reference is not None:
+                ref = np.asarray(c.reference, float)
+                if ref.shape != (3,) or not np.all(np.isfinite(ref)):
+                    raise PlanningError(f"{where}: reference {ref.tolist()} is not 3 finite numbers")
+                if np.linalg.norm(ref) > workspace:
+                    raise PlanningError(f"{where}: reference {np.round(ref, 3).tolist()} is {np.linalg.norm(ref):.2f} m "
+                                        f"from the origin, outside the {workspace} m workspace")
+
+
+class Planner:
+    def __init__(self, robot, kin, environment: Environment, options: PlannerOptions | None = None):
+        self.robot, self.kin, self.env = robot, kin, environment
+        self.options = options or PlannerOptions()
+        self.builder = StageBuilder(robot, kin)
+        self.surfaces = environment.surfaces()
+        self._frame_fn = {}
+
+    # ------------------------------------------------------------------
+    def _frame(self, name: str, q):
+        if name not in self._frame_fn:
+            self._frame_fn[name] = self.kin.frame_placement_function(name)
+        p, R = self._frame_fn[name](q)
+        return np.array(p).ravel(), np.array(R)
+
+    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str]) -> StageStructure:
+        o = self.options
+        return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
+                              tuple(b.name for b in self.env.boxes), o.self_collision, o.collision)
+
+    def parameters(self, built, contacts, held_from: dict, q_ref, weights: dict | None = None,
+                   tracking: bool = True) -> np.ndarray:
+        o = self.options
+        P = built.problem
+        vals = {"w_stability": o.w_stability, "w_tracking": o.w_tracking if tracking else 0.0,
+                "w_posture": o.w_posture, "w_force": o.w_force, "q_ref": q_ref, "floor_z": self.env.floor_z}
+        limits = dict(self.robot.torque_limits)
+        limits.update(o.torque_limits)
+        vals["tau_max"] = [limits[j] for j in self.robot.joint_names]
+        for b in self.env.boxes:
+            vals[f"box.{b.name}.center"] = b.center
+            vals[f"box.{b.name}.half_size"] = b.size / 2
+        weights = weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low)
+        for c in contacts:
+            s = self.surfaces[c.surface]
+            pre = f"contact.{c.site}"
+            vals.update({f"{pre}.surface_point": s.point, f"{pre}.normal": s.normal, f"{pre}.t1": s.t1,
+                         f"{pre}.t2": s.t2, f"{pre}.half_extent": np.minimum(s.half_extent, 1e3),
+                         f"{pre}.mu": s.friction, f"{pre}.margin": o.margin, f"{pre}.weight": weights[c.site]})
+            if c.reference is not None:
+                vals[f"{pre}.reference"] = c.reference
+            else:
+                vals[f"{pre}.weight"] = 0.0
+            if c.site in held_from:
+                vals[f"{pre}.previous_position"], yaw = held_from[c.site]
+                if f"{pre}.previous_yaw" in P.parameters:
+                    vals[f"{pre}.previous_yaw"] = yaw
+        return P.pack_parameters(vals)
+
+    def contact_state(self, contacts, q) -> dict:
+        """site -> (frame position, yaw component) at q, for holding contacts in the next solve."""
+        out = {}
+        for c in contacts:
+            frame = self.robot.contact_site(c.site).frame
+            p, R = self._frame(frame, q)
+            out[c.site] = (p, float(R[:, 0] @ self.surfaces[c.surface].t2))
+        return out
+
+    def initial_guess(self, built, q, forces=None) -> np.ndarray:
+        P = built.problem
+        npts = len(built.force_points)
+        if forces is None:
+            f = np.zeros((npts, 3))
+            f[:, 2] = 1.0 / max(npts, 1)
+        else:
+            f = forces / built.force_scale
+        return P.pack({"q": q, "f": f})
+
+    def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None):
+        """Solve from ``q_start``. If that fails: from ``q_start`` with the floating base placed as
+        the demonstrator's (``hint``: scaled pelvis position and trunk pitch); then by solving the
+        stage without (self-)collision constraints first and starting the full problem from there
+        (a homotopy that gets around obstacles the direct path runs into)."""
+        held = set(held_state)
+        structure = self.structure(contacts, held)
+        built = self.builder.get(structure)
+        p = self.parameters(built, contacts, held_state, q_ref, tracking=tracking)
+        sol = solve_stage(built, p, self.initial_guess(built, q_start), self.options.solver, name=name)
+        if not sol.success and hint is not None:
+            q_hint = q_start.copy()
+            q_hint[:3] = hint["position"]
+            q_hint[3:7] = [0.0, np.sin(hint["pitch"] / 2), 0.0, np.cos(hint["pitch"] / 2)]
+            retry = solve_stage(built, p, self.initial_guess(built, q_hint), self.options.solver, name=name)
+            retry.time_s += sol.time_s
+            retry.iterations += sol.iterations
+            if retry.success or retry.max_violation < sol.max_violation:
+                sol = retry
+            if not sol.success:
+                q_start = q_hint
+        if not sol.success and (structure.collision or structure.self_collision):
+            relaxed = self.builder.get(StageStructure(structure.contacts, structure.surfaces, structure.boxes,
+                                                      False, False))
+            pre = solve_stage(relaxed, self.parameters(relaxed, contacts, held_state, q_ref, tracking=tracking),
+                              self.initial_guess(relaxed, q_start), self.options.solver, name=name)
+            if pre.success:
+                retry = solve_stage(built, p, self.initial_guess(built, pre.q, pre.forces), self.options.solver,
+                                    name=name)
+                retry.time_s += sol.time_s + pre.time_s
+                retry.iterations += sol.iterations + pre.iterations
+                if retry.success or retry.max_violation < sol.max_violation:
+                    sol = retry
+        return Posture(name, kind, stage_index, tuple(contacts), sol)
+
+
+def _start_posture(robot, kin, stage: StageSpec) -> np.ndarray:
+    """Home posture moved under the first stage's foot references (if any)."""
+    q = robot.q_home.copy()
+    refs = [c.reference for c in stage.contacts if c.reference is not None]
+    if refs:
+        q[:2] = np.mean(np.asarray(refs)[:, :2], axis=0)
+    return q
+
+
+def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
+                options: PlannerOptions | None = None, progress=None) -> Plan:
+    """Stances for every stage, transitions between them; stops at the first failure."""
+    options = options or PlannerOptions()
+    validate_stages(robot, environment, stages, options.workspace)
+    planner = Planner(robot, kin, environment, options)
+    plan = Plan(robot, environment, stages, options=options)
+    q = _start_posture(robot, kin, stages[0])
+    prev_contacts: tuple[ContactSpec, ...] = ()
+    prev_state: dict = {}
+    for k, stage in enumerate(stages):
+        # transition from the previous stance: common contacts only
+        if k > 0 and options.transitions:
+            common = tuple(c for c in prev_contacts if any(c.site == d.site and c.surface == d.surface
+                                                           for d in stage.contacts))
+            if common:
+                post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common,
+                                     {c.site: prev_state[c.site] for c in common}, q, q, tracking=False)
+                plan.postures.append(post)
+                if progress:
+                    progress(post)
+                if not post.solution.success:
+                    return _fail(plan, post)
+                q = post.q
+        held = {c.site: prev_state[c.site] for c in stage.contacts
+                if any(c.site == d.site and c.surface == d.surface for d in prev_contacts)}
+        post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts, held, q, q,
+                             hint=stage.meta.get("base_hint"))
+        plan.postures.append(post)
+        if progress:
+            progress(post)
+        if not post.solution.success:
+            return _fail(plan, post)
+        q = post.q
+        prev_contacts = stage.contacts
+        prev_state = planner.contact_state(stage.contacts, q)
+    plan.planner = planner  # type: ignore[attr-defined]
+    return plan
+
+
+def _fail(plan: Plan, post: Posture) -> Plan:
+    plan.status = "partial"
+    worst = ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
+    plan.failure = (f"{post.kind} '{post.name}' (stage {post.stage}) failed: solver status {post.solution.status}; "
+                    f"worst-violated constraints: {worst}")
+    return plan
