@@ -110,6 +110,21 @@ def _cmd_demo_show(args) -> int:
     return 0
 
 
+def _cmd_plan(args) -> int:
+    from .run import format_summary, plan_scenario
+
+    def progress(post):
+        s = post.solution
+        print(f"  {post.name:18s} {'ok' if s.success else 'FAILED'} ({s.iterations} iterations, "
+              f"{1e3 * s.time_s:.0f} ms)", file=sys.stderr, flush=True)
+
+    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, progress)
+    print(format_summary(plan))
+    for kind, path in paths.items():
+        print(f"wrote {path}")
+    return 0 if plan.success else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="climb", description="Humanoid obstacle climbing from human demonstrations.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
@@ -153,6 +168,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="figures", help="folder for the figures")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_demo_show)
+
+    p = sub.add_parser("plan", help="plan every contact stage of a scenario: DIR/plan.json and DIR/plan.mcap")
+    p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
+    p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
+    p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
+    p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
     p.add_argument("what", choices=["kinematics"], help="what to benchmark")

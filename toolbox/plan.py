@@ -156,18 +156,20 @@ class Planner:
             else:
                 vals[f"{pre}.weight"] = 0.0
             if c.site in held_from:
-                vals[f"{pre}.previous_position"], yaw = held_from[c.site]
-                if f"{pre}.previous_yaw" in P.parameters:
-                    vals[f"{pre}.previous_yaw"] = yaw
+                vals[f"{pre}.previous_position"], x_axis = held_from[c.site]
+                if f"{pre}.previous_x_axis" in P.parameters:
+                    vals[f"{pre}.previous_x_axis"] = x_axis
         return P.pack_parameters(vals)
 
     def contact_state(self, contacts, q) -> dict:
-        """site -> (frame position, yaw component) at q, for holding contacts in the next solve."""
+        """site -> (frame position, frame x-axis in the surface's tangent axes) at q, for holding
+        contacts in the next solve."""
         out = {}
         for c in contacts:
             frame = self.robot.contact_site(c.site).frame
             p, R = self._frame(frame, q)
-            out[c.site] = (p, float(R[:, 0] @ self.surfaces[c.surface].t2))
+            s = self.surfaces[c.surface]
+            out[c.site] = (p, np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2]))
         return out
 
     def initial_guess(self, built, q, forces=None) -> np.ndarray:
@@ -227,11 +229,23 @@ def _start_posture(robot, kin, stage: StageSpec) -> np.ndarray:
 
 def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 options: PlannerOptions | None = None, progress=None) -> Plan:
-    """Stances for every stage, transitions between them; stops at the first failure."""
+    """Stances for every stage, transitions between them; stops at the first failure. An
+    exception inside a solve also ends the chain as a partial plan (the postures before it kept).
+    ``progress(plan, posture)`` is called after every posture."""
     options = options or PlannerOptions()
     validate_stages(robot, environment, stages, options.workspace)
     planner = Planner(robot, kin, environment, options)
     plan = Plan(robot, environment, stages, options=options)
+    plan.planner = planner  # type: ignore[attr-defined]
+    try:
+        return _chain(plan, planner, robot, kin, stages, options, progress)
+    except Exception as exc:  # keep what was computed; report the failure
+        plan.status = "partial"
+        plan.failure = f"planning stopped after {len(plan.postures)} posture(s): {type(exc).__name__}: {exc}"
+        return plan
+
+
+def _chain(plan, planner, robot, kin, stages, options, progress) -> Plan:
     q = _start_posture(robot, kin, stages[0])
     prev_contacts: tuple[ContactSpec, ...] = ()
     prev_state: dict = {}
@@ -245,7 +259,7 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                                      {c.site: prev_state[c.site] for c in common}, q, q, tracking=False)
                 plan.postures.append(post)
                 if progress:
-                    progress(post)
+                    progress(plan, post)
                 if not post.solution.success:
                     return _fail(plan, post)
                 q = post.q
@@ -255,13 +269,12 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                              hint=stage.meta.get("base_hint"))
         plan.postures.append(post)
         if progress:
-            progress(post)
+            progress(plan, post)
         if not post.solution.success:
             return _fail(plan, post)
         q = post.q
         prev_contacts = stage.contacts
         prev_state = planner.contact_state(stage.contacts, q)
-    plan.planner = planner  # type: ignore[attr-defined]
     return plan
 
 

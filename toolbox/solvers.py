@@ -4,7 +4,7 @@
 | --- | --- |
 | ``ipopt`` | Ipopt (MUMPS) with the exact Hessian of the Lagrangian (default) |
 | ``ipopt-lbfgs`` | Ipopt with a limited-memory (L-BFGS) Hessian approximation, as in the paper |
-| ``sqpmethod`` | CasADi's SQP method with its qrqp QP solver |
+| ``sqpmethod`` | CasADi's SQP method (BFGS Hessian) with OSQP for the QPs |
 """
 from __future__ import annotations
 
@@ -20,7 +20,8 @@ from .errors import BackendNotFoundError
 __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage"]
 
 _IPOPT_COMMON = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
-                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000, "ipopt.linear_solver": "mumps"}
+                 "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000, "ipopt.linear_solver": "mumps",
+                 "ipopt.honor_original_bounds": "yes"}
 
 SOLVERS: dict[str, Callable[[], tuple[str, dict]]] = {}
 
@@ -32,13 +33,13 @@ def register_solver(name: str, factory: Callable[[], tuple[str, dict]]) -> None:
 
 register_solver("ipopt", lambda: ("ipopt", {**_IPOPT_COMMON, "ipopt.hessian_approximation": "exact"}))
 register_solver("ipopt-lbfgs", lambda: ("ipopt", {**_IPOPT_COMMON, "ipopt.hessian_approximation": "limited-memory",
-                                                  "ipopt.limited_memory_max_history": 20, "ipopt.max_iter": 3000}))
-register_solver("sqpmethod", lambda: ("sqpmethod", {"qpsol": "qrqp", "print_time": False, "print_header": False,
-                                                    "print_iteration": False, "max_iter": 300, "tol_pr": 1e-8,
-                                                    "tol_du": 1e-8, "qpsol_options": {"print_iter": False,
-                                                                                       "print_header": False,
-                                                                                       "error_on_fail": False},
-                                                    "error_on_fail": False}))
+                                                  "ipopt.limited_memory_max_history": 50, "ipopt.tol": 1e-6,
+                                                  "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 3000}))
+register_solver("sqpmethod", lambda: ("sqpmethod", {
+    "qpsol": "osqp", "hessian_approximation": "limited-memory", "max_iter": 500, "print_time": False,
+    "print_header": False, "print_iteration": False, "print_status": False, "error_on_fail": False,
+    "qpsol_options": {"osqp": {"verbose": False, "eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 50000,
+                               "polish": True}, "error_on_fail": False}}))
 
 
 def solver_options(name: str) -> tuple[str, dict]:
@@ -96,9 +97,11 @@ def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", nam
     stats = S.stats()
     x = np.array(res["x"]).ravel()
     costs, viol, rows = P.evaluate(x, p, built.functions["terms"])
-    worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > tolerance), key=lambda kv: -kv[1])
     max_v = max(viol.values(), default=0.0)
     ok = bool(stats.get("success", False)) and max_v <= tolerance
+    # the violated constraints; for a failed solve the most violated ones even below tolerance
+    worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > (tolerance if ok else 0.0)),
+                   key=lambda kv: -kv[1])
     parts = P.unpack(x)
     return StageSolution(
         name=name, solver=solver, status=str(stats.get("return_status", "unknown")), success=ok, x=x,

@@ -159,10 +159,16 @@ class StageBuilder:
                 prev = P.parameter(f"{pre}.previous_position", 3)
                 tol = P.parameter(f"{pre}.hold_tol", 1, 5e-4)
                 d = pc - prev
-                P.add_constraint(f"{pre}.held", ca.vertcat(ca.dot(t1, d), ca.dot(t2, d)) / tol, -1.0, 1.0)
+                P.add_constraint(f"{pre}.held", ca.vertcat(ca.dot(t1, d) - tol, ca.dot(t2, d) - tol,
+                                                           ca.dot(t1, d) + tol, ca.dot(t2, d) + tol),
+                                 [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
                 if site.kind == "surface":
-                    prev_yaw = P.parameter(f"{pre}.previous_yaw", 1)
-                    P.add_constraint(f"{pre}.held_yaw", (ca.dot(R[:, 0], t2) - prev_yaw) / tol, -1.0, 1.0)
+                    # the frame's x-axis in the surface plane: both components (one alone leaves
+                    # the mirror yaw free)
+                    prev_x = P.parameter(f"{pre}.previous_x_axis", 2)
+                    x_axis = ca.vertcat(ca.dot(R[:, 0], t1), ca.dot(R[:, 0], t2))
+                    P.add_constraint(f"{pre}.held_yaw", ca.vertcat(x_axis - prev_x - tol, x_axis - prev_x + tol),
+                                     [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
             else:
                 track += w * ca.sumsqr(pc - ref)
             if site.kind == "surface":

@@ -1,0 +1,223 @@
+"""The planner on the default scenario, checked with Pinocchio numerics (toolbox.statics), not
+with the NLP's own constraint values; plus solvers, chaining and bad input."""
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from toolbox.contacts import ContactSpec, StageSpec
+from toolbox.errors import BackendNotFoundError
+from toolbox.plan import PlannerOptions, PlanningError, plan_stages, soft_weights, validate_stages
+from toolbox.plan_io import read_plan_json
+from toolbox.solvers import solve_stage
+from toolbox.statics import check_posture, environment_from_plan
+
+from conftest import REPO
+
+SCENARIO = REPO / "scenarios" / "table_climb.yaml"
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    from toolbox.run import plan_scenario
+
+    out = tmp_path_factory.mktemp("plan")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, plan, paths = plan_scenario(SCENARIO, out)
+    return scenario, plan, paths, out
+
+
+def test_default_plan_is_complete(planned):
+    scenario, plan, paths, out = planned
+    assert plan.status == "complete", plan.failure
+    stances = [p for p in plan.postures if p.kind == "stance"]
+    transitions = [p for p in plan.postures if p.kind == "transition"]
+    assert len(stances) == len(scenario.stages) == 7 and len(transitions) == 6
+    # graphs are reused: fewer built problems than solves
+    assert plan.planner.builder.cache_size < len(plan.postures) + 2
+
+
+def test_every_posture_statically_feasible_by_pinocchio(planned):
+    scenario, plan, paths, out = planned
+    data = read_plan_json(paths["plan.json"])
+    env = environment_from_plan(data)
+    for post in data["postures"]:
+        m = check_posture(scenario.robot, env, post)
+        name = post["name"]
+        assert m["contact_distance_m"] < 1e-3 and m["outside_bounds_m"] <= 1e-6, (name, m)
+        assert m["force_residual"] < 1e-3 and m["moment_residual"] < 1e-3, (name, m)
+        assert m["friction_ratio"] <= 1.0 + 1e-6, (name, m)
+        assert m["joint_limit_excess_rad"] <= 1e-9, (name, m)
+        assert m["max_torque_ratio"] <= 1.0 + 1e-6, (name, m)
+        assert m["deepest_frame_m"] <= 1e-3, (name, m)
+
+
+def test_plan_json_format(planned):
+    scenario, plan, paths, out = planned
+    data = json.loads(paths["plan.json"].read_text())
+    assert data["format"] == "toolbox.plan/1" and data["status"] == "complete"
+    assert (out / data["robot"]["urdf"]).resolve() == scenario.robot.urdf_path
+    frames = set(scenario.robot.frame_names)
+    assert data["environment"]["boxes"][0]["name"] == "table" and len(data["environment"]["boxes"][0]["size"]) == 3
+    for post in data["postures"]:
+        assert post["kind"] in ("stance", "transition") and isinstance(post["stage"], int)
+        assert set(post["joints"]) == set(scenario.robot.joint_names)
+        assert len(post["base"]["quaternion"]) == 4 and abs(np.linalg.norm(post["base"]["quaternion"]) - 1) < 1e-9
+        assert post["solver"]["success"] is True and post["solver"]["name"] == "ipopt"
+        for c in post["contacts"]:
+            assert c["frame"] in frames and len(c["normal"]) == 3
+            for p in c["points"]:
+                assert p["frame"] in frames and len(p["position"]) == 3 and len(p["force"]) == 3
+
+
+def test_contacts_held_between_stages(planned):
+    scenario, plan, paths, out = planned
+    data = read_plan_json(paths["plan.json"])
+    posts = data["postures"]
+    for a, b in zip(posts, posts[1:]):
+        pa = {p["frame"]: np.array(p["position"]) for c in a["contacts"] for p in c["points"]}
+        for c in b["contacts"]:
+            if any(c["site"] == d["site"] and c["surface"] == d["surface"] for d in a["contacts"]):
+                for p in c["points"]:
+                    assert np.linalg.norm(np.array(p["position"]) - pa[p["frame"]]) < 1.5e-3, (a["name"], b["name"], p["frame"])
+    # a transition stands on the contacts common to the stances around it
+    for i, post in enumerate(posts):
+        if post["kind"] == "transition":
+            before = {c["site"] for c in posts[i - 1]["contacts"]}
+            after = {c["site"] for c in posts[i + 1]["contacts"]}
+            assert {c["site"] for c in post["contacts"]} == before & after
+
+
+def test_plan_mcap(planned):
+    from toolbox.mcap_json import iter_json_messages
+
+    scenario, plan, paths, out = planned
+    postures = list(iter_json_messages(paths["plan.mcap"], ["/plan/posture"]))
+    assert [m["name"] for _, _, m in postures] == [p.name for p in plan.postures]
+    tf = list(iter_json_messages(paths["plan.mcap"], ["/tf"]))
+    assert len(tf) == len(plan.postures) * len(scenario.robot.urdf.robot.links)
+    scene = list(iter_json_messages(paths["plan.mcap"], ["/scene"]))
+    assert all(m["entities"][0]["spheres"] for _, _, m in scene)
+
+
+def _stage_problem(planned, index):
+    scenario, plan, paths, out = planned
+    planner = plan.planner
+    post, prev = plan.postures[index], plan.postures[index - 1]
+    held = set()
+    if post.kind == "transition":
+        held = {c.site for c in post.contacts}
+    else:
+        held = {c.site for c in post.contacts if any(c.site == d.site for d in prev.contacts)}
+    built = planner.builder.get(planner.structure(post.contacts, held))
+    return planner, built, post, prev
+
+
+def test_lbfgs_reaches_the_exact_hessian_cost(planned):
+    planner, built, post, prev = _stage_problem(planned, 1)  # transition0_1
+    x0 = planner.initial_guess(built, prev.q)
+    exact = solve_stage(built, post.solution.parameters, x0, "ipopt")
+    lbfgs = solve_stage(built, post.solution.parameters, x0, "ipopt-lbfgs")
+    assert exact.success and lbfgs.success
+    assert abs(lbfgs.cost - exact.cost) <= 1e-4 * abs(exact.cost)
+
+
+def test_sqpmethod_and_lbfgs_agree_on_stage0(planned):
+    from toolbox.plan import _start_posture
+
+    scenario, plan, paths, out = planned
+    planner = plan.planner
+    stage = scenario.stages[0]
+    q0 = _start_posture(scenario.robot, None, stage)
+    built = planner.builder.get(planner.structure(stage.contacts, set()))
+    p = planner.parameters(built, stage.contacts, {}, q0)
+    sqp = solve_stage(built, p, planner.initial_guess(built, q0), "sqpmethod")
+    lbfgs = solve_stage(built, p, planner.initial_guess(built, q0), "ipopt-lbfgs")
+    assert sqp.success and sqp.max_violation < 1e-6 and lbfgs.success
+    assert sqp.cost == pytest.approx(lbfgs.cost, rel=1e-4)
+
+
+def test_warm_start_needs_fewer_iterations(planned):
+    planner, built, post, prev = _stage_problem(planned, 1)
+    p = post.solution.parameters
+    cold = solve_stage(built, p, planner.initial_guess(built, prev.q), "ipopt")
+    warm = solve_stage(built, p, planner.initial_guess(built, post.q, post.solution.forces), "ipopt")
+    assert warm.success and warm.iterations < cold.iterations
+
+
+def test_terms_are_named_and_reported(planned):
+    scenario, plan, paths, out = planned
+    sol = plan.postures[4].solution  # stage2: wrists and elbows on the table
+    assert set(sol.term_costs) == {"stability", "tracking", "posture", "force"}
+    names = set(sol.violations)
+    for n in ("static_equilibrium", "torque_limits", "friction.l_hand", "contact.l_elbow.on_surface",
+              "contact.l_hand.flat", "collision.table", "collision.floor", "self_collision", "quaternion_norm"):
+        assert n in names, n
+    assert sol.stability_cost == pytest.approx(np.sqrt(sol.term_costs["stability"]))
+
+
+def test_soft_weights_by_precedence(robot):
+    w = soft_weights(robot, ["l_hand", "l_elbow", "r_hand", "l_foot", "l_knee"])
+    assert w == {"l_hand": 0.1, "l_elbow": 1.0, "r_hand": 1.0, "l_foot": 0.1, "l_knee": 1.0}
+
+
+def test_bad_references_rejected_before_building(robot):
+    from toolbox.environment import Box, Environment
+
+    env = Environment(0.0, 0.5, [Box("table", [0.5, 0, 0.1], [0.4, 0.8, 0.2])])
+    nan = [StageSpec(0, (ContactSpec("l_foot", "floor", np.array([np.nan, 0.0, 0.0])),))]
+    with pytest.raises(PlanningError, match=r"stage 0 \(\) contact 'l_foot': reference \[nan, 0.0, 0.0\] is not 3 finite"):
+        validate_stages(robot, env, nan)
+    far = [StageSpec(0, (ContactSpec("r_hand", "table", np.array([9.0, 0.0, 0.2])),), name="reach")]
+    with pytest.raises(PlanningError, match=r"stage 0 \(reach\) contact 'r_hand': reference .* outside the 3.0 m workspace"):
+        validate_stages(robot, env, far)
+    with pytest.raises(PlanningError, match="unknown surface 'tabel'"):
+        validate_stages(robot, env, [StageSpec(0, (ContactSpec("l_foot", "tabel"),))])
+    with pytest.raises(PlanningError, match="has no contacts"):
+        validate_stages(robot, env, [StageSpec(0, ())])
+    with pytest.raises(BackendNotFoundError, match="unknown backend 'ipopt-exact'.*ipopt-lbfgs"):
+        from toolbox.solvers import solver_options
+
+        solver_options("ipopt-exact")
+
+
+def test_infeasible_stage_gives_partial_plan(robot, tmp_path):
+    from toolbox.environment import Box, Environment
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan_io import write_plan_json
+
+    env = Environment(0.0, 0.5, [Box("table", [0.6, 0, 0.1], [0.4, 0.8, 0.2])])
+    feet = (ContactSpec("l_foot", "floor", np.array([0.0, 0.08, 0.0])), ContactSpec("r_foot", "floor", np.array([0.0, -0.08, 0.0])))
+    # the underside of a table standing on the floor cannot be reached
+    stages = [StageSpec(0, feet, name="stand"),
+              StageSpec(1, feet + (ContactSpec("l_hand", "table.bottom"),), name="under_table")]
+    plan = plan_stages(robot, SymbolicKinematics(robot.model), env, stages, PlannerOptions(transitions=False))
+    assert plan.status == "partial" and len(plan.postures) == 2
+    assert plan.postures[0].solution.success and not plan.postures[1].solution.success
+    assert "stance 'under_table' (stage 1) failed" in plan.failure and "worst-violated constraints:" in plan.failure
+    path = write_plan_json(plan, tmp_path)
+    data = read_plan_json(path)
+    assert data["status"] == "partial" and data["postures"][0]["solver"]["success"] is True
+    assert data["postures"][1]["solver"]["success"] is False and data["postures"][1]["solver"]["worst_constraints"]
+
+
+def test_problem_builds_without_solver(planned):
+    import casadi as ca
+
+    scenario, plan, paths, out = planned
+    planner, built, post, prev = _stage_problem(planned, 2)
+    nlp = built.problem.nlp_dict()
+    assert set(nlp) == {"x", "p", "f", "g"} and nlp["x"].numel() == built.problem.nx
+    f = ca.Function("f", [nlp["x"], nlp["p"]], [nlp["f"]])
+    assert float(f(post.solution.x, post.solution.parameters)) == pytest.approx(post.solution.cost, rel=1e-9)
+
+
+def test_cli_plan(tmp_path, capsys):
+    from toolbox.cli import main
+
+    assert main(["plan", str(SCENARIO), "--out", str(tmp_path), "--solver", "nope"]) == 2
+    assert "unknown backend 'nope'" in capsys.readouterr().err

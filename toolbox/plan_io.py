@@ -1,0 +1,167 @@
+"""plan.json (format "toolbox.plan/1") and plan.mcap. See docs/plan-format.md.
+
+Positions, CoM and contact points are recomputed with Pinocchio's numerics from q, so the file
+does not repeat the NLP's own view of itself.
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ToolboxError
+from .kinematics.floating_base import joint_dict
+
+__all__ = ["FORMAT", "plan_to_dict", "write_plan_json", "read_plan_json", "write_plan_mcap", "posture_q"]
+
+FORMAT = "toolbox.plan/1"
+
+
+def _f(x) -> list:
+    return [float(v) for v in np.asarray(x).ravel()]
+
+
+def plan_to_dict(plan, out_dir: Path | str) -> dict:
+    import pinocchio as pin
+
+    robot, env = plan.robot, plan.environment
+    model = robot.model
+    data = model.createData()
+    surfaces = env.surfaces()
+    postures = []
+    for post in plan.postures:
+        sol = post.solution
+        q = sol.q
+        pin.framesForwardKinematics(model, data, q)
+        quat = q[3:7] / np.linalg.norm(q[3:7])
+        contacts = []
+        k = 0
+        for c in post.contacts:
+            site = robot.contact_site(c.site)
+            pts = []
+            for frame in site.force_frames:
+                pts.append({"frame": frame, "position": _f(data.oMf[robot.frame_id(frame)].translation),
+                            "force": _f(sol.forces[k])})
+                k += 1
+            entry = {"frame": site.frame, "site": c.site, "surface": c.surface,
+                     "normal": _f(surfaces[c.surface].normal), "points": pts}
+            if c.reference is not None:
+                entry["reference"] = _f(c.reference)
+            contacts.append(entry)
+        postures.append({
+            "name": post.name, "kind": post.kind, "stage": int(post.stage),
+            "base": {"position": _f(q[:3]), "quaternion": _f(quat)},
+            "joints": joint_dict(model, q),
+            "contacts": contacts,
+            "com": _f(pin.centerOfMass(model, data, q)),
+            "stability_cost": sol.stability_cost,
+            "solver": {"name": sol.solver, "status": sol.status, "success": bool(sol.success),
+                       "iterations": int(sol.iterations), "time_s": float(sol.time_s),
+                       "cost": float(sol.cost), "max_violation": float(sol.max_violation),
+                       "worst_constraints": [[n, float(v)] for n, v in sol.worst]},
+            "terms": {n: float(v) for n, v in sol.term_costs.items()},
+        })
+    out_dir = Path(out_dir).resolve()
+    urdf = os.path.relpath(robot.urdf_path, out_dir)
+    env_d = env.to_dict()
+    return {"format": FORMAT, "status": plan.status, "failure": plan.failure,
+            "robot": {"name": robot.name, "urdf": urdf, "mass": robot.total_mass},
+            "environment": {"floor_z": env_d["floor_z"], "friction": env_d["friction"], "boxes": env_d["boxes"]},
+            "stages": [{"index": s.index, "name": s.name, "contacts": [c.to_dict() for c in s.contacts]}
+                       for s in plan.stages],
+            "postures": postures}
+
+
+def write_plan_json(plan, out_dir: Path | str) -> Path:
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "plan.json"
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(plan_to_dict(plan, out_dir), indent=1))
+    tmp.replace(path)
+    return path
+
+
+def read_plan_json(path: Path | str) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise ToolboxError(f"{path}: plan file not found")
+    try:
+        plan = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ToolboxError(f"{path}: not valid JSON: {exc}") from None
+    if plan.get("format") != FORMAT:
+        raise ToolboxError(f"{path}: key 'format': expected '{FORMAT}', got {plan.get('format')!r}")
+    for key in ("status", "robot", "environment", "postures"):
+        if key not in plan:
+            raise ToolboxError(f"{path}: key '{key}' missing")
+    plan["_path"] = str(path)
+    return plan
+
+
+def posture_q(model, posture: dict) -> np.ndarray:
+    """Pinocchio q of a plan.json posture."""
+    from .kinematics.floating_base import to_pinocchio_q
+
+    return to_pinocchio_q(model, posture["base"]["position"], posture["base"]["quaternion"], posture["joints"])
+
+
+def write_plan_mcap(plan_dict: dict, robot, out_dir: Path | str, seconds_per_posture: float = 1.0) -> Path:
+    """plan.mcap: per posture, ``/tf`` foxglove.FrameTransform (world -> every link), ``/scene``
+    foxglove.SceneUpdate (collision primitives, obstacles, contact forces as arrows) and
+    ``/plan/posture`` (the plan.json posture)."""
+    import pinocchio as pin
+
+    from .collision import collision_model
+    from .mcap_json import JsonMcapWriter, time_dict
+
+    spheres, boxes = collision_model(robot)
+    model = robot.model
+    data = model.createData()
+    links = [link.name for link in robot.urdf.robot.links]
+    path = Path(out_dir) / "plan.mcap"
+    with JsonMcapWriter(path) as w:
+        w.metadata("plan", {"format": plan_dict["format"], "status": plan_dict["status"],
+                            "robot": plan_dict["robot"], "environment": plan_dict["environment"]})
+        for i, post in enumerate(plan_dict["postures"]):
+            t = i * seconds_per_posture
+            q = posture_q(model, post)
+            pin.framesForwardKinematics(model, data, q)
+            for link in links:
+                M = data.oMf[robot.frame_id(link)]
+                qx = pin.Quaternion(M.rotation)
+                w.write("/tf", "foxglove.FrameTransform", t, {
+                    "timestamp": time_dict(t), "parent_frame_id": "world", "child_frame_id": link,
+                    "translation": dict(zip("xyz", _f(M.translation))),
+                    "rotation": {"x": float(qx.x), "y": float(qx.y), "z": float(qx.z), "w": float(qx.w)}})
+            ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+            sph = []
+            for s in spheres:
+                M = data.oMf[robot.frame_id(s.link)]
+                c = M.rotation @ s.center + M.translation
+                sph.append({"pose": {"position": dict(zip("xyz", _f(c))), "orientation": ident},
+                            "size": dict(zip("xyz", [2 * s.radius] * 3)), "color": {"r": 0.3, "g": 0.5, "b": 0.9, "a": 0.8}})
+            cubes = [{"pose": {"position": dict(zip("xyz", b["center"])), "orientation": ident},
+                      "size": dict(zip("xyz", b["size"])), "color": {"r": 0.8, "g": 0.6, "b": 0.4, "a": 0.6}}
+                     for b in plan_dict["environment"]["boxes"]]
+            arrows = []
+            for c in post["contacts"]:
+                for p in c["points"]:
+                    f = np.asarray(p["force"])
+                    n = np.linalg.norm(f)
+                    if n < 1e-6:
+                        continue
+                    # foxglove arrows point along +x of their pose: rotate +x onto f
+                    qa = pin.Quaternion.FromTwoVectors(np.array([1.0, 0.0, 0.0]), f / n)
+                    arrows.append({"pose": {"position": dict(zip("xyz", p["position"])),
+                                            "orientation": {"x": qa.x, "y": qa.y, "z": qa.z, "w": qa.w}},
+                                   "shaft_length": float(0.002 * n), "shaft_diameter": 0.005,
+                                   "head_length": 0.01, "head_diameter": 0.01, "color": {"r": 1, "g": 0, "b": 0, "a": 1}})
+            w.write("/scene", "foxglove.SceneUpdate", t, {"deletions": [], "entities": [{
+                "timestamp": time_dict(t), "frame_id": "world", "id": "robot", "lifetime": {"sec": 0, "nsec": 0},
+                "frame_locked": False, "metadata": [{"key": "posture", "value": post["name"]}],
+                "spheres": sph, "cubes": cubes, "arrows": arrows}]})
+            w.write("/plan/posture", "toolbox.Posture", t, post, {"title": "toolbox.Posture", "type": "object"})
+    return path

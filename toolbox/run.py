@@ -1,0 +1,45 @@
+"""Library entry points behind the CLI: plan a scenario and write its outputs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+__all__ = ["plan_scenario", "format_summary"]
+
+
+def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progress=None, overrides=None):
+    """Load a scenario, plan every stage, write DIR/plan.json (rewritten after every posture,
+    so a late failure keeps what was computed) and DIR/plan.mcap. Returns (scenario, plan, paths)."""
+    from .kinematics import SymbolicKinematics
+    from .plan import plan_stages
+    from .plan_io import plan_to_dict, write_plan_json, write_plan_mcap
+    from .scenario import load_scenario
+
+    scenario = load_scenario(scenario_path, overrides)
+    if solver:
+        from .solvers import solver_options
+
+        solver_options(solver)  # an unknown name fails here, listing the solvers
+        scenario.options.solver = solver
+    out = Path(out_dir) if out_dir else scenario.output_dir
+    out.mkdir(parents=True, exist_ok=True)
+    kin = SymbolicKinematics(scenario.robot.model)
+
+    def on_posture(plan, post):
+        write_plan_json(plan, out)
+        if progress:
+            progress(post)
+
+    plan = plan_stages(scenario.robot, kin, scenario.environment, scenario.stages, scenario.options, on_posture)
+    paths = {"plan.json": write_plan_json(plan, out)}
+    paths["plan.mcap"] = write_plan_mcap(plan_to_dict(plan, out), scenario.robot, out)
+    return scenario, plan, paths
+
+
+def format_summary(plan) -> str:
+    lines = [f"{'posture':18s} {'kind':10s} {'status':30s} {'ok':3s} {'iter':>5s} {'ms':>8s} {'stability [m]':>13s}"]
+    for p in plan.postures:
+        s = p.solution
+        lines.append(f"{p.name:18s} {p.kind:10s} {s.status[:30]:30s} {'yes' if s.success else 'NO':3s} "
+                     f"{s.iterations:5d} {1e3 * s.time_s:8.1f} {s.stability_cost:13.4f}")
+    lines.append(f"plan {plan.status}: {len(plan.postures)} postures" + (f"; {plan.failure}" if plan.failure else ""))
+    return "\n".join(lines)

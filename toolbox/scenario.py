@@ -1,0 +1,252 @@
+"""Scenario files: load and validate, then build the robot, environment, stages and options.
+
+A scenario is YAML; every key is checked against :data:`SCHEMA` (unknown keys are rejected, so
+typos are caught) and errors name the file, the key path, and what was expected. Paths are
+relative to the scenario file. See docs/scenarios.md for every key and its default.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .contacts import ContactSpec, StageSpec
+from .environment import Box, Environment
+from .errors import ToolboxError
+from .plan import PlannerOptions
+
+__all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA"]
+
+
+class ScenarioError(ToolboxError):
+    def __init__(self, path, key: str, reason: str, line: int | None = None):
+        self.path, self.key, self.reason, self.line = Path(path), key, reason, line
+        where = f":{line}" if line else ""
+        super().__init__(f"{self.path}{where}: {key}: {reason}")
+
+
+_NUM = (int, float)
+# key -> (types, default, doc) or a nested dict
+SCHEMA: dict[str, Any] = {
+    "name": ((str,), "scenario", "a name for reports"),
+    "robot": ((str,), "../robots/coman", "robot folder or robot.yaml"),
+    "demonstration": {
+        "file": ((str, type(None)), None, "MCAP / Motive CSV / C3D recording"),
+        "events": ((str, type(None)), None, "tags YAML overriding the recording's tags"),
+        "meta": ((str, type(None)), None, "side file for CSV/C3D (default <name>.demo.yaml)"),
+    },
+    "stages": ((list, type(None)), None, "explicit stages instead of a demonstration: "
+                                         "[{name, contacts: [{site, surface, reference: [x, y, z] | null}]}]"),
+    "environment": {
+        "floor_z": (_NUM, 0.0, "floor height [m]"),
+        "friction": (_NUM, 0.5, "friction coefficient of the floor and (by default) the table"),
+        "table": {
+            "height": (_NUM + (str,), 0.22, "table height [m], or 'scaled' (the demonstration's, scaled)"),
+            "front_x": (_NUM, 0.25, "x of the table's front face [m]"),
+            "depth": (_NUM + (str,), "scaled", "depth along x [m] or 'scaled'"),
+            "width": (_NUM + (str,), "scaled", "width along y [m] or 'scaled'"),
+            "friction": (_NUM + (type(None),), None, "friction of the table (default: environment.friction)"),
+        },
+    },
+    "planner": {
+        "solver": ((str,), "ipopt", "ipopt | ipopt-lbfgs | sqpmethod"),
+        "transitions": ((bool,), True, "solve transition postures between stances"),
+        "margin": (_NUM, 0.01, "force points kept this far inside surface bounds [m]"),
+        "weights": {
+            "stability": (_NUM, 1.0, "weight of the paper's stability cost"),
+            "tracking": (_NUM, 10.0, "weight of reference tracking"),
+            "posture": (_NUM, 0.01, "weight of posture regularisation"),
+            "force": (_NUM, 0.01, "weight of force regularisation"),
+        },
+        "soft_weight_low": (_NUM, 0.1, "tracking weight of the lower-precedence contact of a chain"),
+        "torque_limits": ((dict,), {}, "joint -> torque limit [N m] overriding robot.yaml"),
+        "collision": ((bool,), True, "keep collision primitives out of obstacles"),
+        "self_collision": ((bool,), True, "keep limbs apart"),
+    },
+    "outputs": {
+        "directory": ((str,), "out", "output folder (relative to the scenario)"),
+        "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
+    },
+}
+
+
+def _line_of(node, key):
+    return None
+
+
+def _validate(path, data, schema, prefix="") -> dict:
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ScenarioError(path, prefix or "<top level>", f"expected a mapping, got {type(data).__name__}")
+    unknown = sorted(set(data) - set(schema))
+    if unknown:
+        key = f"{prefix}{unknown[0]}"
+        import difflib
+
+        close = difflib.get_close_matches(unknown[0], list(schema), n=1)
+        hint = f" (did you mean '{prefix}{close[0]}'?)" if close else ""
+        raise ScenarioError(path, key, f"unknown key{hint}; valid keys here: {', '.join(schema)}")
+    out = {}
+    for key, spec in schema.items():
+        if isinstance(spec, dict):
+            out[key] = _validate(path, data.get(key), spec, f"{prefix}{key}.")
+            continue
+        types, default, _doc = spec
+        value = data.get(key, default)
+        if isinstance(value, bool) and bool not in types:
+            raise ScenarioError(path, f"{prefix}{key}", f"expected {'/'.join(t.__name__ for t in types)}, got {value!r}")
+        if not isinstance(value, types):
+            raise ScenarioError(path, f"{prefix}{key}",
+                                f"expected {'/'.join(t.__name__ for t in types)}, got {type(value).__name__} {value!r}")
+        out[key] = value
+    return out
+
+
+@dataclass
+class Scenario:
+    path: Path
+    config: dict
+    robot: Any
+    environment: Environment
+    stages: list[StageSpec]
+    options: PlannerOptions
+    demo: Any = None
+
+    @property
+    def output_dir(self) -> Path:
+        return (self.path.parent / self.config["outputs"]["directory"]).resolve()
+
+
+def load_config(path: Path | str) -> dict:
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(path, "file", "scenario file not found")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise ScenarioError(path, "YAML", f"does not parse: {getattr(exc, 'problem', exc)}",
+                            mark.line + 1 if mark else None) from None
+    return _validate(path, data, SCHEMA)
+
+
+def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
+    """Load, validate and build everything the planner needs (no NLP is built here)."""
+    from .errors import DemonstrationError, ModelFileError, RobotConfigError
+    from .robot import Robot
+
+    path = Path(path).resolve()
+    cfg = load_config(path)
+    for key, value in (overrides or {}).items():
+        node = cfg
+        parts = key.split(".")
+        for p in parts[:-1]:
+            if p not in node or not isinstance(node[p], dict):
+                raise ScenarioError(path, key, "override names no key of the schema")
+            node = node[p]
+        if parts[-1] not in node:
+            raise ScenarioError(path, key, "override names no key of the schema")
+        node[parts[-1]] = value
+    base = path.parent
+    try:
+        robot = Robot.load(base / cfg["robot"])
+    except (ModelFileError, RobotConfigError) as exc:
+        raise ScenarioError(path, "robot", str(exc)) from None
+    demo = None
+    dcfg = cfg["demonstration"]
+    if cfg["stages"] is None and not dcfg["file"]:
+        raise ScenarioError(path, "demonstration.file", "give a demonstration file or an explicit 'stages' list")
+    if cfg["stages"] is not None and dcfg["file"]:
+        raise ScenarioError(path, "stages", "give either 'stages' or 'demonstration.file', not both")
+    env_cfg = cfg["environment"]
+    t = env_cfg["table"]
+    if dcfg["file"]:
+        from .demo.io import load_demonstration
+        from .demo.retarget import retarget, robot_scale, scaled_table
+        from .demo.stages import extract_stages
+
+        try:
+            demo = load_demonstration(base / dcfg["file"], meta=base / dcfg["meta"] if dcfg["meta"] else None,
+                                      events=base / dcfg["events"] if dcfg["events"] else None)
+        except DemonstrationError as exc:
+            raise ScenarioError(path, "demonstration.file", str(exc)) from None
+        scale = robot_scale(demo, robot)
+        table = scaled_table(demo, scale, float(t["front_x"]))
+        size = table.size.copy()
+    else:
+        size = np.array([0.45, 0.8, 0.22])
+    for i, k in enumerate(("depth", "width", "height")):
+        v = t[k]
+        if isinstance(v, str):
+            if v != "scaled":
+                raise ScenarioError(path, f"environment.table.{k}", f"expected a number [m] or 'scaled', got {v!r}")
+            if demo is None:
+                raise ScenarioError(path, f"environment.table.{k}", "'scaled' needs a demonstration")
+        else:
+            if v <= 0:
+                raise ScenarioError(path, f"environment.table.{k}", f"expected a positive length [m], got {v}")
+            size[i] = float(v)
+    fr = float(env_cfg["friction"])
+    if fr <= 0:
+        raise ScenarioError(path, "environment.friction", f"expected a positive friction coefficient, got {fr}")
+    box = Box("table", [float(t["front_x"]) + size[0] / 2, 0.0, float(env_cfg["floor_z"]) + size[2] / 2], size,
+              float(t["friction"]) if t["friction"] is not None else fr)
+    env = Environment(float(env_cfg["floor_z"]), fr, [box])
+    if demo is not None:
+        stages = retarget(demo, extract_stages(demo), robot, env)
+    else:
+        stages = _explicit_stages(path, cfg["stages"], robot, env)
+    p = cfg["planner"]
+    from .solvers import SOLVERS
+
+    if p["solver"] not in SOLVERS:
+        raise ScenarioError(path, "planner.solver", f"unknown solver '{p['solver']}'; solvers: {', '.join(SOLVERS)}")
+    for j in p["torque_limits"]:
+        if j not in robot.torque_limits:
+            raise ScenarioError(path, f"planner.torque_limits.{j}", f"unknown joint; joints: {', '.join(robot.joint_names)}")
+    w = p["weights"]
+    options = PlannerOptions(solver=p["solver"], w_stability=w["stability"], w_tracking=w["tracking"],
+                             w_posture=w["posture"], w_force=w["force"], margin=p["margin"],
+                             transitions=p["transitions"], collision=p["collision"], self_collision=p["self_collision"],
+                             soft_weight_low=p["soft_weight_low"], torque_limits=dict(p["torque_limits"]))
+    return Scenario(path, cfg, robot, env, stages, options, demo)
+
+
+def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
+    out = []
+    surfaces = env.surfaces()
+    for i, st in enumerate(items):
+        key = f"stages[{i}]"
+        if not isinstance(st, dict) or "contacts" not in st:
+            raise ScenarioError(path, key, "expected {name, contacts: [...]}")
+        extra = set(st) - {"name", "contacts"}
+        if extra:
+            raise ScenarioError(path, f"{key}.{sorted(extra)[0]}", "unknown key; valid keys: name, contacts")
+        if not st["contacts"]:
+            raise ScenarioError(path, f"{key}.contacts", "a stage needs at least one contact")
+        contacts = []
+        for j, c in enumerate(st["contacts"]):
+            ck = f"{key}.contacts[{j}]"
+            if not isinstance(c, dict) or "site" not in c or "surface" not in c:
+                raise ScenarioError(path, ck, "expected {site, surface, reference}")
+            if c["site"] not in robot.contact_sites:
+                raise ScenarioError(path, f"{ck}.site", f"unknown contact site '{c['site']}'; sites: "
+                                                        f"{', '.join(robot.contact_sites)}")
+            if c["surface"] not in surfaces:
+                raise ScenarioError(path, f"{ck}.surface", f"unknown surface '{c['surface']}'; surfaces: "
+                                                           f"{', '.join(surfaces)}")
+            ref = c.get("reference")
+            if ref is not None:
+                try:
+                    ref = np.asarray(ref, float).reshape(3)
+                except (TypeError, ValueError):
+                    raise ScenarioError(path, f"{ck}.reference", f"expected [x, y, z] in metres, got {ref!r}") from None
+            contacts.append(ContactSpec(c["site"], c["surface"], ref))
+        prev = {c.site for c in out[-1].contacts} if out else set()
+        out.append(StageSpec(i, tuple(contacts), tuple(c.site for c in contacts if c.site not in prev),
+                             name=str(st.get("name", f"stage{i}"))))
+    return out

@@ -1,0 +1,81 @@
+"""Independent static check of a plan.json posture with Pinocchio numerics.
+
+Nothing here uses the NLP's graphs: positions, Jacobians, CoM and gravity torques come from
+Pinocchio's algorithms, forces from the file.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .environment import Box, Environment
+from .plan_io import posture_q
+
+__all__ = ["check_posture", "environment_from_plan"]
+
+
+def environment_from_plan(plan: dict) -> Environment:
+    e = plan["environment"]
+    fr = float(e.get("friction", 0.5))
+    return Environment(float(e.get("floor_z", 0.0)), fr,
+                       [Box(b["name"], b["center"], b["size"], float(b.get("friction", fr))) for b in e.get("boxes", [])])
+
+
+def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:
+    """Metrics of one posture: contact distance to its surface [m], force and moment balance
+    residual / body weight, worst friction-cone ratio |f_t| / (mu f_n), joint limit excess [rad],
+    worst |tau| / tau_max, deepest robot frame inside a box [m]."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    q = posture_q(model, posture)
+    pin.framesForwardKinematics(model, data, q)
+    pin.computeJointJacobians(model, data, q)
+    com = pin.centerOfMass(model, data, q)
+    weight = robot.total_mass * np.linalg.norm(model.gravity.linear)
+    surfaces = env.surfaces()
+    tau = pin.computeGeneralizedGravity(model, data, q).copy()
+    force_sum = robot.total_mass * model.gravity.linear.copy()
+    moment = np.zeros(3)
+    on_surface, outside_bounds, cone = 0.0, 0.0, 0.0
+    for c in posture["contacts"]:
+        s = surfaces[c["surface"]]
+        for p in c["points"]:
+            fid = robot.frame_id(p["frame"])
+            x = data.oMf[fid].translation
+            f = np.asarray(p["force"], float)
+            u, v, h = s.local(x)
+            on_surface = max(on_surface, abs(h))
+            outside_bounds = max(outside_bounds, abs(u) - s.half_extent[0], abs(v) - s.half_extent[1])
+            fn = f @ s.normal
+            ft = np.linalg.norm(f - fn * s.normal)
+            cone = max(cone, np.inf if fn < -1e-9 else (ft / (s.friction * fn) if fn > 1e-9 else (0.0 if ft < 1e-9 else np.inf)))
+            force_sum += f
+            moment += np.cross(x - com, f)
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            tau -= J.T @ f
+    limits = dict(robot.torque_limits)
+    limits.update(torque_limits or {})
+    ratios = [abs(tau[model.joints[model.getJointId(j)].idx_v]) / limits[j] for j in robot.joint_names]
+    lo, hi = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    limit_excess = float(max(np.max(lo - q[7:]), np.max(q[7:] - hi), 0.0))
+    depth = 0.0
+    worst_frame = ""
+    for i, fr in enumerate(model.frames):
+        if i == 0:
+            continue
+        x = data.oMf[i].translation
+        for b in env.boxes:
+            d = b.signed_distance(x)
+            if -d > depth:
+                depth, worst_frame = -d, fr.name
+        if env.floor_z - x[2] > depth:
+            depth, worst_frame = env.floor_z - x[2], fr.name
+    return {
+        "contact_distance_m": float(on_surface), "outside_bounds_m": float(max(outside_bounds, 0.0)),
+        "force_residual": float(np.linalg.norm(force_sum) / weight),
+        "moment_residual": float(np.linalg.norm(moment) / weight),
+        "base_wrench_residual": float(np.linalg.norm(tau[:6]) / weight),
+        "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
+        "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
+    }
