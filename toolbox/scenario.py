@@ -18,7 +18,7 @@ from .environment import Box, Environment
 from .errors import ToolboxError
 from .plan import PlannerOptions
 
-__all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA"]
+__all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA", "schema_markdown"]
 
 
 class ScenarioError(ToolboxError):
@@ -44,10 +44,11 @@ SCHEMA: dict[str, Any] = {
         "floor_z": (_NUM, 0.0, "floor height [m]"),
         "friction": (_NUM, 0.5, "friction coefficient of the floor and (by default) the table"),
         "table": {
-            "height": (_NUM + (str,), 0.22, "table height [m], or 'scaled' (the demonstration's, scaled)"),
+            "height": (_NUM + (str,), 0.22, "table height [m], or 'scaled' (the demonstration's, scaled; "
+                                            "without a demonstration 0.22 m)"),
             "front_x": (_NUM, 0.25, "x of the table's front face [m]"),
-            "depth": (_NUM + (str,), "scaled", "depth along x [m] or 'scaled'"),
-            "width": (_NUM + (str,), "scaled", "width along y [m] or 'scaled'"),
+            "depth": (_NUM + (str,), "scaled", "depth along x [m] or 'scaled' (without a demonstration 0.45 m)"),
+            "width": (_NUM + (str,), "scaled", "width along y [m] or 'scaled' (without a demonstration 0.8 m)"),
             "friction": (_NUM + (type(None),), None, "friction of the table (default: environment.friction)"),
         },
     },
@@ -71,10 +72,6 @@ SCHEMA: dict[str, Any] = {
         "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
     },
 }
-
-
-def _line_of(node, key):
-    return None
 
 
 def _validate(path, data, schema, prefix="") -> dict:
@@ -184,8 +181,6 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         if isinstance(v, str):
             if v != "scaled":
                 raise ScenarioError(path, f"environment.table.{k}", f"expected a number [m] or 'scaled', got {v!r}")
-            if demo is None:
-                raise ScenarioError(path, f"environment.table.{k}", "'scaled' needs a demonstration")
         else:
             if v <= 0:
                 raise ScenarioError(path, f"environment.table.{k}", f"expected a positive length [m], got {v}")
@@ -250,3 +245,21 @@ def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
         out.append(StageSpec(i, tuple(contacts), tuple(c.site for c in contacts if c.site not in prev),
                              name=str(st.get("name", f"stage{i}"))))
     return out
+
+
+def schema_markdown() -> str:
+    """docs/scenarios.md's key reference, generated from :data:`SCHEMA` (a test keeps it current)."""
+    rows = ["| key | type | default | meaning |", "| --- | --- | --- | --- |"]
+
+    def walk(schema, prefix):
+        for key, spec in schema.items():
+            if isinstance(spec, dict):
+                walk(spec, f"{prefix}{key}.")
+                continue
+            types, default, doc = spec
+            tnames = "/".join(sorted({"number" if t in (int, float) else ("null" if t is type(None) else t.__name__)
+                                      for t in types}))
+            rows.append(f"| `{prefix}{key}` | {tnames} | `{default!r}` | {doc} |")
+
+    walk(SCHEMA, "")
+    return "\n".join(rows) + "\n"

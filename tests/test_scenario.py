@@ -1,0 +1,52 @@
+import pytest
+
+from toolbox.scenario import ScenarioError, load_config, load_scenario, schema_markdown
+
+from conftest import REPO
+
+
+def test_docs_key_reference_is_current():
+    text = (REPO / "docs" / "scenarios.md").read_text()
+    assert text.endswith(schema_markdown()), "regenerate docs/scenarios.md from toolbox.scenario.schema_markdown()"
+
+
+def test_every_scenario_validates():
+    files = sorted((REPO / "scenarios").glob("*.yaml"))
+    assert files
+    for f in files:
+        load_config(f)
+
+
+def test_default_scenario_loads():
+    sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
+    assert len(sc.stages) == 7 and sc.environment.box("table").size[2] == pytest.approx(0.22)
+    assert {c.site for c in sc.stages[2].contacts} == {"l_foot", "r_foot", "l_hand", "r_hand", "l_elbow", "r_elbow"}
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "s.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_bad_scenarios(tmp_path):
+    with pytest.raises(ScenarioError, match=r"s.yaml: planner.solvr: unknown key \(did you mean 'planner.solver'\?\)"):
+        load_config(_write(tmp_path, "planner: {solvr: ipopt}\n"))
+    with pytest.raises(ScenarioError, match=r"s.yaml:3: YAML: does not parse: expected .,. or .\]."):
+        load_config(_write(tmp_path, "planner:\n  solver: [ipopt\n"))
+    with pytest.raises(ScenarioError, match=r"environment.friction: expected int/float, got str 'high'"):
+        load_config(_write(tmp_path, "environment: {friction: high}\n"))
+    with pytest.raises(ScenarioError, match="scenario file not found"):
+        load_config(tmp_path / "none.yaml")
+    p = _write(tmp_path, f"robot: {REPO / 'robots' / 'coman'}\nstages:\n  - contacts: [{{site: l_fot, surface: floor}}]\n")
+    with pytest.raises(ScenarioError, match=r"stages\[0\].contacts\[0\].site: unknown contact site 'l_fot'"):
+        load_scenario(p)
+    p = _write(tmp_path, f"robot: {REPO / 'robots' / 'coman'}\nstages:\n  - contacts: []\n")
+    with pytest.raises(ScenarioError, match=r"stages\[0\].contacts: a stage needs at least one contact"):
+        load_scenario(p)
+    p = _write(tmp_path, f"robot: {tmp_path / 'nowhere'}\nstages: []\n")
+    with pytest.raises(ScenarioError, match="robot: .*robot.yaml not found"):
+        load_scenario(p)
+    p = _write(tmp_path, f"robot: {REPO / 'robots' / 'coman'}\ndemonstration: {{file: missing.mcap}}\n")
+    with pytest.raises(ScenarioError, match="demonstration.file: .*missing.mcap: file: not found"):
+        load_scenario(p)
