@@ -14,9 +14,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
-
-from .errors import ModelFileError, RobotConfigError
+from .errors import RobotConfigError
 
 __all__ = ["load_table", "build_urdf", "urdf_xml", "write_urdf", "rpy_matrix", "homogeneous"]
 
@@ -44,15 +42,10 @@ def homogeneous(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 def load_table(path: Path | str) -> dict:
+    from .yamlio import read_mapping
+
     path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(path, "model table not found")
-    try:
-        table = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ModelFileError(path, f"not valid YAML: {exc}") from None
-    if not isinstance(table, dict):
-        raise ModelFileError(path, "expected a mapping at the top level")
+    table = read_mapping(path, "model table not found")
     table["_path"] = str(path)
     return table
 

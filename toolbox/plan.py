@@ -249,28 +249,29 @@ def _chain(plan, planner, robot, kin, stages, options, progress) -> Plan:
     q = _start_posture(robot, kin, stages[0])
     prev_contacts: tuple[ContactSpec, ...] = ()
     prev_state: dict = {}
-    for k, stage in enumerate(stages):
-        # transition from the previous stance: common contacts only
-        if k > 0 and options.transitions:
-            common = tuple(c for c in prev_contacts if any(c.site == d.site and c.surface == d.surface
-                                                           for d in stage.contacts))
-            if common:
-                post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common,
-                                     {c.site: prev_state[c.site] for c in common}, q, q, tracking=False)
-                plan.postures.append(post)
-                if progress:
-                    progress(plan, post)
-                if not post.solution.success:
-                    return _fail(plan, post)
-                q = post.q
-        held = {c.site: prev_state[c.site] for c in stage.contacts
-                if any(c.site == d.site and c.surface == d.surface for d in prev_contacts)}
-        post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts, held, q, q,
-                             hint=stage.meta.get("base_hint"))
+
+    def record(post: Posture) -> bool:
         plan.postures.append(post)
         if progress:
             progress(plan, post)
-        if not post.solution.success:
+        return post.solution.success
+
+    def same(c, others) -> bool:
+        return any(c.site == d.site and c.surface == d.surface for d in others)
+
+    for k, stage in enumerate(stages):
+        # transition from the previous stance: common contacts only
+        common = tuple(c for c in prev_contacts if same(c, stage.contacts))
+        if k > 0 and options.transitions and common:
+            post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common,
+                                 {c.site: prev_state[c.site] for c in common}, q, q, tracking=False)
+            if not record(post):
+                return _fail(plan, post)
+            q = post.q
+        held = {c.site: prev_state[c.site] for c in stage.contacts if same(c, prev_contacts)}
+        post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts, held, q, q,
+                             hint=stage.meta.get("base_hint"))
+        if not record(post):
             return _fail(plan, post)
         q = post.q
         prev_contacts = stage.contacts

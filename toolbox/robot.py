@@ -11,10 +11,9 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
-import yaml
-
 from .errors import ChainError, FrameNotFoundError, ModelFileError, RobotConfigError, UnknownNameError
 from .urdf_io import pinocchio_model, read_urdf
+from .yamlio import read_mapping
 
 __all__ = ["Robot", "Chain", "ContactSite", "ROBOTS_DIR", "default_robot_dir"]
 
@@ -88,14 +87,7 @@ class Robot:
     def load(cls, path: Path | str | None = None) -> "Robot":
         path = Path(path) if path is not None else default_robot_dir()
         config_path = path / "robot.yaml" if path.is_dir() else path
-        if not config_path.is_file():
-            raise ModelFileError(config_path, "robot.yaml not found")
-        try:
-            config = yaml.safe_load(config_path.read_text())
-        except yaml.YAMLError as exc:
-            raise ModelFileError(config_path, f"not valid YAML: {exc}") from None
-        if not isinstance(config, dict):
-            raise ModelFileError(config_path, "expected a mapping at the top level")
+        config = read_mapping(config_path, "robot.yaml not found")
         if "urdf" not in config:
             raise RobotConfigError(config_path, "urdf", "missing: give the URDF path (relative to robot.yaml)")
         urdf_path = (config_path.parent / str(config["urdf"])).resolve()
