@@ -29,3 +29,17 @@ def reference_model():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def default_plan(tmp_path_factory):
+    """The default scenario planned once per session: (scenario, plan, paths, out_dir)."""
+    import warnings
+
+    from toolbox.run import plan_scenario
+
+    out = tmp_path_factory.mktemp("default_plan")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out)
+    return scenario, plan, paths, out

@@ -21,14 +21,8 @@ SCENARIO = REPO / "scenarios" / "table_climb.yaml"
 
 
 @pytest.fixture(scope="module")
-def planned(tmp_path_factory):
-    from toolbox.run import plan_scenario
-
-    out = tmp_path_factory.mktemp("plan")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(SCENARIO, out)
-    return scenario, plan, paths, out
+def planned(default_plan):
+    return default_plan
 
 
 def test_default_plan_is_complete(planned):

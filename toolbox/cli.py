@@ -113,16 +113,54 @@ def _cmd_demo_show(args) -> int:
 def _cmd_plan(args) -> int:
     from .run import format_summary, plan_scenario
 
-    def progress(post):
-        s = post.solution
-        print(f"  {post.name:18s} {'ok' if s.success else 'FAILED'} ({s.iterations} iterations, "
-              f"{1e3 * s.time_s:.0f} ms)", file=sys.stderr, flush=True)
-
-    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, progress)
+    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress)
     print(format_summary(plan))
     for kind, path in paths.items():
         print(f"wrote {path}")
     return 0 if plan.success else 1
+
+
+def _progress(post):
+    s = post.solution
+    print(f"  {post.name:18s} {'ok' if s.success else 'FAILED'} ({s.iterations} iterations, "
+          f"{1e3 * s.time_s:.0f} ms)", file=sys.stderr, flush=True)
+
+
+def _cmd_run(args) -> int:
+    from .report import format_check, run_scenario
+    from .run import format_summary
+
+    res = run_scenario(args.scenario, args.out, args.solver, _progress, figures=not args.no_figures)
+    print(format_summary(res["plan"]))
+    print(format_check(res["check"]))
+    for kind, path in res["paths"].items():
+        if kind != "figures":
+            print(f"wrote {path}")
+    for path in res["paths"].get("figures", []):
+        print(f"wrote {path}")
+    return 0 if res["plan"].success and res["check"]["passed"] else 1
+
+
+def _cmd_check(args) -> int:
+    from .report import check_plan_file, format_check
+
+    result, path = check_plan_file(args.plan)
+    print(format_check(result))
+    print(f"wrote {path}")
+    return 0 if result["passed"] else 1
+
+
+def _cmd_plot(args) -> int:
+    from .plan_io import read_plan_json
+    from .report import make_figures
+    from .robot import Robot
+
+    out = Path(args.dir)
+    plan = read_plan_json(out / "plan.json")
+    robot = Robot.load((out / plan["robot"]["urdf"]).resolve().parent)
+    for path in make_figures(out, robot, tuple(args.formats)):
+        print(f"wrote {path}")
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -168,6 +206,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="figures", help="folder for the figures")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_demo_show)
+
+    p = sub.add_parser("run", help="the whole job: plan, PyBullet check, figures (DIR/plan.json, plan.mcap, "
+                                   "check.json, figures/)")
+    p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
+    p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
+    p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("check", help="check DIR/plan.json in PyBullet: DIR/check.json")
+    p.add_argument("plan", help="a plan.json")
+    p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("plot", help="(re)draw the figures of an output folder")
+    p.add_argument("dir", help="the folder holding plan.json (and convergence.json)")
+    p.add_argument("--formats", nargs="+", default=["png", "pdf"])
+    p.set_defaults(func=_cmd_plot)
 
     p = sub.add_parser("plan", help="plan every contact stage of a scenario: DIR/plan.json and DIR/plan.mcap")
     p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")

@@ -46,6 +46,7 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
                             "force": _f(sol.forces[k])})
                 k += 1
             entry = {"frame": site.frame, "site": c.site, "surface": c.surface,
+                     "position": _f(data.oMf[robot.frame_id(site.frame)].translation),
                      "normal": _f(surfaces[c.surface].normal), "points": pts}
             if c.reference is not None:
                 entry["reference"] = _f(c.reference)

@@ -1,0 +1,103 @@
+"""The whole job behind `climb run`: plan, PyBullet check, convergence record, figures, report."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "format_check"]
+
+
+def convergence_history(plan, stance_index: int = 1) -> dict:
+    """Stability cost and worst violation per iteration of one stance (default: stage 1) for the
+    exact-Hessian and L-BFGS solvers, from the same start and parameters as in the plan."""
+    from .solve_history import solve_with_history
+
+    planner = plan.planner
+    idx = [i for i, p in enumerate(plan.postures) if p.kind == "stance"]
+    i = idx[min(stance_index, len(idx) - 1)]
+    post = plan.postures[i]
+    prev = plan.postures[i - 1] if i > 0 else post
+    held = {c.site for c in post.contacts if i > 0 and any(c.site == d.site for d in plan.postures[idx[max(0, idx.index(i) - 1)]].contacts)}
+    built = planner.builder.get(planner.structure(post.contacts, held))
+    p = post.solution.parameters
+    x0 = planner.initial_guess(built, prev.q)
+    fn = built.problem.term_function()
+    out = {"stage": post.name, "solvers": {}}
+    for solver in ("ipopt", "ipopt-lbfgs"):
+        xs, stats = solve_with_history(built, p, x0, solver)
+        stab, viol = [], []
+        for x in xs:
+            costs, v, _ = built.problem.evaluate(x, p, fn)
+            stab.append(float(np.sqrt(max(costs["stability"], 0.0))))
+            viol.append(float(max(v.values())))
+        out["solvers"][solver] = {"stability": stab, "violation": viol, "iterations": int(stats.get("iter_count", -1)),
+                                  "status": str(stats.get("return_status"))}
+    return out
+
+
+def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
+    """Every figure that DIR's files allow (plan.json, convergence.json)."""
+    from .plan_io import read_plan_json
+    from .plots.plan import plot_com_support, plot_convergence, plot_forces_torques, plot_snapshots, plot_tracking
+
+    out_dir = Path(out_dir)
+    fig = out_dir / "figures"
+    plan = read_plan_json(out_dir / "plan.json")
+    paths = []
+    if plan["postures"]:
+        paths += plot_snapshots(plan, robot, fig / "snapshots", formats)
+        paths += plot_com_support(plan, fig / "com_support", formats)
+        paths += plot_forces_torques(plan, robot, fig / "forces_torques", formats)
+        paths += plot_tracking(plan, fig / "tracking", formats)
+    conv = out_dir / "convergence.json"
+    if conv.is_file():
+        paths += plot_convergence(json.loads(conv.read_text()), fig / "convergence", formats)
+    return paths
+
+
+def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
+    """PyBullet check of DIR/plan.json; writes DIR/check.json."""
+    from .plan_io import read_plan_json
+    from .robot import Robot
+    from .sim.pybullet_check import check_plan
+
+    plan_path = Path(plan_path)
+    plan = read_plan_json(plan_path)
+    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
+    robot = Robot.load(urdf.parent)
+    result = check_plan(plan, robot, settings, progress)
+    path = plan_path.parent / "check.json"
+    path.write_text(json.dumps(result, indent=1))
+    return result, path
+
+
+def format_check(result: dict) -> str:
+    lines = [f"{'posture':18s} {'PyBullet':8s} {'drift [mm]':>10s} {'slip [mm]':>9s} {'tau/max':>7s}  missing / unexpected"]
+    for r in result["postures"]:
+        lines.append(f"{r['name']:18s} {'pass' if r['passed'] else 'FAIL':8s} {1e3 * r['base_drift_m']:10.1f} "
+                     f"{1e3 * r['max_contact_slip_m']:9.1f} {r['max_torque_ratio']:7.2f}  "
+                     f"{','.join(r['missing_contacts']) or '-'} / {','.join(r['unexpected_contacts']) or '-'}")
+    rp = result.get("replay")
+    if rp:
+        lines.append(f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
+                     f"last posture reached {rp['last_posture_reached']}, base {np.round(rp['final_base_position'], 3).tolist()}")
+    return "\n".join(lines)
+
+
+def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True):
+    """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
+    from .run import plan_scenario
+
+    scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress)
+    out = paths["plan.json"].parent
+    result, check_path = check_plan_file(paths["plan.json"])
+    paths["check.json"] = check_path
+    if plan.postures and plan.success:
+        conv = convergence_history(plan)
+        (out / "convergence.json").write_text(json.dumps(conv))
+        paths["convergence.json"] = out / "convergence.json"
+    if figures:
+        paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
+    return {"scenario": scenario, "plan": plan, "check": result, "paths": paths}
