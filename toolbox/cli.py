@@ -113,24 +113,50 @@ def _cmd_demo_show(args) -> int:
 def _cmd_plan(args) -> int:
     from .run import format_summary, plan_scenario
 
-    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress)
+    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario))
     print(format_summary(plan))
     for kind, path in paths.items():
         print(f"wrote {path}")
     return 0 if plan.success else 1
 
 
-def _progress(post):
-    s = post.solution
-    print(f"  {post.name:18s} {'ok' if s.success else 'FAILED'} ({s.iterations} iterations, "
-          f"{1e3 * s.time_s:.0f} ms)", file=sys.stderr, flush=True)
+class _Progress:
+    """One line per posture on stderr, with a bar: [####......] k/N name status."""
+
+    def __init__(self):
+        self.k = 0
+        self.total = None
+
+    def __call__(self, post):
+        self.k += 1
+        total = self.total or self.k
+        width = 20
+        done = int(width * self.k / max(total, self.k))
+        s = post.solution
+        print(f"  [{'#' * done}{'.' * (width - done)}] {self.k:2d}/{total} {post.name:16s} "
+              f"{'ok' if s.success else 'FAILED'} ({s.iterations} it, {1e3 * s.time_s:.0f} ms)",
+              file=sys.stderr, flush=True)
+
+
+def _progress_for(scenario_path):
+    bar = _Progress()
+    try:
+        from .scenario import load_config
+
+        cfg = load_config(scenario_path)
+        n = len(cfg["stages"]) if cfg["stages"] else None
+        if n:
+            bar.total = 2 * n - 1 if cfg["planner"]["transitions"] else n
+    except ToolboxError:
+        pass
+    return bar
 
 
 def _cmd_run(args) -> int:
     from .report import format_check, run_scenario
     from .run import format_summary
 
-    res = run_scenario(args.scenario, args.out, args.solver, _progress, figures=not args.no_figures)
+    res = run_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario), figures=not args.no_figures)
     print(format_summary(res["plan"]))
     print(format_check(res["check"]))
     for kind, path in res["paths"].items():
@@ -254,6 +280,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             raise
         print(f"climb: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("climb: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # an internal error: one line unless --debug
+        if args.debug:
+            raise
+        print(f"climb: internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)",
+              file=sys.stderr)
+        return 3
     finally:
         warnings.formatwarning = previous
 

@@ -1,0 +1,20 @@
+"""The pytest plugin users point at their own scenarios."""
+from conftest import REPO
+
+
+def test_climb_check_fixture_passes_a_good_scenario(climb_check):
+    result = climb_check(REPO / "scenarios" / "hands_on_table.yaml")
+    assert result["plan"].success and result["check"]["passed"]
+
+
+def test_check_scenario_reports_a_failing_one(tmp_path):
+    import pytest
+
+    from toolbox.pytest_plugin import check_scenario
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((REPO / "scenarios" / "hands_on_table.yaml").read_text()
+                   .replace("robot: ../robots/coman", f"robot: {REPO / 'robots' / 'coman'}")
+                   .replace("surface: table, reference: [0.45, 0.15, 0.30]", "surface: table.bottom, reference: null"))
+    with pytest.raises(AssertionError, match="scenario .*bad.yaml failed:\n  planning: stance 'hands_on_table'"):
+        check_scenario(bad, tmp_path / "out", pybullet=False)

@@ -1,0 +1,99 @@
+"""pytest plugin (entry point ``climb``): check your own scenario files.
+
+In a test file::
+
+    def test_my_scenario(climb_check):
+        result = climb_check("scenarios/my_climb.yaml")   # plans, checks in PyBullet
+        assert result["plan"].success
+
+``climb_check(path, pybullet=True)`` plans the scenario into a temporary folder and fails the
+test with a readable report if a stage fails, a posture violates statics by the independent
+Pinocchio check, or (with ``pybullet=True``) a posture does not hold in PyBullet. Or run
+``pytest --climb-scenario scenarios/my_climb.yaml`` to check files without writing a test.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+__all__ = ["climb_check", "check_scenario"]
+
+
+def check_scenario(path, out_dir, pybullet: bool = True) -> dict:
+    """Plan + independent checks; raises AssertionError with a report on any failure."""
+    from .plan_io import read_plan_json
+    from .report import check_plan_file, format_check
+    from .run import format_summary, plan_scenario
+    from .statics import check_posture, environment_from_plan
+
+    scenario, plan, paths = plan_scenario(path, out_dir)
+    problems = []
+    if not plan.success:
+        problems.append(f"planning: {plan.failure}")
+    data = read_plan_json(paths["plan.json"])
+    env = environment_from_plan(data)
+    for post in data["postures"]:
+        if not post["solver"]["success"]:
+            continue
+        m = check_posture(scenario.robot, env, post)
+        bad = [k for k, limit in (("contact_distance_m", 1e-3), ("force_residual", 1e-3), ("moment_residual", 1e-3),
+                                   ("deepest_frame_m", 1e-3), ("joint_limit_excess_rad", 1e-9)) if m[k] > limit]
+        if m["friction_ratio"] > 1 + 1e-6:
+            bad.append("friction_ratio")
+        if m["max_torque_ratio"] > 1 + 1e-6:
+            bad.append("max_torque_ratio")
+        if bad:
+            problems.append(f"statics: {post['name']}: " + ", ".join(f"{k}={m[k]:.3g}" for k in bad))
+    result = {"scenario": scenario, "plan": plan, "paths": paths}
+    if pybullet:
+        check, _ = check_plan_file(paths["plan.json"])
+        result["check"] = check
+        for r in check["postures"]:
+            if not r["passed"]:
+                problems.append(f"PyBullet: {r['name']}: drift {r['base_drift_m']:.3f} m, slip {r['max_contact_slip_m']:.3f} m")
+    if problems:
+        report = format_summary(plan) + ("\n" + format_check(result["check"]) if "check" in result else "")
+        raise AssertionError(f"scenario {path} failed:\n  " + "\n  ".join(problems) + "\n" + report)
+    return result
+
+
+@pytest.fixture
+def climb_check(tmp_path):
+    def run(path, pybullet: bool = True) -> dict:
+        return check_scenario(Path(path), tmp_path / Path(path).stem, pybullet)
+
+    return run
+
+
+def pytest_addoption(parser):
+    parser.addoption("--climb-scenario", action="append", default=[], metavar="PATH",
+                     help="plan and check this scenario file (repeatable)")
+
+
+def pytest_generate_tests(metafunc):
+    if "climb_scenario_path" in metafunc.fixturenames:
+        metafunc.parametrize("climb_scenario_path", metafunc.config.getoption("climb_scenario") or [])
+
+
+def pytest_collection_modifyitems(session, config, items):
+    paths = config.getoption("climb_scenario")
+    if not paths:
+        return
+    for p in paths:
+        items.append(_ScenarioItem.from_parent(session, name=f"climb-scenario[{p}]", path_str=p))
+
+
+class _ScenarioItem(pytest.Item):
+    def __init__(self, *, path_str, **kwargs):
+        super().__init__(**kwargs)
+        self.path_str = path_str
+
+    def runtest(self):
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            check_scenario(Path(self.path_str), Path(tmp))
+
+    def reportinfo(self):
+        return self.path_str, 0, f"climb scenario {self.path_str}"
