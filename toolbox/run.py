@@ -20,6 +20,9 @@ def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progre
 
         solver_options(solver)  # an unknown name fails here, listing the solvers
         scenario.options.solver = solver
+    if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
+        n = len(scenario.stages)
+        progress.total = 2 * n - 1 if scenario.options.transitions else n
     out = Path(out_dir) if out_dir else scenario.output_dir
     out.mkdir(parents=True, exist_ok=True)
     kin = SymbolicKinematics(scenario.robot.model)
