@@ -120,7 +120,7 @@ def test_lbfgs_reaches_the_exact_hessian_cost(planned):
     assert abs(lbfgs.cost - exact.cost) <= 1e-4 * abs(exact.cost)
 
 
-def test_sqpmethod_and_lbfgs_agree_on_stage0(planned):
+def test_sqpmethod_solves_stage0_at_least_as_well_as_ipopt(planned):
     from toolbox.plan import _start_posture
 
     scenario, plan, paths, out = planned
@@ -130,9 +130,11 @@ def test_sqpmethod_and_lbfgs_agree_on_stage0(planned):
     built = planner.builder.get(planner.structure(stage.contacts, set()))
     p = planner.parameters(built, stage.contacts, {}, q0)
     sqp = solve_stage(built, p, planner.initial_guess(built, q0), "sqpmethod")
+    exact = solve_stage(built, p, planner.initial_guess(built, q0), "ipopt")
     lbfgs = solve_stage(built, p, planner.initial_guess(built, q0), "ipopt-lbfgs")
-    assert sqp.success and sqp.max_violation < 1e-6 and lbfgs.success
-    assert sqp.cost == pytest.approx(lbfgs.cost, rel=1e-4)
+    assert sqp.success and sqp.max_violation < 1e-6 and exact.success and lbfgs.success
+    # a nonconvex problem: each method may stop in another local minimum; SQP must not be worse
+    assert sqp.cost <= min(exact.cost, lbfgs.cost) * (1 + 1e-3)
 
 
 def test_warm_start_needs_fewer_iterations(planned):
@@ -146,7 +148,7 @@ def test_warm_start_needs_fewer_iterations(planned):
 def test_terms_are_named_and_reported(planned):
     scenario, plan, paths, out = planned
     sol = plan.postures[4].solution  # stage2: wrists and elbows on the table
-    assert set(sol.term_costs) == {"stability", "tracking", "posture", "force"}
+    assert set(sol.term_costs) == {"stability", "tracking_legs", "tracking_arms", "posture", "force"}
     names = set(sol.violations)
     for n in ("static_equilibrium", "torque_limits", "friction.l_hand", "contact.l_elbow.on_surface",
               "contact.l_hand.flat", "collision.table", "collision.floor", "self_collision", "quaternion_norm"):

@@ -43,6 +43,13 @@ def _cmd_bench(args) -> int:
 
         result = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_kinematics(result))
+    else:
+        from .bench.kinematics import bench_kinematics
+        from .bench.planner import bench_planner, format_planner
+
+        result = bench_planner(args.scenario, quick=args.quick, jit=False if args.no_jit else None)
+        result["kinematics"] = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
+        print(format_planner(result))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
@@ -113,7 +120,8 @@ def _cmd_demo_show(args) -> int:
 def _cmd_plan(args) -> int:
     from .run import format_summary, plan_scenario
 
-    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario))
+    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario),
+                                   priorities=args.priorities)
     print(format_summary(plan))
     for kind, path in paths.items():
         print(f"wrote {path}")
@@ -254,10 +262,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
     p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
     p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
+    p.add_argument("--priorities", choices=["soft", "hard"], default=None,
+                   help="phase priorities: soft (weighted) or hard (lexicographic)")
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
-    p.add_argument("what", choices=["kinematics"], help="what to benchmark")
+    p.add_argument("what", nargs="?", choices=["planner", "kinematics"], default="planner",
+                   help="what to benchmark (default: planner, which includes kinematics)")
+    p.add_argument("--scenario", default=str(Path(__file__).resolve().parents[1] / "scenarios" / "table_climb.yaml"),
+                   help="scenario for the planner benchmark (default: the default scenario)")
+    p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solve")
     p.add_argument("--robot", default=None, help="robot folder (default: robots/coman)")
     p.add_argument("--backend", default="transcribed", help="kinematics backend")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")

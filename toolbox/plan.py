@@ -41,6 +41,8 @@ class PlannerOptions:
     soft_weight_low: float = 0.1   # weight of the lower-precedence contact of a chain
     workspace: float = 3.0         # [m] references farther than this from the origin are rejected
     torque_limits: dict = field(default_factory=dict)  # joint -> N m overrides
+    priorities: str = "soft"       # "soft" (weighted) or "hard" (lexicographic) phase priorities
+    phases: dict = field(default_factory=dict)  # stage index -> phase (1 or 2) overrides
 
 
 @dataclass
@@ -50,6 +52,7 @@ class Posture:
     stage: int
     contacts: tuple[ContactSpec, ...]
     solution: StageSolution
+    phase: int | None = None
 
     @property
     def q(self) -> np.ndarray:
@@ -133,11 +136,16 @@ class Planner:
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, weights: dict | None = None,
-                   tracking: bool = True) -> np.ndarray:
+                   tracking: bool = True, group_weights: dict | None = None, priority: dict | None = None) -> np.ndarray:
         o = self.options
         P = built.problem
+        gw = group_weights or {"legs": 1.0, "arms": 1.0}
         vals = {"w_stability": o.w_stability, "w_tracking": o.w_tracking if tracking else 0.0,
+                "w_tracking_legs": gw["legs"], "w_tracking_arms": gw["arms"],
                 "w_posture": o.w_posture, "w_force": o.w_force, "q_ref": q_ref, "floor_z": self.env.floor_z}
+        if priority:
+            vals[f"priority.select_{priority['group']}"] = 1.0
+            vals["priority.bound"] = priority["bound"]
         limits = dict(self.robot.torque_limits)
         limits.update(o.torque_limits)
         vals["tau_max"] = [limits[j] for j in self.robot.joint_names]
@@ -182,7 +190,36 @@ class Planner:
             f = forces / built.force_scale
         return P.pack({"q": q, "f": f})
 
-    def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None):
+    def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
+              phase: int | None = None):
+        """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
+        soft (one solve) or hard (lexicographic: the higher group first, then both with the
+        higher group's optimum kept)."""
+        from .nlp.priorities import group_of, phase_weights
+
+        if phase is None or not tracking:
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint)
+        high, soft = phase_weights(phase)
+        groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
+        if self.options.priorities != "hard" or len(groups) < 2:
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
+                               group_weights=soft if self.options.priorities == "soft" else None)
+        low = "arms" if high == "legs" else "legs"
+        first = self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
+                            group_weights={high: 1.0, low: 0.0})
+        if not first.solution.success:
+            return first
+        best = first.solution.term_costs[f"tracking_{high}"]
+        second = self._solve(name, kind, stage_index, contacts, held_state, first.q, q_ref, tracking, None,
+                             group_weights={high: 1.0, low: 1.0},
+                             priority={"group": high, "bound": best * (1 + 1e-3) + 1e-6})
+        second.solution.time_s += first.solution.time_s
+        second.solution.iterations += first.solution.iterations
+        second.solution.term_costs[f"first_pass_tracking_{high}"] = best
+        return second
+
+    def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
+               group_weights=None, priority=None):
         """Solve from ``q_start``. If that fails: from ``q_start`` with the floating base placed as
         the demonstrator's (``hint``: scaled pelvis position and trunk pitch); then by solving the
         stage without (self-)collision constraints first and starting the full problem from there
@@ -190,7 +227,8 @@ class Planner:
         held = set(held_state)
         structure = self.structure(contacts, held)
         built = self.builder.get(structure)
-        p = self.parameters(built, contacts, held_state, q_ref, tracking=tracking)
+        kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
+        p = self.parameters(built, contacts, held_state, q_ref, **kw)
         sol = solve_stage(built, p, self.initial_guess(built, q_start), self.options.solver, name=name)
         if not sol.success and hint is not None:
             q_hint = q_start.copy()
@@ -206,7 +244,7 @@ class Planner:
         if not sol.success and (structure.collision or structure.self_collision):
             relaxed = self.builder.get(StageStructure(structure.contacts, structure.surfaces, structure.boxes,
                                                       False, False))
-            pre = solve_stage(relaxed, self.parameters(relaxed, contacts, held_state, q_ref, tracking=tracking),
+            pre = solve_stage(relaxed, self.parameters(relaxed, contacts, held_state, q_ref, **kw),
                               self.initial_guess(relaxed, q_start), self.options.solver, name=name)
             if pre.success:
                 retry = solve_stage(built, p, self.initial_guess(built, pre.q, pre.forces), self.options.solver,
@@ -228,13 +266,14 @@ def _start_posture(robot, kin, stage: StageSpec) -> np.ndarray:
 
 
 def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
-                options: PlannerOptions | None = None, progress=None) -> Plan:
+                options: PlannerOptions | None = None, progress=None, planner: "Planner | None" = None) -> Plan:
     """Stances for every stage, transitions between them; stops at the first failure. An
     exception inside a solve also ends the chain as a partial plan (the postures before it kept).
-    ``progress(plan, posture)`` is called after every posture."""
+    ``progress(plan, posture)`` is called after every posture. Pass the ``planner`` of an
+    earlier plan to reuse its built graphs and solvers."""
     options = options or PlannerOptions()
     validate_stages(robot, environment, stages, options.workspace)
-    planner = Planner(robot, kin, environment, options)
+    planner = planner or Planner(robot, kin, environment, options)
     plan = Plan(robot, environment, stages, options=options)
     plan.planner = planner  # type: ignore[attr-defined]
     try:
@@ -259,6 +298,10 @@ def _chain(plan, planner, robot, kin, stages, options, progress) -> Plan:
     def same(c, others) -> bool:
         return any(c.site == d.site and c.surface == d.surface for d in others)
 
+    from .nlp.priorities import stage_phases
+
+    phases = stage_phases(robot, stages, options.phases)
+
     for k, stage in enumerate(stages):
         # transition from the previous stance: common contacts only
         common = tuple(c for c in prev_contacts if same(c, stage.contacts))
@@ -270,7 +313,8 @@ def _chain(plan, planner, robot, kin, stages, options, progress) -> Plan:
             q = post.q
         held = {c.site: prev_state[c.site] for c in stage.contacts if same(c, prev_contacts)}
         post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts, held, q, q,
-                             hint=stage.meta.get("base_hint"))
+                             hint=stage.meta.get("base_hint"), phase=phases[k])
+        post.phase = phases[k]
         if not record(post):
             return _fail(plan, post)
         q = post.q

@@ -42,8 +42,9 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             site = robot.contact_site(c.site)
             pts = []
             for frame in site.force_frames:
+                force = sol.forces[k] if k < len(sol.forces) else np.zeros(3)  # no forces for a failed baseline
                 pts.append({"frame": frame, "position": _f(data.oMf[robot.frame_id(frame)].translation),
-                            "force": _f(sol.forces[k])})
+                            "force": _f(force)})
                 k += 1
             entry = {"frame": site.frame, "site": c.site, "surface": c.surface,
                      "position": _f(data.oMf[robot.frame_id(site.frame)].translation),
@@ -61,7 +62,8 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             "solver": {"name": sol.solver, "status": sol.status, "success": bool(sol.success),
                        "iterations": int(sol.iterations), "time_s": float(sol.time_s),
                        "cost": float(sol.cost), "max_violation": float(sol.max_violation),
-                       "worst_constraints": [[n, float(v)] for n, v in sol.worst]},
+                       "worst_constraints": [[n, float(v)] for n, v in sol.worst],
+                       **{k: v for k, v in sol.meta.items()}},
             "terms": {n: float(v) for n, v in sol.term_costs.items()},
         })
     out_dir = Path(out_dir).resolve()

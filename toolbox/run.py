@@ -6,7 +6,8 @@ from pathlib import Path
 __all__ = ["plan_scenario", "format_summary"]
 
 
-def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progress=None, overrides=None):
+def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progress=None, overrides=None,
+                  priorities: str | None = None):
     """Load a scenario, plan every stage, write DIR/plan.json (rewritten after every posture,
     so a late failure keeps what was computed) and DIR/plan.mcap. Returns (scenario, plan, paths)."""
     from .kinematics import SymbolicKinematics
@@ -14,6 +15,9 @@ def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progre
     from .plan_io import plan_to_dict, write_plan_json, write_plan_mcap
     from .scenario import load_scenario
 
+    overrides = dict(overrides or {})
+    if priorities:
+        overrides["planner.priorities"] = priorities
     scenario = load_scenario(scenario_path, overrides)
     if solver:
         from .solvers import solver_options

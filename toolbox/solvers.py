@@ -75,6 +75,7 @@ class StageSolution:
     max_violation: float = 0.0
     worst: list = field(default_factory=list)  # [(constraint, violation)] worst first
     parameters: np.ndarray | None = None
+    meta: dict = field(default_factory=dict)
 
     @property
     def stability_cost(self) -> float:
@@ -83,11 +84,12 @@ class StageSolution:
 
 
 def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", name: str = "stage",
-                tolerance: float = 1e-6) -> StageSolution:
-    """Solve a built stage (cached solver per backend) from ``x0`` with parameters ``p``."""
-    key = f"solver:{solver}"
+                tolerance: float = 1e-6, extra: dict | None = None) -> StageSolution:
+    """Solve a built stage (cached solver per backend and options) from ``x0`` with parameters ``p``."""
+    key = f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "")
     if key not in built.functions:
-        built.functions[key] = make_solver(built.problem, solver)
+        built.functions[key] = make_solver(built.problem, solver, extra)
+    if "terms" not in built.functions:
         built.functions["terms"] = built.problem.term_function()
     S = built.functions[key]
     P = built.problem

@@ -27,8 +27,11 @@ Costs (weights are parameters):
 - ``stability`` (the paper's cost): || sum_j (s_j - c_j)_xy ||^2, s_j the support-mass frame
   above contact j (hip over foot/knee, shoulder over hand/elbow), c_j the contact frame; the
   square of the paper's norm (same minimisers, smooth). Reported as the norm.
-- ``tracking``: sum_j w_j || c_j - r_j ||^2 over contacts not held, r_j the demonstrated
-  reference, w_j = 1 / 0.1 by precedence within a chain.
+- ``tracking_legs`` / ``tracking_arms``: sum_j w_j || c_j - r_j ||^2 over the legs' / arms'
+  contacts not held, r_j the demonstrated reference, w_j = 1 / 0.1 by precedence within a chain;
+  each group weighted by its phase priority (toolbox.nlp.priorities).
+- ``priority`` (constraint): in the second pass of the lexicographic mode, the higher group's
+  tracking stays at its first-pass optimum.
 - ``posture``: || q_joints - q_ref_joints ||^2; ``force``: || f~ ||^2.
 """
 from __future__ import annotations
@@ -70,7 +73,9 @@ class BuiltStage:
 
 
 def _softplus(x, beta):
-    return ca.log(1 + ca.exp(beta * x)) / beta
+    """log(1 + exp(beta x)) / beta, written so that large |x| never overflows."""
+    bx = beta * x
+    return (ca.fmax(bx, 0) + ca.log1p(ca.exp(-ca.fabs(bx)))) / beta
 
 
 class StageBuilder:
@@ -109,7 +114,7 @@ class StageBuilder:
         F = fr * self.weight
 
         # one kinematics evaluation for everything the stage needs
-        frames = sorted({s.frame for s in sites} | {f for _, f in points} | {s.support_mass for s in sites}
+        frames = sorted({s.frame for s in sites} | {f for s in sites for f in s.force_frames} | {s.support_mass for s in sites}
                         | {c.link for c in self.spheres} | {b.link for b in self.boxes})
         outs = []
         for name in frames:
@@ -136,7 +141,7 @@ class StageBuilder:
         P.add_constraint("quaternion_norm", ca.sumsqr(q[3:7]), 1.0, 1.0)
 
         stab = ca.SX.zeros(2)
-        track = ca.SX(0)
+        track = {"legs": ca.SX(0), "arms": ca.SX(0)}
         work = U
         k = 0
         for (site_name, held), site, surf in zip(st.contacts, sites, st.surfaces):
@@ -170,7 +175,7 @@ class StageBuilder:
                     P.add_constraint(f"{pre}.held_yaw", ca.vertcat(x_axis - prev_x - tol, x_axis - prev_x + tol),
                                      [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
             else:
-                track += w * ca.sumsqr(pc - ref)
+                track["legs" if "leg" in site.chain else "arms"] += w * ca.sumsqr(pc - ref)
             if site.kind == "surface":
                 P.add_constraint(f"{pre}.flat", ca.vertcat(ca.dot(R[:, 2], t1), ca.dot(R[:, 2], t2)), 0.0, 0.0)
                 P.add_constraint(f"{pre}.upright", ca.dot(R[:, 2], n), 0.5, np.inf)
@@ -206,7 +211,15 @@ class StageBuilder:
             P.add_constraint("self_collision", ca.vertcat(*pairs), 0.0, np.inf, labels=labels)
 
         P.add_cost("stability", ca.sumsqr(stab), w_stab)
-        P.add_cost("tracking", track, w_track)
+        w_legs = P.parameter("w_tracking_legs", 1, 1.0)
+        w_arms = P.parameter("w_tracking_arms", 1, 1.0)
+        P.add_cost("tracking_legs", track["legs"], w_track * w_legs)
+        P.add_cost("tracking_arms", track["arms"], w_track * w_arms)
+        # hard priorities (lexicographic second pass): the higher group's tracking kept at its optimum
+        sel_legs = P.parameter("priority.select_legs", 1, 0.0)
+        sel_arms = P.parameter("priority.select_arms", 1, 0.0)
+        bound = P.parameter("priority.bound", 1, 1e9)
+        P.add_constraint("priority", sel_legs * track["legs"] + sel_arms * track["arms"] - bound, -np.inf, 0.0)
         P.add_cost("posture", ca.sumsqr(q[7:] - q_ref[7:]), w_post)
         P.add_cost("force", ca.sumsqr(fr), w_force)
         built = BuiltStage(P, st, points, force_scale=self.weight)

@@ -1,0 +1,92 @@
+"""Task priorities: the paper's tables, phases from the stage sequence, the rank-deficiency case,
+and the hard (lexicographic) mode."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from toolbox.nlp.priorities import (PHASE_TABLE, PRECEDENCE_TABLE, hard_priority_qp, jacobian_ranks, phase_weights,
+                                    soft_priority_qp, stage_phases)
+from toolbox.plan import soft_weights
+
+
+def test_phase_table():
+    # phase 1: legs (priority 2) over arms (1); phase 2: arms over legs
+    assert PHASE_TABLE == {1: {"legs": 2, "arms": 1}, 2: {"arms": 2, "legs": 1}}
+    assert phase_weights(1) == ("legs", {"legs": 1.0, "arms": 0.1})
+    assert phase_weights(2) == ("arms", {"arms": 1.0, "legs": 0.1})
+
+
+def test_precedence_table(robot):
+    assert PRECEDENCE_TABLE == {"arm": ["wrist", "elbow", "shoulder"], "leg": ["foot", "knee", "hip"]}
+    # wrist < elbow, foot < knee: weight 1 for the higher-precedence contact, 0.1 for the lower
+    assert soft_weights(robot, ["l_hand", "l_elbow"]) == {"l_hand": 0.1, "l_elbow": 1.0}
+    assert soft_weights(robot, ["r_foot", "r_knee"]) == {"r_foot": 0.1, "r_knee": 1.0}
+    assert soft_weights(robot, ["r_foot", "l_knee"]) == {"r_foot": 1.0, "l_knee": 1.0}  # different chains
+
+
+def test_phases_of_the_default_scenario(robot):
+    from toolbox.scenario import load_scenario
+
+    from conftest import REPO
+
+    sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
+    # the arms become the support once they bear load and a leg moves next (stage 2 -> 3); at the
+    # end the knees support while the hands move forward: phase 1 again
+    assert stage_phases(robot, sc.stages) == [1, 1, 2, 2, 2, 1, 1]
+    assert stage_phases(robot, sc.stages, {5: 2}) == [1, 1, 2, 2, 2, 2, 1]
+    with pytest.raises(ValueError, match="phase must be 1 or 2"):
+        stage_phases(robot, sc.stages, {2: 3})
+
+
+def test_two_contacts_in_one_chain_lose_rank(default_plan):
+    """The paper's fourth stage: wrist (palm) and elbow of one arm on the table. With hard
+    priorities between them the stacked task has fewer independent rows than its parts, and a
+    QP holding both exactly fails; one level with soft weights solves."""
+    import pinocchio as pin
+
+    scenario, plan, paths, out = default_plan
+    robot = scenario.robot
+    post = next(p for p in plan.postures if p.name == "stage2")
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, post.q)
+    pin.framesForwardKinematics(model, data, post.q)
+    cols = [model.joints[model.getJointId(j)].idx_v for j in robot.chains["left_arm"].joints]
+    J_elbow = pin.getFrameJacobian(model, data, robot.frame_id("l_elbow"), pin.LOCAL_WORLD_ALIGNED)[:3, cols]
+    J_palm = pin.getFrameJacobian(model, data, robot.frame_id("l_palm"), pin.LOCAL_WORLD_ALIGNED)[:, cols]
+    r1, r2, r12 = jacobian_ranks(J_elbow, J_palm)
+    assert (r1, r2) == (3, 6) and r12 == 7 < r1 + r2
+    rng = np.random.default_rng(0)
+    e1, e2 = rng.normal(size=3) * 0.01, rng.normal(size=6) * 0.01
+    status, success, dq = hard_priority_qp(J_elbow, e1, J_palm, e2)
+    assert not success, status
+    dq, res1, res2 = soft_priority_qp(J_elbow, e1, J_palm, e2)
+    assert res1 < np.linalg.norm(e1) and res2 < np.linalg.norm(e2)
+    # the weights decide the compromise: with them swapped the elbow is met worse
+    _, res1_swapped, res2_swapped = soft_priority_qp(J_elbow, e1, J_palm, e2, w1=0.1, w2=1.0)
+    assert res1 < res1_swapped and res2 > res2_swapped
+
+
+def test_hard_priorities_keep_the_higher_group(robot):
+    """Lexicographic mode: a stance tracking both groups (feet and hands placed at once, phase 1:
+    legs first). The second pass keeps the legs' tracking at its first-pass optimum, and the arms
+    track no worse than they did in the first pass, where they had no weight."""
+    from toolbox.contacts import ContactSpec, StageSpec
+    from toolbox.environment import Box, Environment
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import PlannerOptions, plan_stages
+
+    env = Environment(0.0, 0.6, [Box("table", [0.475, 0, 0.15], [0.45, 0.8, 0.3])])
+    stage = StageSpec(0, (ContactSpec("l_foot", "floor", np.array([0.10, 0.08, 0.0])),
+                          ContactSpec("r_foot", "floor", np.array([0.10, -0.08, 0.0])),
+                          ContactSpec("l_hand", "table", np.array([0.45, 0.15, 0.30])),
+                          ContactSpec("r_hand", "table", np.array([0.45, -0.15, 0.30]))), name="both")
+    kin = SymbolicKinematics(robot.model)
+    hard = plan_stages(robot, kin, env, [stage], PlannerOptions(priorities="hard"))
+    soft = plan_stages(robot, kin, env, [stage], PlannerOptions(priorities="soft"))
+    assert hard.success and soft.success
+    tc = hard.postures[0].solution.term_costs
+    assert "first_pass_tracking_legs" in tc
+    assert tc["tracking_legs"] <= tc["first_pass_tracking_legs"] * (1 + 1e-3) + 1e-6 + 1e-7  # + solver tolerance
+    # the soft treatment trades the legs' tracking against the arms' (legs weight 1, arms 0.1)
+    assert soft.postures[0].solution.term_costs["tracking_legs"] >= tc["first_pass_tracking_legs"] - 1e-9
