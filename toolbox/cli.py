@@ -197,6 +197,14 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_export(args) -> int:
+    from .export import export_stage
+
+    for kind, path in export_stage(args.scenario, args.stage, args.out).items():
+        print(f"wrote {kind:6s} {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="climb", description="Humanoid obstacle climbing from human demonstrations.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
@@ -257,6 +265,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="the folder holding plan.json (and convergence.json)")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("export", help="a stage's NLP for other planners: .casadi solver, C code, JSON")
+    p.add_argument("scenario")
+    p.add_argument("--stage", type=int, required=True, help="stage index")
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("plan", help="plan every contact stage of a scenario: DIR/plan.json and DIR/plan.mcap")
     p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
