@@ -50,3 +50,15 @@ def test_bad_scenarios(tmp_path):
     p = _write(tmp_path, f"robot: {REPO / 'robots' / 'coman'}\ndemonstration: {{file: missing.mcap}}\n")
     with pytest.raises(ScenarioError, match="demonstration.file: .*missing.mcap: file: not found"):
         load_scenario(p)
+
+
+def test_cli_validate(tmp_path, capsys):
+    from toolbox.cli import main
+
+    assert main(["validate", str(REPO / "scenarios" / "table_climb.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "valid; robot coman, 7 stages" in out and "l_elbow@table" in out
+    bad = _write(tmp_path, "environment: {tabel: {height: 0.3}}\n")
+    assert main(["validate", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "s.yaml: environment.tabel: unknown key (did you mean 'environment.table'?)" in err

@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
+import numpy as np
+
 from .errors import ToolboxError
 
 __all__ = ["main", "build_parser"]
@@ -197,6 +199,17 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_validate(args) -> int:
+    from .scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    print(f"{sc.path}: valid; robot {sc.robot.name}, {len(sc.stages)} stages, "
+          f"table {np.round(sc.environment.box('table').size, 3).tolist()} m, solver {sc.options.solver}")
+    for st in sc.stages:
+        print(f"  {st.name}: " + ", ".join(f"{c.site}@{c.surface}" for c in st.contacts))
+    return 0
+
+
 def _cmd_export(args) -> int:
     from .export import export_stage
 
@@ -265,6 +278,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="the folder holding plan.json (and convergence.json)")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("validate", help="load and validate a scenario file; print its stages")
+    p.add_argument("scenario")
+    p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("export", help="a stage's NLP for other planners: .casadi solver, C code, JSON")
     p.add_argument("scenario")

@@ -36,9 +36,9 @@ register_solver("ipopt-lbfgs", lambda: ("ipopt", {**_IPOPT_COMMON, "ipopt.hessia
                                                   "ipopt.limited_memory_max_history": 50, "ipopt.tol": 1e-6,
                                                   "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 3000}))
 register_solver("sqpmethod", lambda: ("sqpmethod", {
-    "qpsol": "osqp", "hessian_approximation": "limited-memory", "max_iter": 500, "print_time": False,
+    "qpsol": "osqp", "hessian_approximation": "limited-memory", "max_iter": 300, "print_time": False,
     "print_header": False, "print_iteration": False, "print_status": False, "error_on_fail": False,
-    "qpsol_options": {"osqp": {"verbose": False, "eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 50000,
+    "qpsol_options": {"osqp": {"verbose": False, "eps_abs": 1e-10, "eps_rel": 1e-10, "max_iter": 10000,
                                "polish": True}, "error_on_fail": False}}))
 
 

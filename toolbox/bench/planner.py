@@ -31,7 +31,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     from ..scenario import load_scenario
     from .scipy_baseline import ScipyStance
 
-    repeats = repeats or (1 if quick else 5)
+    repeats = repeats or (1 if quick else 3)
     jit = (not quick) if jit is None else jit
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -73,6 +73,8 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
             per[key].append((ms, sol.iterations, sol.success, sol.cost))
             row[key] = {"ms": ms, "iterations": sol.iterations, "success": sol.success, "cost": sol.cost}
         rows.append(row)
+        print(f"  bench: {post.name}: " + ", ".join(f"{k} {row[k]['ms']:.0f} ms" for k in SOLVER_KEYS),
+              file=sys.stderr, flush=True)
     stage_nlp = {k: {"median_ms": float(np.median([m for m, *_ in v])),
                      "iterations": float(np.median([it for _, it, *_ in v])),
                      "solved": int(sum(ok for _, _, ok, _ in v)), "of": len(v)} for k, v in per.items()}
