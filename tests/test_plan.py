@@ -100,15 +100,8 @@ def test_plan_mcap(planned):
 
 def _stage_problem(planned, index):
     scenario, plan, paths, out = planned
-    planner = plan.planner
-    post, prev = plan.postures[index], plan.postures[index - 1]
-    held = set()
-    if post.kind == "transition":
-        held = {c.site for c in post.contacts}
-    else:
-        held = {c.site for c in post.contacts if any(c.site == d.site for d in prev.contacts)}
-    built = planner.builder.get(planner.structure(post.contacts, held))
-    return planner, built, post, prev
+    built, p, x0 = plan.problem_of(index)
+    return plan.planner, built, plan.postures[index], plan.postures[index - 1]
 
 
 def test_lbfgs_reaches_the_exact_hessian_cost(planned):

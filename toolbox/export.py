@@ -62,19 +62,14 @@ def stage_for_embedding(scenario_path, stage: int, overrides: dict | None = None
         raise ScenarioError(sc.path, "--stage", f"expected a stage index 0..{len(sc.stages) - 1}, got {stage}")
     kin = SymbolicKinematics(sc.robot.model)
     plan = plan_stages(sc.robot, kin, sc.environment, sc.stages[:stage + 1], sc.options)
-    posts = plan.postures
-    i = next(k for k, p in enumerate(posts) if p.kind == "stance" and p.stage == stage) if any(
-        p.kind == "stance" and p.stage == stage for p in posts) else len(posts) - 1
-    post = posts[i]
-    planner = plan.planner
-    prev_stance = [p for p in posts[:i] if p.kind == "stance"]
-    held = {c.site for c in post.contacts if prev_stance and any(c.site == d.site and c.surface == d.surface
-                                                                 for d in prev_stance[-1].contacts)}
-    built = planner.builder.get(planner.structure(post.contacts, held))
+    if not plan.success:
+        from .errors import ToolboxError
+
+        raise ToolboxError(f"{sc.path}: cannot export stage {stage}: {plan.failure}")
+    i = max(k for k, post in enumerate(plan.postures) if post.kind == "stance")
+    built, p, x0 = plan.problem_of(i)
     P = built.problem
-    start = posts[i - 1].q if i > 0 else post.q
-    return StageExport(P.nlp_dict(), P.lbx, P.ubx, P.lbg, P.ubg, planner.initial_guess(built, start),
-                       post.solution.parameters, _layout(P), f"stage{stage}")
+    return StageExport(P.nlp_dict(), P.lbx, P.ubx, P.lbg, P.ubg, x0, p, _layout(P), f"stage{stage}")
 
 
 def export_stage(scenario_path, stage: int, out_dir) -> dict:

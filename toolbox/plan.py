@@ -68,10 +68,25 @@ class Plan:
     status: str = "complete"
     failure: str = ""
     options: PlannerOptions = field(default_factory=PlannerOptions)
+    planner: "Planner | None" = None  # the planner that made it (its built graphs can be reused)
 
     @property
     def success(self) -> bool:
         return self.status == "complete"
+
+    def problem_of(self, i: int):
+        """(built stage, parameters, start point) of posture ``i`` as the planner solved it: the
+        same graph, the plan's parameter values, and the previous posture as the start."""
+        post = self.postures[i]
+        if post.kind == "transition":
+            held = {c.site for c in post.contacts}
+        else:
+            prev = [p for p in self.postures[:i] if p.kind == "stance"]
+            held = {c.site for c in post.contacts if prev and any(c.site == d.site and c.surface == d.surface
+                                                                  for d in prev[-1].contacts)}
+        built = self.planner.builder.get(self.planner.structure(post.contacts, held))
+        start = self.postures[i - 1].q if i > 0 else post.q
+        return built, post.solution.parameters, self.planner.initial_guess(built, start)
 
 
 def soft_weights(robot, sites, low: float = 0.1) -> dict[str, float]:
@@ -274,8 +289,7 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     options = options or PlannerOptions()
     validate_stages(robot, environment, stages, options.workspace)
     planner = planner or Planner(robot, kin, environment, options)
-    plan = Plan(robot, environment, stages, options=options)
-    plan.planner = planner  # type: ignore[attr-defined]
+    plan = Plan(robot, environment, stages, options=options, planner=planner)
     try:
         return _chain(plan, planner, robot, kin, stages, options, progress)
     except Exception as exc:  # keep what was computed; report the failure

@@ -14,15 +14,10 @@ def convergence_history(plan, stance_index: int = 1) -> dict:
     exact-Hessian and L-BFGS solvers, from the same start and parameters as in the plan."""
     from .solve_history import solve_with_history
 
-    planner = plan.planner
     idx = [i for i, p in enumerate(plan.postures) if p.kind == "stance"]
     i = idx[min(stance_index, len(idx) - 1)]
     post = plan.postures[i]
-    prev = plan.postures[i - 1] if i > 0 else post
-    held = {c.site for c in post.contacts if i > 0 and any(c.site == d.site for d in plan.postures[idx[max(0, idx.index(i) - 1)]].contacts)}
-    built = planner.builder.get(planner.structure(post.contacts, held))
-    p = post.solution.parameters
-    x0 = planner.initial_guess(built, prev.q)
+    built, p, x0 = plan.problem_of(i)
     fn = built.problem.term_function()
     out = {"stage": post.name, "solvers": {}}
     for solver in ("ipopt", "ipopt-lbfgs"):

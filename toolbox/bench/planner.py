@@ -65,11 +65,10 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     per = {k: [] for k in SOLVER_KEYS}
     rows = []
     for i, post in enumerate(postures):
-        built = _built_for(planner, plan, i)
-        x0 = planner.initial_guess(built, plan.postures[i - 1].q if i else post.q)
+        built, p_i, x0 = plan.problem_of(i)
         row = {"posture": post.name}
         for key, solver in SOLVER_KEYS.items():
-            ms, sol = _median_solve(built, post.solution.parameters, x0, solver, repeats)
+            ms, sol = _median_solve(built, p_i, x0, solver, repeats)
             per[key].append((ms, sol.iterations, sol.success, sol.cost))
             row[key] = {"ms": ms, "iterations": sol.iterations, "success": sol.success, "cost": sol.cost}
         rows.append(row)
@@ -84,20 +83,19 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
 
         from ..solvers import solver_options
 
-        built = _built_for(planner, plan, 0)
+        built, p0, x0 = plan.problem_of(0)
         plugin, opts = solver_options("ipopt")
         t0 = time.perf_counter()
         S = ca.nlpsol("jit_stage", plugin, built.problem.nlp_dict(),
                       {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}})
         compile_s = time.perf_counter() - t0
         P = built.problem
-        x0 = planner.initial_guess(built, plan.postures[0].q)
         times = []
         for _ in range(repeats):
             t1 = time.perf_counter()
-            S(x0=x0, p=plan.postures[0].solution.parameters, lbx=P.lbx, ubx=P.ubx, lbg=P.lbg, ubg=P.ubg)
+            S(x0=x0, p=p0, lbx=P.lbx, ubx=P.ubx, lbg=P.lbg, ubg=P.ubg)
             times.append(time.perf_counter() - t1)
-        no_jit, _ = _median_solve(built, plan.postures[0].solution.parameters, x0, "ipopt", repeats)
+        no_jit, _ = _median_solve(built, p0, x0, "ipopt", repeats)
         stage_nlp["exact_jit"] = {"median_ms": float(np.median(times)) * 1e3, "iterations": int(S.stats()["iter_count"]),
                                   "compile_s": compile_s, "stage": plan.postures[0].name, "without_jit_ms": no_jit}
     else:
@@ -140,17 +138,6 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         "baseline_scipy": baseline, "speedup_vs_scipy": scipy_ms / ours_ms if ours_ms > 0 else None,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
-
-
-def _built_for(planner, plan, i):
-    post = plan.postures[i]
-    if post.kind == "transition":
-        held = {c.site for c in post.contacts}
-    else:
-        prev = [p for p in plan.postures[:i] if p.kind == "stance"]
-        held = {c.site for c in post.contacts if prev and any(c.site == d.site and c.surface == d.surface
-                                                              for d in prev[-1].contacts)}
-    return planner.builder.get(planner.structure(post.contacts, held))
 
 
 def _cold_plan(scenario_path) -> float:
