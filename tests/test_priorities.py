@@ -90,3 +90,32 @@ def test_hard_priorities_keep_the_higher_group(robot):
     assert tc["tracking_legs"] <= tc["first_pass_tracking_legs"] * (1 + 1e-3) + 1e-6 + 1e-7  # + solver tolerance
     # the soft treatment trades the legs' tracking against the arms' (legs weight 1, arms 0.1)
     assert soft.postures[0].solution.term_costs["tracking_legs"] >= tc["first_pass_tracking_legs"] - 1e-9
+
+
+def test_paper_pipeline_mode(robot):
+    """The paper's pipeline as a baseline: completes on the default scenario; every stance's
+    posture admits contact forces, verified with the independent Pinocchio check."""
+    import warnings
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+    from toolbox.plan_io import plan_to_dict
+    from toolbox.scenario import load_scenario
+    from toolbox.statics import check_posture, environment_from_plan
+
+    from conftest import REPO
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.mode": "paper"})
+    plan = plan_stages(sc.robot, SymbolicKinematics(sc.robot.model), sc.environment, sc.stages, sc.options)
+    assert plan.success, plan.failure
+    assert [p.kind for p in plan.postures] == ["stance"] * 7  # the paper's pipeline has no transition postures
+    data = plan_to_dict(plan, REPO)
+    env = environment_from_plan(data)
+    for post, d in zip(plan.postures, data["postures"]):
+        assert [s[0] for s in post.solution.meta["steps"]][-2:] == ["ipopt-lbfgs", "paper"]
+        assert post.solution.meta["statically_feasible"], (post.name, post.solution.meta["statics_worst"])
+        m = check_posture(sc.robot, env, d)
+        assert m["force_residual"] < 1e-3 and m["moment_residual"] < 1e-3 and m["friction_ratio"] <= 1 + 1e-6
+        assert m["max_torque_ratio"] <= 1 + 1e-6 and m["contact_distance_m"] < 1e-3 and m["deepest_frame_m"] <= 1e-3

@@ -123,7 +123,7 @@ def _cmd_plan(args) -> int:
     from .run import format_summary, plan_scenario
 
     _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario),
-                                   priorities=args.priorities)
+                                   priorities=args.priorities, mode=args.mode)
     print(format_summary(plan))
     for kind, path in paths.items():
         print(f"wrote {path}")
@@ -295,6 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
     p.add_argument("--priorities", choices=["soft", "hard"], default=None,
                    help="phase priorities: soft (weighted) or hard (lexicographic)")
+    p.add_argument("--mode", choices=["nlp", "paper"], default=None,
+                   help="nlp: whole-body stage NLPs (default); paper: the paper's pipeline, as a baseline")
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")

@@ -43,6 +43,7 @@ class PlannerOptions:
     torque_limits: dict = field(default_factory=dict)  # joint -> N m overrides
     priorities: str = "soft"       # "soft" (weighted) or "hard" (lexicographic) phase priorities
     phases: dict = field(default_factory=dict)  # stage index -> phase (1 or 2) overrides
+    mode: str = "nlp"              # "nlp" (whole-body stage NLPs) or "paper" (the paper's pipeline, a baseline)
 
 
 @dataclass
@@ -145,10 +146,71 @@ class Planner:
         p, R = self._frame_fn[name](q)
         return np.array(p).ravel(), np.array(R)
 
-    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str]) -> StageStructure:
+    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True) -> StageStructure:
         o = self.options
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
-                              tuple(b.name for b in self.env.boxes), o.self_collision, o.collision)
+                              tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics)
+
+    def paper(self, name, stage_index, contacts, held_state, q_start, phase: int) -> Posture:
+        """The paper's pipeline for one stance, as a baseline. Kinematics only (no forces):
+        (1) prioritised IK to the references (lexicographic phase priorities); (2) L-BFGS over
+        the contact positions on their surfaces for the stability cost (the posture follows);
+        (3) final whole-body IK to the optimised contact positions. Whether the result is
+        statically feasible is asked afterwards (:meth:`forces_for`)."""
+        from .nlp.priorities import group_of, phase_weights
+
+        built = self.builder.get(self.structure(contacts, set(held_state), statics=False))
+        high, _ = phase_weights(phase)
+        low = "arms" if high == "legs" else "legs"
+        steps = []
+
+        def run(p, q0, solver="ipopt", extra=None):
+            sol = solve_stage(built, p, self.initial_guess(built, q0), solver, name=name, extra=extra)
+            steps.append(sol)
+            return sol
+
+        s1 = run(self.parameters(built, contacts, held_state, q_start, group_weights={high: 1.0, low: 0.0}), q_start)
+        groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
+        if s1.success and len(groups) > 1:
+            bound = s1.term_costs[f"tracking_{high}"] * (1 + 1e-3) + 1e-6
+            s1 = run(self.parameters(built, contacts, held_state, q_start, group_weights={high: 1.0, low: 1.0},
+                                     priority={"group": high, "bound": bound}), s1.q)
+        q1 = s1.q if s1.success else q_start
+        s2 = run(self.parameters(built, contacts, held_state, q1, tracking=False), q1, "ipopt-lbfgs",
+                 {"ipopt.max_iter": 300})
+        q2 = s2.q if s2.max_violation <= 1e-6 else q1
+        optimised = tuple(ContactSpec(c.site, c.surface, self._frame(self.robot.contact_site(c.site).frame, q2)[0])
+                          for c in contacts)
+        s3 = run(self.parameters(built, optimised, held_state, q2), q2)
+        s3.time_s = sum(s.time_s for s in steps)
+        s3.iterations = sum(s.iterations for s in steps)
+        s3.solver = "paper"
+        s3.meta["steps"] = [[s.solver, s.status, s.iterations] for s in steps]
+        return Posture(name, "stance", stage_index, tuple(contacts), s3)
+
+    def forces_for(self, post: Posture, held_state) -> StageSolution:
+        """Contact forces for a posture held fixed (q bounded to itself) in the full stage NLP:
+        the posture is statically feasible iff this solves."""
+        built = self.builder.get(self.structure(post.contacts, set(held_state)))
+        p = self.parameters(built, post.contacts, held_state, post.q, tracking=False)
+        P = built.problem
+        lbx, ubx = P.lbx.copy(), P.ubx.copy()
+        nq = len(post.q)
+        lbx[:nq] = ubx[:nq] = post.q
+        S = built.functions.get("solver:fixed-q")
+        if S is None:
+            from .solvers import make_solver
+
+            S = built.functions["solver:fixed-q"] = make_solver(P, "ipopt")
+        res = S(x0=self.initial_guess(built, post.q), p=p, lbx=lbx, ubx=ubx, lbg=P.lbg, ubg=P.ubg)
+        x = np.array(res["x"]).ravel()
+        costs, viol, rows = P.evaluate(x, p)
+        worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]
+        ok = bool(S.stats().get("success")) and not worst
+        return StageSolution(post.name, "fixed-q", str(S.stats().get("return_status")), ok, x, post.q,
+                             P.unpack(x)["f"].reshape(-1, 3) * built.force_scale, list(built.force_points),
+                             int(S.stats().get("iter_count", -1)), 0.0, float(res["f"]), costs, viol,
+                             max(viol.values()), worst, p)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, weights: dict | None = None,
                    tracking: bool = True, group_weights: dict | None = None, priority: dict | None = None) -> np.ndarray:
@@ -317,6 +379,20 @@ def _chain(plan, planner, robot, kin, stages, options, progress) -> Plan:
     phases = stage_phases(robot, stages, options.phases)
 
     for k, stage in enumerate(stages):
+        if options.mode == "paper":
+            held = {c.site: prev_state[c.site] for c in stage.contacts if same(c, prev_contacts)}
+            post = planner.paper(stage.name or f"stage{stage.index}", stage.index, stage.contacts, held, q, phases[k])
+            post.phase = phases[k]
+            forces = planner.forces_for(post, held)  # the pipeline has no forces: do any exist?
+            post.solution.forces, post.solution.force_points = forces.forces, forces.force_points
+            post.solution.meta.update({"statically_feasible": forces.success, "force_solve_status": forces.status,
+                                       "statics_worst": [[n, float(v)] for n, v in forces.worst]})
+            if not record(post):
+                return _fail(plan, post)
+            q = post.q
+            prev_contacts = stage.contacts
+            prev_state = planner.contact_state(stage.contacts, q)
+            continue
         # transition from the previous stance: common contacts only
         common = tuple(c for c in prev_contacts if same(c, stage.contacts))
         if k > 0 and options.transitions and common:

@@ -7,7 +7,7 @@ __all__ = ["plan_scenario", "format_summary"]
 
 
 def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progress=None, overrides=None,
-                  priorities: str | None = None):
+                  priorities: str | None = None, mode: str | None = None):
     """Load a scenario, plan every stage, write DIR/plan.json (rewritten after every posture,
     so a late failure keeps what was computed) and DIR/plan.mcap. Returns (scenario, plan, paths)."""
     from .kinematics import SymbolicKinematics
@@ -18,6 +18,8 @@ def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progre
     overrides = dict(overrides or {})
     if priorities:
         overrides["planner.priorities"] = priorities
+    if mode:
+        overrides["planner.mode"] = mode
     scenario = load_scenario(scenario_path, overrides)
     if solver:
         from .solvers import solver_options
@@ -26,7 +28,7 @@ def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progre
         scenario.options.solver = solver
     if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
         n = len(scenario.stages)
-        progress.total = 2 * n - 1 if scenario.options.transitions else n
+        progress.total = 2 * n - 1 if scenario.options.transitions and scenario.options.mode == "nlp" else n
     out = Path(out_dir) if out_dir else scenario.output_dir
     out.mkdir(parents=True, exist_ok=True)
     kin = SymbolicKinematics(scenario.robot.model)
@@ -50,3 +52,39 @@ def format_summary(plan) -> str:
                      f"{s.iterations:5d} {1e3 * s.time_s:8.1f} {s.stability_cost:13.4f}")
     lines.append(f"plan {plan.status}: {len(plan.postures)} postures" + (f"; {plan.failure}" if plan.failure else ""))
     return "\n".join(lines)
+
+
+def compare_modes(scenario_path) -> dict:
+    """The NLP mode and the paper's pipeline on the same stages: per stance the stability cost
+    [m], static feasibility by the independent Pinocchio check, and solve time [s]."""
+    import warnings
+
+    from .kinematics import SymbolicKinematics
+    from .plan import plan_stages
+    from .plan_io import plan_to_dict
+    from .scenario import load_scenario
+    from .statics import check_posture, environment_from_plan
+
+    out = {}
+    for mode in ("nlp", "paper"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sc = load_scenario(scenario_path, {"planner.mode": mode})
+        kin = SymbolicKinematics(sc.robot.model)
+        plan = plan_stages(sc.robot, kin, sc.environment, sc.stages, sc.options)
+        data = plan_to_dict(plan, Path("."))
+        env = environment_from_plan(data)
+        rows = []
+        for post, d in zip(plan.postures, data["postures"]):
+            if post.kind != "stance":
+                continue
+            m = check_posture(sc.robot, env, d)
+            feasible = bool(post.solution.success and post.solution.meta.get("statically_feasible", True)
+                            and m["force_residual"] < 1e-3 and m["moment_residual"] < 1e-3
+                            and m["friction_ratio"] <= 1 + 1e-6 and m["max_torque_ratio"] <= 1 + 1e-6
+                            and m["contact_distance_m"] < 1e-3)
+            rows.append({"stage": post.name, "stability_cost": post.solution.stability_cost, "feasible": feasible,
+                         "time_s": post.solution.time_s})
+        out[mode] = {"status": plan.status, "stances": rows,
+                     "total_time_s": sum(p.solution.time_s for p in plan.postures)}
+    return out

@@ -66,6 +66,7 @@ SCHEMA: dict[str, Any] = {
         "torque_limits": ((dict,), {}, "joint -> torque limit [N m] overriding robot.yaml"),
         "collision": ((bool,), True, "keep collision primitives out of obstacles"),
         "priorities": ((str,), "soft", "phase priorities: soft (weighted 1 / 0.1) or hard (lexicographic)"),
+        "mode": ((str,), "nlp", "nlp (whole-body stage NLPs) or paper (the paper's pipeline, as a baseline)"),
         "phases": ((dict,), {}, "stage index -> phase (1: legs support, 2: arms support) overrides"),
         "self_collision": ((bool,), True, "keep limbs apart"),
     },
@@ -209,11 +210,13 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
             raise ScenarioError(path, f"planner.torque_limits.{j}", f"unknown joint; joints: {', '.join(robot.joint_names)}")
     if p["priorities"] not in ("soft", "hard"):
         raise ScenarioError(path, "planner.priorities", f"expected 'soft' or 'hard', got {p['priorities']!r}")
+    if p["mode"] not in ("nlp", "paper"):
+        raise ScenarioError(path, "planner.mode", f"expected 'nlp' or 'paper', got {p['mode']!r}")
     for k, v in p["phases"].items():
         if not isinstance(k, int) or not 0 <= k < len(stages) or v not in (1, 2):
             raise ScenarioError(path, f"planner.phases.{k}", f"expected a stage index 0..{len(stages) - 1} -> 1 or 2, got {v!r}")
     w = p["weights"]
-    options = PlannerOptions(priorities=p["priorities"], phases=dict(p["phases"]), solver=p["solver"], w_stability=w["stability"], w_tracking=w["tracking"],
+    options = PlannerOptions(priorities=p["priorities"], mode=p["mode"], phases=dict(p["phases"]), solver=p["solver"], w_stability=w["stability"], w_tracking=w["tracking"],
                              w_posture=w["posture"], w_force=w["force"], margin=p["margin"],
                              transitions=p["transitions"], collision=p["collision"], self_collision=p["self_collision"],
                              soft_weight_low=p["soft_weight_low"], torque_limits=dict(p["torque_limits"]))

@@ -134,10 +134,20 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         "stage_nlp": stage_nlp, "per_posture": rows,
         "plan": {"first_s": t_first, "warm_s": t_warm, "cold_s": cold, "complete": warm.success,
                  "postures": len(warm.postures)},
-        "paper_pipeline": {"available": False, "reason": "the paper's pipeline mode is the priorities issue's"},
+        "paper_pipeline": _paper_vs_nlp(scenario_path) if not quick else {"skipped": "--quick"},
         "baseline_scipy": baseline, "speedup_vs_scipy": scipy_ms / ours_ms if ours_ms > 0 else None,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
+
+
+def _paper_vs_nlp(scenario_path) -> dict:
+    from ..run import compare_modes
+
+    r = compare_modes(scenario_path)
+    return {mode: {"status": v["status"], "time_s": v["total_time_s"],
+                   "median_stability_cost": float(np.median([s["stability_cost"] for s in v["stances"]])),
+                   "feasible": int(sum(s["feasible"] for s in v["stances"])), "stances": len(v["stances"])}
+            for mode, v in r.items()}
 
 
 def _cold_plan(scenario_path) -> float:
@@ -172,4 +182,10 @@ def format_planner(r: dict) -> str:
               f"max violation {r['baseline_scipy']['max_violation']:.1e}; ours {r['baseline_scipy']['ours_ms']:.0f} ms, "
               f"max violation {r['baseline_scipy']['ours_max_violation']:.1e}; speed-up {r['speedup_vs_scipy']:.1f}x",
               f"  peak RSS {r['peak_rss_mb']:.0f} MB", f"  machine: {r['machine']}"]
+    pp = r["paper_pipeline"]
+    if "nlp" in pp:
+        for mode in ("nlp", "paper"):
+            v = pp[mode]
+            lines.insert(-2, f"  mode {mode:5s}: {v['time_s']:.2f} s, median stability cost {v['median_stability_cost']:.4f} m, "
+                             f"statically feasible {v['feasible']}/{v['stances']} stances")
     return "\n".join(lines)

@@ -61,6 +61,7 @@ class StageStructure:
     boxes: tuple[str, ...]
     self_collision: bool = True
     collision: bool = True
+    statics: bool = True   # False: kinematics only (no forces, equilibrium, friction, torques)
 
 
 @dataclass
@@ -109,7 +110,7 @@ class StageBuilder:
         nq = robot.model.nq
         q = P.variable("q", nq, robot.q_lower, robot.q_upper)
         sites = [robot.contact_site(s) for s, _ in st.contacts]
-        points = [(s.name, f) for s in sites for f in s.force_frames]
+        points = [(s.name, f) for s in sites for f in s.force_frames] if st.statics else []
         fr = P.variable("f", 3 * len(points))
         F = fr * self.weight
 
@@ -183,6 +184,8 @@ class StageBuilder:
             for frame in site.force_frames:
                 d = pos[frame] - sp
                 inside += [ca.dot(t1, d) / (half[0] - margin), ca.dot(t2, d) / (half[1] - margin)]
+                if not st.statics:
+                    continue
                 f = F[3 * k:3 * k + 3]
                 fn, f1, f2 = ca.dot(n, f), ca.dot(t1, f), ca.dot(t2, f)
                 m = mu / np.sqrt(2.0)
@@ -190,12 +193,14 @@ class StageBuilder:
                 work -= ca.dot(f, pos[frame])
                 k += 1
             P.add_constraint(f"{pre}.inside", ca.vertcat(*inside), -1.0, 1.0)
-            P.add_constraint(f"friction.{site_name}", ca.vertcat(*fric) / self.weight, 0.0, np.inf)
+            if st.statics:
+                P.add_constraint(f"friction.{site_name}", ca.vertcat(*fric) / self.weight, 0.0, np.inf)
             stab += (pos[site.support_mass] - pc)[:2]
 
-        tau = (ca.jacobian(work, q) @ Q).T
-        P.add_constraint("static_equilibrium", tau[:6] / self.weight, 0.0, 0.0)
-        P.add_constraint("torque_limits", tau[6:] / tau_max, -1.0, 1.0)
+        if st.statics:
+            tau = (ca.jacobian(work, q) @ Q).T
+            P.add_constraint("static_equilibrium", tau[:6] / self.weight, 0.0, 0.0)
+            P.add_constraint("torque_limits", tau[6:] / tau_max, -1.0, 1.0)
 
         if st.collision:
             self._collisions(P, st, pos, rot, floor_z, box_c, box_h)
