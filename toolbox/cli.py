@@ -210,6 +210,29 @@ def _cmd_validate(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import plot_sweep, run_sweep
+
+    def progress(k, n, rec):
+        width = 20
+        done = int(width * k / n)
+        state = "climbed" if rec.get("climbed") else (rec.get("error") or rec.get("status", "?"))
+        print(f"  [{'#' * done}{'.' * (width - done)}] {k}/{n} {rec.get('params', '')}: {str(state)[:80]}",
+              file=sys.stderr, flush=True)
+
+    results = run_sweep(args.scenario, args.grid, args.out, args.scheduler, args.workers, not args.no_pybullet,
+                        progress)
+    keys = sorted({k for r in results for k in r["params"]})
+    print("  ".join(f"{k:>24s}" for k in keys) + f"  {'climbed':>8s}  {'stances ok':>10s}  error")
+    for r in results:
+        print("  ".join(f"{r['params'][k]!s:>24s}" for k in keys) +
+              f"  {str(r['climbed']):>8s}  {sum(r.get('stages_ok', [])):>4d}/{r.get('stages', '?')!s:<5s}  {r.get('error', '')[:60]}")
+    for path in plot_sweep(results, args.out):
+        print(f"wrote {path}")
+    print(f"wrote {Path(args.out) / 'results.csv'}")
+    return 0
+
+
 def _cmd_export(args) -> int:
     from .export import export_stage
 
@@ -278,6 +301,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="the folder holding plan.json (and convergence.json)")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_plot)
+
+    p = sub.add_parser("sweep", help="a grid of full runs (plan + PyBullet check) on Dask: DIR/results.csv")
+    p.add_argument("scenario")
+    p.add_argument("--grid", action="append", required=True,
+                   help="KEY=START:STOP:STEP or KEY=V1,V2 (scenario key path, e.g. environment.table.height); repeatable")
+    p.add_argument("--out", required=True, help="output folder (re-running resumes)")
+    p.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of an existing Dask scheduler")
+    p.add_argument("--workers", type=int, default=None, help="LocalCluster worker processes (default: cores)")
+    p.add_argument("--no-pybullet", action="store_true", help="plan only")
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("validate", help="load and validate a scenario file; print its stages")
     p.add_argument("scenario")
