@@ -165,7 +165,8 @@ def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = 
             own.close()
             if cluster is not None:
                 cluster.close()
-    results = [r for r in collect_results(out) if r["id"] in {point_id(p) for p in points}]
+    order = {point_id(p): i for i, p in enumerate(points)}
+    results = sorted((r for r in collect_results(out) if r["id"] in order), key=lambda r: order[r["id"]])
     write_results(results, out)
     return results
 
