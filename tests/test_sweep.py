@@ -93,3 +93,13 @@ def test_killed_worker_every_point_reported_once(tmp_path):
     ids = [r["id"] for r in collect_results(tmp_path)]
     assert len(ids) == len(set(ids)) == 4 and len(results) == 4
     assert all(r["status"] == "complete" for r in results)
+
+
+def test_sweep_on_an_existing_scheduler(tmp_path):
+    """--scheduler tcp://HOST:PORT: the same sweep sent to a cluster started elsewhere."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        results = run_sweep(SCENARIO, ["environment.friction=0.5,0.7"], tmp_path, scheduler=cluster.scheduler_address,
+                            pybullet=False)
+    assert cluster.scheduler_address.startswith("tcp://") and [r["status"] for r in results] == ["complete"] * 2

@@ -162,13 +162,17 @@ def _progress_for(scenario_path):
     return bar
 
 
-def _cmd_run(args) -> int:
-    from .report import format_check, run_scenario
-    from .run import format_summary
+def _sim_progress(r):
+    print(f"  PyBullet {r['name']:18s} {'pass' if r['passed'] else 'FAIL'} (drift {1e3 * r['base_drift_m']:.1f} mm, "
+          f"slip {1e3 * r['max_contact_slip_m']:.1f} mm)", file=sys.stderr, flush=True)
 
-    res = run_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario), figures=not args.no_figures)
-    print(format_summary(res["plan"]))
-    print(format_check(res["check"]))
+
+def _cmd_run(args) -> int:
+    from .report import format_run, run_scenario
+
+    res = run_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario), figures=not args.no_figures,
+                       priorities=args.priorities, mode=args.mode, check_progress=_sim_progress)
+    print(format_run(res["plan"], res["check"]))
     for kind, path in res["paths"].items():
         if kind != "figures":
             print(f"wrote {path}")
@@ -180,7 +184,7 @@ def _cmd_run(args) -> int:
 def _cmd_check(args) -> int:
     from .report import check_plan_file, format_check
 
-    result, path = check_plan_file(args.plan)
+    result, path = check_plan_file(args.plan, progress=_sim_progress)
     print(format_check(result))
     print(f"wrote {path}")
     return 0 if result["passed"] else 1
@@ -291,6 +295,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
     p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--priorities", choices=["soft", "hard"], default=None, help="phase priorities")
+    p.add_argument("--mode", choices=["nlp", "paper"], default=None, help="stage NLPs or the paper's pipeline")
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("check", help="check DIR/plan.json in PyBullet: DIR/check.json")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "format_check"]
+__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "format_check", "format_run"]
 
 
 def convergence_history(plan, stance_index: int = 1) -> dict:
@@ -68,6 +68,26 @@ def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path
     return result, path
 
 
+def format_run(plan, result: dict) -> str:
+    """One table per posture: planning status, iterations, ms, stability cost, PyBullet verdict."""
+    verdict = {r["name"]: r for r in result["postures"]}
+    lines = [f"{'posture':18s} {'kind':10s} {'planned':8s} {'iter':>5s} {'ms':>8s} {'stability [m]':>13s} "
+             f"{'PyBullet':8s} {'drift/slip [mm]':>15s}"]
+    for p in plan.postures:
+        s, v = p.solution, verdict.get(p.name)
+        pb = ("pass" if v["passed"] else "FAIL") if v else "-"
+        ds = f"{1e3 * v['base_drift_m']:.1f}/{1e3 * v['max_contact_slip_m']:.1f}" if v else "-"
+        lines.append(f"{p.name:18s} {p.kind:10s} {'yes' if s.success else 'NO':8s} {s.iterations:5d} "
+                     f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {pb:8s} {ds:>15s}")
+    lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
+                 f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
+    rp = result.get("replay")
+    if rp:
+        lines.append(f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
+                     f"last posture reached {rp['last_posture_reached']}")
+    return "\n".join(lines)
+
+
 def format_check(result: dict) -> str:
     lines = [f"{'posture':18s} {'PyBullet':8s} {'drift [mm]':>10s} {'slip [mm]':>9s} {'tau/max':>7s}  missing / unexpected"]
     for r in result["postures"]:
@@ -81,15 +101,16 @@ def format_check(result: dict) -> str:
     return "\n".join(lines)
 
 
-def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True):
+def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True, priorities=None, mode=None,
+                 check_progress=None):
     """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
     from .run import plan_scenario
 
-    scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress)
+    scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress, priorities=priorities, mode=mode)
     out = paths["plan.json"].parent
-    result, check_path = check_plan_file(paths["plan.json"])
+    result, check_path = check_plan_file(paths["plan.json"], progress=check_progress)
     paths["check.json"] = check_path
-    if plan.postures and plan.success:
+    if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(plan)
         (out / "convergence.json").write_text(json.dumps(conv))
         paths["convergence.json"] = out / "convergence.json"
