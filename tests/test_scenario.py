@@ -30,8 +30,10 @@ def _write(tmp_path, text):
 
 
 def test_bad_scenarios(tmp_path):
-    with pytest.raises(ScenarioError, match=r"s.yaml: planner.solvr: unknown key \(did you mean 'planner.solver'\?\)"):
+    with pytest.raises(ScenarioError, match=r"s.yaml:1: planner.solvr: unknown key \(did you mean 'planner.solver'\?\)"):
         load_config(_write(tmp_path, "planner: {solvr: ipopt}\n"))
+    with pytest.raises(ScenarioError, match=r"s.yaml:4: environment.table.height: expected int/float/str, got list"):
+        load_config(_write(tmp_path, "name: x\nenvironment:\n  table:\n    height: [1, 2]\n"))
     with pytest.raises(ScenarioError, match=r"s.yaml:3: YAML: does not parse: expected .,. or .\]."):
         load_config(_write(tmp_path, "planner:\n  solver: [ipopt\n"))
     with pytest.raises(ScenarioError, match=r"environment.friction: expected int/float, got str 'high'"):
@@ -61,4 +63,4 @@ def test_cli_validate(tmp_path, capsys):
     bad = _write(tmp_path, "environment: {tabel: {height: 0.3}}\n")
     assert main(["validate", str(bad)]) == 2
     err = capsys.readouterr().err
-    assert "s.yaml: environment.tabel: unknown key (did you mean 'environment.table'?)" in err
+    assert "s.yaml:1: environment.tabel: unknown key (did you mean 'environment.table'?)" in err

@@ -77,11 +77,36 @@ SCHEMA: dict[str, Any] = {
 }
 
 
-def _validate(path, data, schema, prefix="") -> dict:
+def _key_lines(text: str) -> dict:
+    """key path -> 1-based line of that key in the YAML text (where the parser gives it)."""
+    lines = {}
+    try:
+        root = yaml.compose(text)
+    except yaml.YAMLError:
+        return lines
+
+    def walk(node, prefix):
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                key = f"{prefix}{k.value}"
+                lines[key] = k.start_mark.line + 1
+                walk(v, key + ".")
+        elif isinstance(node, yaml.SequenceNode):
+            for i, v in enumerate(node.value):
+                lines[f"{prefix[:-1]}[{i}]"] = v.start_mark.line + 1
+                walk(v, f"{prefix[:-1]}[{i}].")
+
+    walk(root, "")
+    return lines
+
+
+def _validate(path, data, schema, prefix="", lines=None) -> dict:
+    lines = lines or {}
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ScenarioError(path, prefix or "<top level>", f"expected a mapping, got {type(data).__name__}")
+        raise ScenarioError(path, prefix or "<top level>", f"expected a mapping, got {type(data).__name__}",
+                            lines.get(prefix[:-1]))
     unknown = sorted(set(data) - set(schema))
     if unknown:
         key = f"{prefix}{unknown[0]}"
@@ -89,19 +114,22 @@ def _validate(path, data, schema, prefix="") -> dict:
 
         close = difflib.get_close_matches(unknown[0], list(schema), n=1)
         hint = f" (did you mean '{prefix}{close[0]}'?)" if close else ""
-        raise ScenarioError(path, key, f"unknown key{hint}; valid keys here: {', '.join(schema)}")
+        raise ScenarioError(path, key, f"unknown key{hint}; valid keys here: {', '.join(schema)}", lines.get(key))
     out = {}
     for key, spec in schema.items():
         if isinstance(spec, dict):
-            out[key] = _validate(path, data.get(key), spec, f"{prefix}{key}.")
+            out[key] = _validate(path, data.get(key), spec, f"{prefix}{key}.", lines)
             continue
         types, default, _doc = spec
         value = data.get(key, default)
+        where = f"{prefix}{key}"
         if isinstance(value, bool) and bool not in types:
-            raise ScenarioError(path, f"{prefix}{key}", f"expected {'/'.join(t.__name__ for t in types)}, got {value!r}")
+            raise ScenarioError(path, where, f"expected {'/'.join(t.__name__ for t in types)}, got {value!r}",
+                                lines.get(where))
         if not isinstance(value, types):
-            raise ScenarioError(path, f"{prefix}{key}",
-                                f"expected {'/'.join(t.__name__ for t in types)}, got {type(value).__name__} {value!r}")
+            raise ScenarioError(path, where,
+                                f"expected {'/'.join(t.__name__ for t in types)}, got {type(value).__name__} {value!r}",
+                                lines.get(where))
         out[key] = value
     return out
 
@@ -125,13 +153,14 @@ def load_config(path: Path | str) -> dict:
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(path, "file", "scenario file not found")
+    text = path.read_text()
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         raise ScenarioError(path, "YAML", f"does not parse: {getattr(exc, 'problem', exc)}",
                             mark.line + 1 if mark else None) from None
-    return _validate(path, data, SCHEMA)
+    return _validate(path, data, SCHEMA, lines=_key_lines(text))
 
 
 def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
