@@ -81,11 +81,16 @@ def format_run(plan, result: dict) -> str:
                      f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {pb:8s} {ds:>15s}")
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
                  f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
-    rp = result.get("replay")
-    if rp:
-        lines.append(f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
-                     f"last posture reached {rp['last_posture_reached']}")
+    lines += _replay_line(result)
     return "\n".join(lines)
+
+
+def _replay_line(result: dict) -> list[str]:
+    rp = result.get("replay")
+    if not rp:
+        return []
+    return [f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
+            f"last posture reached {rp['last_posture_reached']}, base {np.round(rp['final_base_position'], 3).tolist()}"]
 
 
 def format_check(result: dict) -> str:
@@ -94,11 +99,7 @@ def format_check(result: dict) -> str:
         lines.append(f"{r['name']:18s} {'pass' if r['passed'] else 'FAIL':8s} {1e3 * r['base_drift_m']:10.1f} "
                      f"{1e3 * r['max_contact_slip_m']:9.1f} {r['max_torque_ratio']:7.2f}  "
                      f"{','.join(r['missing_contacts']) or '-'} / {','.join(r['unexpected_contacts']) or '-'}")
-    rp = result.get("replay")
-    if rp:
-        lines.append(f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
-                     f"last posture reached {rp['last_posture_reached']}, base {np.round(rp['final_base_position'], 3).tolist()}")
-    return "\n".join(lines)
+    return "\n".join(lines + _replay_line(result))
 
 
 def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True, priorities=None, mode=None,
