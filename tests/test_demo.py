@@ -12,7 +12,7 @@ from toolbox.demo.mcap_log import read_demo_mcap, write_demo_mcap
 from toolbox.demo.model import ContactEvent, MarkerData, fill_gaps
 from toolbox.demo.motive_csv import read_motive_csv, write_motive_csv
 from toolbox.demo.stages import extract_stages
-from toolbox.demo.synth import TRUE_STAGES, SynthSpec, synthesize
+from toolbox.demo.synth import TRUE_STAGES, synthesize
 from toolbox.demo.tagging import compare_events, read_events_yaml, suggest_events
 from toolbox.errors import DemonstrationError
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from toolbox.kinematics.floating_base import from_pybullet_base, joint_dict, quat_to_matrix, to_pybullet_base
 

@@ -3,7 +3,6 @@ with the NLP's own constraint values; plus solvers, chaining and bad input."""
 from __future__ import annotations
 
 import json
-import warnings
 
 import numpy as np
 import pytest

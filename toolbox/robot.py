@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
-from .errors import ChainError, FrameNotFoundError, ModelFileError, RobotConfigError, UnknownNameError
+from .errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNameError
 from .urdf_io import pinocchio_model, read_urdf
 from .yamlio import read_mapping
 

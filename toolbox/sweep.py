@@ -188,7 +188,6 @@ def write_results(results: list[dict], out: Path) -> list[Path]:
             w.writerow(row)
     paths = [path]
     try:
-        import pyarrow  # noqa: F401
         import pyarrow.csv as pacsv
         import pyarrow.parquet as pq
 

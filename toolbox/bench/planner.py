@@ -1,13 +1,11 @@
 """`climb bench`: where the planner's time goes. See docs/performance.md for the numbers."""
 from __future__ import annotations
 
-import json
 import resource
 import subprocess
 import sys
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 

@@ -17,6 +17,15 @@ def _plt():
     return plt
 
 
+def _finish(plt, fig, title, path_stem, formats):
+    """Title, save (every format), close; returns the paths."""
+    if title:
+        fig.suptitle(title)
+    paths = save(fig, path_stem, formats)
+    plt.close(fig)
+    return paths
+
+
 def _stances(plan):
     return [p for p in plan["postures"] if p["kind"] == "stance"]
 
@@ -44,10 +53,7 @@ def plot_snapshots(plan, robot, path_stem, formats=("png", "pdf")):
             ax.set_title(f"{post['name']}\nstability {post['stability_cost']:.3f} m", fontsize=7)
             ax.set_xlabel("x [m]")
         axes[0][0].set_ylabel("z [m]")
-        fig.suptitle("COMAN at every contact stage (forces: red, 2 mm per N)")
-        paths = save(fig, path_stem, formats)
-        plt.close(fig)
-    return paths
+        return _finish(plt, fig, "COMAN at every contact stage (forces: red, 2 mm per N)", path_stem, formats)
 
 
 def plot_com_support(plan, path_stem, formats=("png", "pdf")):
@@ -73,10 +79,7 @@ def plot_com_support(plan, path_stem, formats=("png", "pdf")):
             ax.set_xlabel("x [m]")
         axes[0][0].set_ylabel("y [m]")
         axes[0][0].legend(fontsize=6, loc="lower left")
-        fig.suptitle("CoM (top view) against the contact points")
-        paths = save(fig, path_stem, formats)
-        plt.close(fig)
-    return paths
+        return _finish(plt, fig, "CoM (top view) against the contact points", path_stem, formats)
 
 
 def plot_convergence(history: dict, path_stem, formats=("png", "pdf")):
@@ -93,10 +96,7 @@ def plot_convergence(history: dict, path_stem, formats=("png", "pdf")):
         b.set_xlabel("iteration")
         b.set_ylabel("worst constraint violation")
         a.legend()
-        fig.suptitle(f"Convergence on {history['stage']}: exact Hessian vs L-BFGS")
-        paths = save(fig, path_stem, formats)
-        plt.close(fig)
-    return paths
+        return _finish(plt, fig, f"Convergence on {history['stage']}: exact Hessian vs L-BFGS", path_stem, formats)
 
 
 def plot_forces_torques(plan, robot, path_stem, formats=("png", "pdf")):
@@ -128,10 +128,7 @@ def plot_forces_torques(plan, robot, path_stem, formats=("png", "pdf")):
         b.axhline(1.0, color="k", ls="--", lw=1)
         b.set_xticks(range(len(stances)), [p["name"] for p in stances], rotation=45, fontsize=7)
         b.set_ylabel("max |tau| / tau_max")
-        fig.suptitle("Contact forces and torque-limit use per stance")
-        paths = save(fig, path_stem, formats)
-        plt.close(fig)
-    return paths
+        return _finish(plt, fig, "Contact forces and torque-limit use per stance", path_stem, formats)
 
 
 def plot_tracking(plan, path_stem, formats=("png", "pdf")):
@@ -151,6 +148,4 @@ def plot_tracking(plan, path_stem, formats=("png", "pdf")):
         ax.set_xticks(range(len(stances)), [p["name"] for p in stances])
         ax.set_ylabel("|contact - reference| [m]")
         ax.set_title("Retargeted demonstration references vs the planned contacts")
-        paths = save(fig, path_stem, formats)
-        plt.close(fig)
-    return paths
+        return _finish(plt, fig, None, path_stem, formats)
