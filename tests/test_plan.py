@@ -30,8 +30,8 @@ def test_default_plan_is_complete(planned):
     stances = [p for p in plan.postures if p.kind == "stance"]
     transitions = [p for p in plan.postures if p.kind == "transition"]
     assert len(stances) == len(scenario.stages) == 7 and len(transitions) == 6
-    # graphs are reused: fewer built problems than solves
-    assert plan.planner.builder.cache_size < len(plan.postures) + 2
+    # graphs are reused: fewer distinct problem structures than solves
+    assert len({p.problem.structure for p in plan.postures}) < len(plan.postures)
 
 
 def test_every_posture_statically_feasible_by_pinocchio(planned):
@@ -97,28 +97,37 @@ def test_plan_mcap(planned):
     assert all(m["entities"][0]["spheres"] for _, _, m in scene)
 
 
-def _stage_problem(planned, index):
+@pytest.fixture(scope="module")
+def planner(planned):
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import Planner
+
+    scenario = planned[0]
+    return Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
+
+
+def _stage_problem(planned, planner, index):
+    """The rebuilt problem of posture ``index`` (from plan.json alone) and the posture."""
+    from toolbox.plan import rebuild_stage
+
     scenario, plan, paths, out = planned
-    built, p, x0 = plan.problem_of(index)
-    return plan.planner, built, plan.postures[index], plan.postures[index - 1]
+    return rebuild_stage(paths["plan.json"], plan.postures[index].name, planner.builder), plan.postures[index]
 
 
-def test_lbfgs_reaches_the_exact_hessian_cost(planned):
-    planner, built, post, prev = _stage_problem(planned, 1)  # transition0_1
-    x0 = planner.initial_guess(built, prev.q)
-    exact = solve_stage(built, post.solution.parameters, x0, "ipopt")
-    lbfgs = solve_stage(built, post.solution.parameters, x0, "ipopt-lbfgs")
+def test_lbfgs_reaches_the_exact_hessian_cost(planned, planner):
+    rb, post = _stage_problem(planned, planner, 1)  # transition0_1, from its stored start
+    exact = solve_stage(rb.built, rb.p, rb.x0, "ipopt")
+    lbfgs = solve_stage(rb.built, rb.p, rb.x0, "ipopt-lbfgs")
     assert exact.success and lbfgs.success
     assert abs(lbfgs.cost - exact.cost) <= 1e-4 * abs(exact.cost)
 
 
-def test_sqpmethod_solves_stage0_at_least_as_well_as_ipopt(planned):
-    from toolbox.plan import _start_posture
+def test_sqpmethod_solves_stage0_at_least_as_well_as_ipopt(planned, planner):
+    from toolbox.plan.chain import _start_posture
 
     scenario, plan, paths, out = planned
-    planner = plan.planner
     stage = scenario.stages[0]
-    q0 = _start_posture(scenario.robot, None, stage)
+    q0 = _start_posture(scenario.robot, stage)
     built = planner.builder.get(planner.structure(stage.contacts, set()))
     p = planner.parameters(built, stage.contacts, {}, q0)
     sqp = solve_stage(built, p, planner.initial_guess(built, q0), "sqpmethod")
@@ -129,12 +138,18 @@ def test_sqpmethod_solves_stage0_at_least_as_well_as_ipopt(planned):
     assert sqp.cost <= min(exact.cost, lbfgs.cost) * (1 + 1e-3)
 
 
-def test_warm_start_needs_fewer_iterations(planned):
-    planner, built, post, prev = _stage_problem(planned, 1)
-    p = post.solution.parameters
-    cold = solve_stage(built, p, planner.initial_guess(built, prev.q), "ipopt")
-    warm = solve_stage(built, p, planner.initial_guess(built, post.q, post.solution.forces), "ipopt")
-    assert warm.success and warm.iterations < cold.iterations
+def test_warm_start_needs_fewer_iterations(planned, planner):
+    """The chain's warm start (the posture before) against a cold start from the home posture
+    placed under the stage's feet: same problem, same parameters."""
+    from toolbox.plan.chain import _start_posture
+
+    scenario, plan, paths, out = planned
+    rb, post = _stage_problem(planned, planner, 3)  # transition1_2, warm-started from stage1
+    assert post.attempts[0].strategy == "warm" and post.attempts[0].used
+    warm = solve_stage(rb.built, rb.p, rb.x0, "ipopt")
+    cold_q = _start_posture(scenario.robot, scenario.stages[1])
+    cold = solve_stage(rb.built, rb.p, planner.initial_guess(rb.built, cold_q), "ipopt")
+    assert warm.success and cold.iterations > warm.iterations, (warm.iterations, cold.iterations)
 
 
 def test_terms_are_named_and_reported(planned):
@@ -193,19 +208,40 @@ def test_infeasible_stage_gives_partial_plan(robot, tmp_path):
     assert data["postures"][1]["solver"]["success"] is False and data["postures"][1]["solver"]["worst_constraints"]
 
 
-def test_problem_builds_without_solver(planned):
+def test_problem_builds_without_solver(planned, robot):
+    """A stage NLP built on a fresh builder creates no solver, and its stability term at the
+    stored posture equals the paper's cost computed with Pinocchio numerics from plan.json."""
     import casadi as ca
+    import pinocchio as pin
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.stage import StageBuilder, StageStructure
+    from toolbox.plan_io import posture_q
 
     scenario, plan, paths, out = planned
-    planner, built, post, prev = _stage_problem(planned, 2)
+    data = read_plan_json(paths["plan.json"])
+    post = data["postures"][4]  # stage2: hands and feet
+    builder = StageBuilder(robot, SymbolicKinematics(robot.model))
+    built = builder.get(StageStructure.from_dict(post["problem"]["structure"]))
+    assert not [k for k in built.functions if k.startswith("solver")]
     nlp = built.problem.nlp_dict()
     assert set(nlp) == {"x", "p", "f", "g"} and nlp["x"].numel() == built.problem.nx
-    f = ca.Function("f", [nlp["x"], nlp["p"]], [nlp["f"]])
-    assert float(f(post.solution.x, post.solution.parameters)) == pytest.approx(post.solution.cost, rel=1e-9)
+    q = posture_q(robot.model, post)
+    d = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, d, q)
+    offset = np.zeros(2)
+    for c in post["contacts"]:
+        site = robot.contact_site(c["site"])
+        offset += (d.oMf[robot.frame_id(site.support_mass)].translation - d.oMf[robot.frame_id(site.frame)].translation)[:2]
+    x = built.problem.pack({"q": q, "f": np.zeros(built.problem.variables["f"].sym.numel())})
+    p = built.problem.pack_parameters(post["problem"]["parameters"])
+    stab = ca.Function("s", [nlp["x"], nlp["p"]], [built.problem.costs["stability"].expr])
+    assert float(stab(x, p)) == pytest.approx(float(offset @ offset), rel=1e-9, abs=1e-12)
+    assert post["stability_cost"] == pytest.approx(np.linalg.norm(offset), rel=1e-6, abs=1e-9)
 
 
 def test_cli_plan(tmp_path, capsys):
     from toolbox.cli import main
 
     assert main(["plan", str(SCENARIO), "--out", str(tmp_path), "--solver", "nope"]) == 2
-    assert "unknown backend 'nope'" in capsys.readouterr().err
+    assert "planner.solver: unknown value 'nope'; allowed: ipopt, ipopt-lbfgs, sqpmethod" in capsys.readouterr().err

@@ -69,8 +69,9 @@ def test_two_contacts_in_one_chain_lose_rank(default_plan):
 
 def test_hard_priorities_keep_the_higher_group(robot):
     """Lexicographic mode: a stance tracking both groups (feet and hands placed at once, phase 1:
-    legs first). The second pass keeps the legs' tracking at its first-pass optimum, and the arms
-    track no worse than they did in the first pass, where they had no weight."""
+    legs first). Measured with Pinocchio: the legs' tracking stays at the legs-only optimum (a
+    separate solve without the hands' references), the arms track better than in that solve, and
+    the soft treatment gives up some of the legs' tracking."""
     from toolbox.contacts import ContactSpec, StageSpec
     from toolbox.environment import Box, Environment
     from toolbox.kinematics import SymbolicKinematics
@@ -84,12 +85,28 @@ def test_hard_priorities_keep_the_higher_group(robot):
     kin = SymbolicKinematics(robot.model)
     hard = plan_stages(robot, kin, env, [stage], PlannerOptions(priorities="hard"))
     soft = plan_stages(robot, kin, env, [stage], PlannerOptions(priorities="soft"))
-    assert hard.success and soft.success
-    tc = hard.postures[0].solution.term_costs
-    assert "first_pass_tracking_legs" in tc
-    assert tc["tracking_legs"] <= tc["first_pass_tracking_legs"] * (1 + 1e-3) + 1e-6 + 1e-7  # + solver tolerance
-    # the soft treatment trades the legs' tracking against the arms' (legs weight 1, arms 0.1)
-    assert soft.postures[0].solution.term_costs["tracking_legs"] >= tc["first_pass_tracking_legs"] - 1e-9
+    # the legs' optimum on their own: the same stance with the hands' references dropped
+    legs_only = StageSpec(0, stage.contacts[:2] + tuple(ContactSpec(c.site, c.surface) for c in stage.contacts[2:]))
+    alone = plan_stages(robot, kin, env, [legs_only], PlannerOptions(priorities="soft"))
+    assert hard.success and soft.success and alone.success
+    # tracking measured with Pinocchio numerics on the postures found (soft weight 1 on each foot)
+    best_legs = _tracking(robot, alone.postures[0].q, stage.contacts[:2])
+    hard_legs, soft_legs = (_tracking(robot, p.postures[0].q, stage.contacts[:2]) for p in (hard, soft))
+    hard_arms = _tracking(robot, hard.postures[0].q, stage.contacts[2:])
+    assert hard_legs <= best_legs * (1 + 1e-3) + 1e-6 + 1e-7  # the higher group keeps its optimum (+ solver tol)
+    # the second pass improves the arms over the legs-only optimum, where they had no weight
+    assert hard_arms < 0.5 * _tracking(robot, alone.postures[0].q, stage.contacts[2:])
+    # the soft treatment (one solve; legs weight 1, arms 0.1) gives up some of the legs' tracking
+    assert soft_legs > hard_legs + 1e-6
+
+
+def _tracking(robot, q, contacts) -> float:
+    import pinocchio as pin
+
+    d = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, d, q)
+    return float(sum(np.sum((d.oMf[robot.frame_id(robot.contact_site(c.site).frame)].translation - c.reference) ** 2)
+                     for c in contacts))
 
 
 def test_paper_pipeline_mode(robot):

@@ -125,7 +125,7 @@ def test_robot_yaml_frame_not_in_urdf(tmp_path):
 
 
 def test_chain_that_is_not_a_chain(tmp_path):
-    path = _copy_robot(tmp_path, lambda c: c["chains"].update(bad={"root": "LFoot", "tip": "RFoot"}))
+    path = _copy_robot(tmp_path, lambda c: c["chains"].update(bad={"root": "LFoot", "tip": "RFoot", "group": "leg"}))
     with pytest.raises(ChainError, match="chain 'bad' from 'LFoot' to 'RFoot' is not a kinematic chain: "
                                          "'LFoot' is not an ancestor of 'RFoot'"):
         Robot.load(path)
@@ -154,3 +154,42 @@ def test_urdf_that_does_not_parse(tmp_path):
     (path / "coman.urdf").write_text(text.replace('<child link="LFoot"/>', '<child link="LFooot"/>'))
     with pytest.raises(ModelFileError, match="joint 'LAnkSag' names child link 'LFooot', which is not a <link>"):
         Robot.load(path)
+
+
+def test_chain_group_is_required_and_checked(tmp_path):
+    path = _copy_robot(tmp_path, lambda c: c["chains"]["left_leg"].pop("group"))
+    with pytest.raises(RobotConfigError, match=r"key 'chains.left_leg': expected \{root: <link>, tip: <link>, group: leg \| arm \| torso\}"):
+        Robot.load(path)
+    (tmp_path / "b").mkdir()
+    path = _copy_robot(tmp_path / "b", lambda c: c["chains"]["left_leg"].update(group="limb"))
+    with pytest.raises(RobotConfigError, match="key 'chains.left_leg.group': expected one of leg, arm, torso, got 'limb'"):
+        Robot.load(path)
+
+
+def test_tree_queries(robot):
+    import pinocchio as pin
+
+    # parent of every link agrees with the URDF's joints; the root has none
+    for j in robot.urdf.robot.joints:
+        p = robot.parent(j.child)
+        assert (p.link, p.joint, p.type) == (j.parent, j.name, j.type)
+    assert robot.parent("Waist") is None
+    with pytest.raises(UnknownNameError, match="'LFooot'.*did you mean 'LFoot'"):
+        robot.parent("LFooot")
+    # a frame's link: Pinocchio's parent joint of the frame carries that link's body frame
+    model = robot.model
+    for site in robot.contact_sites.values():
+        link = robot.link_of_frame(site.frame)
+        f = model.frames[model.getFrameId(site.frame)]
+        assert model.frames[model.getFrameId(link)].parentJoint == f.parentJoint
+    # the rigid group: every member moves with the link (same joint in Pinocchio)
+    group = robot.rigid_group("LFoot")
+    assert "LFoot" in group and len(group) > 1
+    joint = model.frames[model.getFrameId("LFoot")].parentJoint
+    assert all(model.frames[model.getFrameId(g)].parentJoint == joint for g in group)
+    others = {fr.name for fr in model.frames if fr.type == pin.FrameType.BODY and fr.parentJoint == joint}
+    assert group == others
+    # groups of the sites come from robot.yaml, not from the chain names
+    assert {s: robot.group_of_site(s) for s in robot.contact_sites} == {
+        "l_foot": "leg", "r_foot": "leg", "l_knee": "leg", "r_knee": "leg",
+        "l_hand": "arm", "r_hand": "arm", "l_elbow": "arm", "r_elbow": "arm"}

@@ -24,22 +24,10 @@ class CollisionBox:
     limb: str
 
 
-def _limb_of(robot, link: str) -> str:
-    """The first chain met walking from ``link`` towards the root ("body" if none)."""
-    node = link
-    while True:
-        for chain in robot.chains.values():
-            if node in chain.links[1:]:
-                return chain.name
-        if node not in robot._parent_of:
-            return "body"
-        node = robot._parent_of[node][0]
-
-
 def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
     spheres, boxes = [], []
     for link in robot.urdf.robot.links:
-        limb = _limb_of(robot, link.name)
+        limb = robot.chain_of_link(link.name) or "body"
         for c in link.collisions:
             T = np.eye(4) if c.origin is None else np.asarray(c.origin)
             g = c.geometry

@@ -52,7 +52,8 @@ def stage_for_embedding(scenario_path, stage: int, overrides: dict | None = None
     import warnings
 
     from .kinematics import SymbolicKinematics
-    from .plan import plan_stages
+    from .plan import Planner, plan_stages, rebuild_stage
+    from .plan_io import plan_to_dict
     from .scenario import ScenarioError, load_scenario
 
     with warnings.catch_warnings():
@@ -61,13 +62,15 @@ def stage_for_embedding(scenario_path, stage: int, overrides: dict | None = None
     if not 0 <= stage < len(sc.stages):
         raise ScenarioError(sc.path, "--stage", f"expected a stage index 0..{len(sc.stages) - 1}, got {stage}")
     kin = SymbolicKinematics(sc.robot.model)
-    plan = plan_stages(sc.robot, kin, sc.environment, sc.stages[:stage + 1], sc.options)
+    planner = Planner(sc.robot, kin, sc.environment, sc.options)
+    plan = plan_stages(sc.robot, kin, sc.environment, sc.stages[:stage + 1], sc.options, planner=planner)
     if not plan.success:
         from .errors import ToolboxError
 
         raise ToolboxError(f"{sc.path}: cannot export stage {stage}: {plan.failure}")
-    i = max(k for k, post in enumerate(plan.postures) if post.kind == "stance")
-    built, p, x0 = plan.problem_of(i)
+    post = [p for p in plan.postures if p.kind == "stance"][-1]
+    rb = rebuild_stage(plan_to_dict(plan, sc.output_dir), post.name, planner.builder)
+    built, p, x0 = rb.built, rb.p, rb.x0
     P = built.problem
     return StageExport(P.nlp_dict(), P.lbx, P.ubx, P.lbg, P.ubg, x0, p, _layout(P), f"stage{stage}")
 

@@ -65,12 +65,20 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
                        "worst_constraints": [[n, float(v)] for n, v in sol.worst],
                        **{k: v for k, v in sol.meta.items()}},
             "terms": {n: float(v) for n, v in sol.term_costs.items()},
+            "attempts": [a.to_dict() for a in post.attempts],
+            "problem": post.problem.to_dict() if post.problem is not None else None,
         })
     out_dir = Path(out_dir).resolve()
+    from .plan.options import options_to_dict
+
     urdf = os.path.relpath(robot.urdf_path, out_dir)
+    config = os.path.relpath(robot.config_path, out_dir)
     env_d = env.to_dict()
+    limits = plan.torque_limits or dict(robot.torque_limits)
     return {"format": FORMAT, "status": plan.status, "failure": plan.failure,
-            "robot": {"name": robot.name, "urdf": urdf, "mass": robot.total_mass},
+            "robot": {"name": robot.name, "urdf": urdf, "config": config, "mass": robot.total_mass},
+            "planner": options_to_dict(plan.options),
+            "torque_limits": {j: float(limits[j]) for j in robot.joint_names},
             "environment": {"floor_z": env_d["floor_z"], "friction": env_d["friction"], "boxes": env_d["boxes"]},
             "stages": [{"index": s.index, "name": s.name, "contacts": [c.to_dict() for c in s.contacts]}
                        for s in plan.stages],

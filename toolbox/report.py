@@ -9,17 +9,22 @@ import numpy as np
 __all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "format_check", "format_run"]
 
 
-def convergence_history(plan, stance_index: int = 1) -> dict:
+def convergence_history(plan, stance_index: int = 1, builder=None) -> dict:
     """Stability cost and worst violation per iteration of one stance (default: stage 1) for the
-    exact-Hessian and L-BFGS solvers, from the same start and parameters as in the plan."""
+    exact-Hessian and L-BFGS solvers, from the start and parameters stored with the posture in
+    ``plan`` (a plan.json path or its dict): the problem the planner solved, rebuilt from the file."""
+    from .plan.rebuild import rebuild_stage
+    from .plan_io import read_plan_json
     from .solve_history import solve_with_history
 
-    idx = [i for i, p in enumerate(plan.postures) if p.kind == "stance"]
-    i = idx[min(stance_index, len(idx) - 1)]
-    post = plan.postures[i]
-    built, p, x0 = plan.problem_of(i)
+    if not isinstance(plan, dict):
+        plan = read_plan_json(plan)
+    stances = [p["name"] for p in plan["postures"] if p["kind"] == "stance"]
+    name = stances[min(stance_index, len(stances) - 1)]
+    rb = rebuild_stage(plan, name, builder)
+    built, p, x0 = rb.built, rb.p, rb.x0
     fn = built.problem.term_function()
-    out = {"stage": post.name, "solvers": {}}
+    out = {"stage": name, "solvers": {}}
     for solver in ("ipopt", "ipopt-lbfgs"):
         xs, stats = solve_with_history(built, p, x0, solver)
         stab, viol = [], []
@@ -112,7 +117,7 @@ def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figure
     result, check_path = check_plan_file(paths["plan.json"], progress=check_progress)
     paths["check.json"] = check_path
     if plan.postures and plan.success and scenario.options.mode == "nlp":
-        conv = convergence_history(plan)
+        conv = convergence_history(paths["plan.json"])
         (out / "convergence.json").write_text(json.dumps(conv))
         paths["convergence.json"] = out / "convergence.json"
     if figures:

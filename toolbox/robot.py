@@ -15,7 +15,7 @@ from .errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNam
 from .urdf_io import pinocchio_model, read_urdf
 from .yamlio import read_mapping
 
-__all__ = ["Robot", "Chain", "ContactSite", "ROBOTS_DIR", "default_robot_dir"]
+__all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "ROBOTS_DIR", "default_robot_dir"]
 
 ROBOTS_DIR = Path(__file__).resolve().parents[1] / "robots"
 
@@ -33,6 +33,19 @@ class Chain:
     tip: str
     links: tuple[str, ...]
     joints: tuple[str, ...]
+    group: str = "torso"  # "leg" | "arm" | "torso": which task group its contacts belong to
+
+
+CHAIN_GROUPS = ("leg", "arm", "torso")
+
+
+@dataclass(frozen=True)
+class ParentJoint:
+    """The joint above a link: its parent link, the joint's name and URDF type."""
+
+    link: str
+    joint: str
+    type: str
 
 
 @dataclass(frozen=True)
@@ -75,6 +88,7 @@ class Robot:
         self.base_frame = self._frame_key(config.get("base_frame", self.model.frames[1].name), "base_frame")
         parent_of = {j.child: (j.parent, j.name, j.type) for j in self.urdf.robot.joints}
         self._parent_of = parent_of
+        self._links = {link.name for link in self.urdf.robot.links}
         self.chains = {n: self._chain(n, c) for n, c in self._mapping(config, "chains").items()}
         self.contact_sites = {n: self._site(n, s) for n, s in self._mapping(config, "contact_sites").items()}
         self.torque_limits = self._torque_limits(config.get("torque_limits") or {})
@@ -109,8 +123,11 @@ class Robot:
 
     def _chain(self, name: str, spec: dict) -> Chain:
         key = f"chains.{name}"
-        if not isinstance(spec, dict) or "root" not in spec or "tip" not in spec:
-            raise RobotConfigError(self.config_path, key, "expected {root: <link>, tip: <link>}")
+        if not isinstance(spec, dict) or "root" not in spec or "tip" not in spec or "group" not in spec:
+            raise RobotConfigError(self.config_path, key, "expected {root: <link>, tip: <link>, group: leg | arm | torso}")
+        if spec["group"] not in CHAIN_GROUPS:
+            raise RobotConfigError(self.config_path, f"{key}.group",
+                                   f"expected one of {', '.join(CHAIN_GROUPS)}, got {spec['group']!r}")
         links = {link.name for link in self.urdf.robot.links}
         for role in ("root", "tip"):
             if spec[role] not in links:
@@ -129,10 +146,59 @@ class Robot:
             path.append(node)
         if not joints:
             raise ChainError(self.config_path, name, spec["root"], spec["tip"], "it has no movable joint")
-        return Chain(name, spec["root"], spec["tip"], tuple(reversed(path)), tuple(reversed(joints)))
+        return Chain(name, spec["root"], spec["tip"], tuple(reversed(path)), tuple(reversed(joints)), str(spec["group"]))
+
+    # ---------------------------------------------------------------- tree queries
+    def parent(self, link: str) -> ParentJoint | None:
+        """The joint above ``link`` (None for the root link)."""
+        if link not in self._links:
+            raise UnknownNameError(link, sorted(self._links), f"the links of {self.urdf_path.name}")
+        p = self._parent_of.get(link)
+        return None if p is None else ParentJoint(*p)
+
+    def link_of_frame(self, frame: str) -> str:
+        """The URDF link a frame belongs to (a link is its own; a joint frame its child link)."""
+        self.frame_id(frame)  # an unknown frame raises FrameNotFoundError
+        return self._frame_link(frame)
+
+    def fixed_ancestors(self, link: str) -> list[str]:
+        """``link`` and the links it hangs from through fixed joints only, nearest first."""
+        out = [link]
+        p = self.parent(link)
+        while p is not None and p.type == "fixed":
+            out.append(p.link)
+            p = self.parent(p.link)
+        return out
+
+    def rigid_group(self, link: str) -> set[str]:
+        """Every link rigidly attached to ``link`` (connected to it through fixed joints, up or down)."""
+        top = self.fixed_ancestors(link)[-1]
+        group, todo = {top}, [top]
+        while todo:
+            node = todo.pop()
+            for child, (parent, _, jtype) in self._parent_of.items():
+                if parent == node and jtype == "fixed" and child not in group:
+                    group.add(child)
+                    todo.append(child)
+        return group
+
+    def chain_of_link(self, link: str) -> str | None:
+        """The first chain met walking from ``link`` towards the root (None if none)."""
+        node = link
+        while True:
+            for chain in self.chains.values():
+                if node in chain.links[1:]:
+                    return chain.name
+            p = self.parent(node)
+            if p is None:
+                return None
+            node = p.link
+
+    def group_of_site(self, site: str) -> str:
+        """The group (leg | arm | torso) of a contact site's chain, from robot.yaml."""
+        return self.chains[self.contact_site(site).chain].group
 
     def _frame_link(self, frame: str) -> str:
-        """The URDF link a frame belongs to (a link is its own; a joint frame its child link)."""
         f = self.model.frames[self.model.getFrameId(frame)]
         import pinocchio as pin
 

@@ -16,16 +16,13 @@ def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progre
     from .scenario import load_scenario
 
     overrides = dict(overrides or {})
+    if solver:
+        overrides["planner.solver"] = solver
     if priorities:
         overrides["planner.priorities"] = priorities
     if mode:
         overrides["planner.mode"] = mode
     scenario = load_scenario(scenario_path, overrides)
-    if solver:
-        from .solvers import solver_options
-
-        solver_options(solver)  # an unknown name fails here, listing the solvers
-        scenario.options.solver = solver
     if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
         n = len(scenario.stages)
         progress.total = 2 * n - 1 if scenario.options.transitions and scenario.options.mode == "nlp" else n

@@ -16,7 +16,7 @@ import yaml
 from .contacts import ContactSpec, StageSpec
 from .environment import Box, Environment
 from .errors import ToolboxError
-from .plan import PlannerOptions
+from .plan.options import OptionError, PlannerOptions, options_from_config, planner_schema
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA", "schema_markdown"]
 
@@ -52,24 +52,7 @@ SCHEMA: dict[str, Any] = {
             "friction": (_NUM + (type(None),), None, "friction of the table (default: environment.friction)"),
         },
     },
-    "planner": {
-        "solver": ((str,), "ipopt", "ipopt | ipopt-lbfgs | sqpmethod"),
-        "transitions": ((bool,), True, "solve transition postures between stances"),
-        "margin": (_NUM, 0.01, "force points kept this far inside surface bounds [m]"),
-        "weights": {
-            "stability": (_NUM, 1.0, "weight of the paper's stability cost"),
-            "tracking": (_NUM, 10.0, "weight of reference tracking"),
-            "posture": (_NUM, 0.01, "weight of posture regularisation"),
-            "force": (_NUM, 0.01, "weight of force regularisation"),
-        },
-        "soft_weight_low": (_NUM, 0.1, "tracking weight of the lower-precedence contact of a chain"),
-        "torque_limits": ((dict,), {}, "joint -> torque limit [N m] overriding robot.yaml"),
-        "collision": ((bool,), True, "keep collision primitives out of obstacles"),
-        "priorities": ((str,), "soft", "phase priorities: soft (weighted 1 / 0.1) or hard (lexicographic)"),
-        "mode": ((str,), "nlp", "nlp (whole-body stage NLPs) or paper (the paper's pipeline, as a baseline)"),
-        "phases": ((dict,), {}, "stage index -> phase (1: legs support, 2: arms support) overrides"),
-        "self_collision": ((bool,), True, "keep limbs apart"),
-    },
+    "planner": planner_schema(),  # generated from PlannerOptions (toolbox.plan.options)
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
         "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
@@ -170,6 +153,7 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
 
     path = Path(path).resolve()
     cfg = load_config(path)
+    lines = _key_lines(path.read_text())
     for key, value in (overrides or {}).items():
         node = cfg
         parts = key.split(".")
@@ -230,25 +214,17 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     else:
         stages = _explicit_stages(path, cfg["stages"], robot, env)
     p = cfg["planner"]
-    from .solvers import SOLVERS
+    for k in p["phases"]:
+        if not isinstance(k, int) or not 0 <= k < len(stages):
+            raise ScenarioError(path, f"planner.phases.{k}", f"expected a stage index 0..{len(stages) - 1}, got {k!r}",
+                                lines.get(f"planner.phases.{k}"))
+    try:
+        options = options_from_config(p)
+        from .plan.planner import effective_torque_limits
 
-    if p["solver"] not in SOLVERS:
-        raise ScenarioError(path, "planner.solver", f"unknown solver '{p['solver']}'; solvers: {', '.join(SOLVERS)}")
-    for j in p["torque_limits"]:
-        if j not in robot.torque_limits:
-            raise ScenarioError(path, f"planner.torque_limits.{j}", f"unknown joint; joints: {', '.join(robot.joint_names)}")
-    if p["priorities"] not in ("soft", "hard"):
-        raise ScenarioError(path, "planner.priorities", f"expected 'soft' or 'hard', got {p['priorities']!r}")
-    if p["mode"] not in ("nlp", "paper"):
-        raise ScenarioError(path, "planner.mode", f"expected 'nlp' or 'paper', got {p['mode']!r}")
-    for k, v in p["phases"].items():
-        if not isinstance(k, int) or not 0 <= k < len(stages) or v not in (1, 2):
-            raise ScenarioError(path, f"planner.phases.{k}", f"expected a stage index 0..{len(stages) - 1} -> 1 or 2, got {v!r}")
-    w = p["weights"]
-    options = PlannerOptions(priorities=p["priorities"], mode=p["mode"], phases=dict(p["phases"]), solver=p["solver"], w_stability=w["stability"], w_tracking=w["tracking"],
-                             w_posture=w["posture"], w_force=w["force"], margin=p["margin"],
-                             transitions=p["transitions"], collision=p["collision"], self_collision=p["self_collision"],
-                             soft_weight_low=p["soft_weight_low"], torque_limits=dict(p["torque_limits"]))
+        effective_torque_limits(robot, options)
+    except OptionError as exc:
+        raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key)) from None
     return Scenario(path, cfg, robot, env, stages, options, demo)
 
 

@@ -5,13 +5,14 @@ urdf: coman.urdf            # generated from model.yaml by `climb urdf robots/co
 model_table: model.yaml
 base_frame: base_link
 
-# Kinematic chains: root link -> tip link (the root must be an ancestor of the tip).
+# Kinematic chains: root link -> tip link (the root must be an ancestor of the tip); group: leg | arm |
+# torso decides the task group of the chain's contacts (legs vs arms priorities; the torso counts with the arms).
 chains:
-  torso:     {root: Waist,    tip: DWYTorso}
-  left_leg:  {root: Waist,    tip: LFoot}
-  right_leg: {root: Waist,    tip: RFoot}
-  left_arm:  {root: DWYTorso, tip: LSoftHand}
-  right_arm: {root: DWYTorso, tip: RSoftHand}
+  torso:     {root: Waist,    tip: DWYTorso,  group: torso}
+  left_leg:  {root: Waist,    tip: LFoot,     group: leg}
+  right_leg: {root: Waist,    tip: RFoot,     group: leg}
+  left_arm:  {root: DWYTorso, tip: LSoftHand, group: arm}
+  right_arm: {root: DWYTorso, tip: RSoftHand, group: arm}
 
 # Contact sites. kind: surface (flat contact, forces at the corner `points`) or point (one
 # point force at `frame`). precedence ranks sites of one chain (wrist 0 < elbow 1 < shoulder 2;

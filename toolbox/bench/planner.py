@@ -40,9 +40,17 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     t_model = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    plan = plan_stages(robot, kin, sc.environment, sc.stages, sc.options)
+    planner = Planner(robot, kin, sc.environment, sc.options)
+    plan = plan_stages(robot, kin, sc.environment, sc.stages, sc.options, planner=planner)
     t_first = time.perf_counter() - t0
-    planner = plan.planner
+    from ..plan.rebuild import rebuild_stage
+    from ..plan_io import plan_to_dict
+
+    plan_dict = plan_to_dict(plan, sc.output_dir)
+
+    def problem_of(i):
+        rb = rebuild_stage(plan_dict, plan.postures[i].name, planner.builder)
+        return rb.built, rb.p, rb.x0
     t0 = time.perf_counter()
     warm = plan_stages(robot, kin, sc.environment, sc.stages, sc.options, planner=planner)
     t_warm = time.perf_counter() - t0
@@ -63,7 +71,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     per = {k: [] for k in SOLVER_KEYS}
     rows = []
     for i, post in enumerate(postures):
-        built, p_i, x0 = plan.problem_of(i)
+        built, p_i, x0 = problem_of(i)
         row = {"posture": post.name}
         for key, solver in SOLVER_KEYS.items():
             ms, sol = _median_solve(built, p_i, x0, solver, repeats)
@@ -81,11 +89,16 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
 
         from ..solvers import solver_options
 
-        built, p0, x0 = plan.problem_of(0)
+        built, p0, x0 = problem_of(0)
         plugin, opts = solver_options("ipopt")
+        import tempfile
+
+        from ..cache import cache_dir, in_directory
+
         t0 = time.perf_counter()
-        S = ca.nlpsol("jit_stage", plugin, built.problem.nlp_dict(),
-                      {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}})
+        with tempfile.TemporaryDirectory(dir=cache_dir("jit")) as tmp, in_directory(tmp):
+            S = ca.nlpsol("jit_stage", plugin, built.problem.nlp_dict(),
+                          {**opts, "jit": True, "compiler": "shell", "jit_options": {"flags": ["-O1"], "verbose": False}})
         compile_s = time.perf_counter() - t0
         P = built.problem
         times = []
@@ -103,12 +116,12 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     cold = _cold_plan(scenario_path) if not quick else None
 
     # side-by-side baseline: stance 0 without collision terms, SLSQP on Pinocchio numerics
-    from ..plan import _start_posture
     from ..nlp.stage import StageStructure
     from ..plan import soft_weights
+    from ..plan.chain import _start_posture
 
     stage = sc.stages[0]
-    q0 = _start_posture(robot, kin, stage)
+    q0 = _start_posture(robot, stage)
     st = planner.structure(stage.contacts, set())
     nocol = StageStructure(st.contacts, st.surfaces, st.boxes, False, False)
     b = planner.builder.get(nocol)

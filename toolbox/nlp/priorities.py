@@ -26,9 +26,9 @@ SOFT_LOW = 0.1
 
 
 def group_of(robot, site: str) -> str:
-    """'legs' or 'arms' (the chain of the contact site; the torso counts with the arms)."""
-    chain = robot.contact_site(site).chain
-    return "legs" if "leg" in chain else "arms"
+    """'legs' or 'arms': the group of the contact site's chain in robot.yaml (leg -> legs; arm and
+    torso -> arms)."""
+    return "legs" if robot.group_of_site(site) == "leg" else "arms"
 
 
 def stage_phases(robot, stages, overrides: dict | None = None) -> list[int]:

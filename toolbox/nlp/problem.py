@@ -12,9 +12,59 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ToolboxError, UnknownNameError
-from .terms import ConstraintTerm, CostTerm
 
-__all__ = ["StageProblem", "Variable", "Parameter"]
+__all__ = ["StageProblem", "Variable", "Parameter", "Cost", "Constraint", "UnboundParameterError"]
+
+
+class UnboundParameterError(ToolboxError):
+    """A required parameter got no value."""
+
+    def __init__(self, problem: str, names: list[str]):
+        self.problem, self.names = problem, list(names)
+        super().__init__(f"stage problem '{problem}': required parameter(s) not bound: {', '.join(names)}")
+
+
+@dataclass
+class Cost:
+    """``weight * expr`` in the objective; ``expr`` a scalar SX of (x, p)."""
+
+    name: str
+    expr: ca.SX
+    weight: ca.SX | float = 1.0
+    doc: str = ""
+
+
+@dataclass
+class Constraint:
+    """``lower <= g <= upper`` elementwise; ``g`` an SX column of (x, p). Equalities have
+    lower == upper; ``labels`` name the rows (e.g. the collision sphere) for reports."""
+
+    name: str
+    g: ca.SX
+    lower: np.ndarray
+    upper: np.ndarray
+    doc: str = ""
+    labels: list | None = None
+
+    def __post_init__(self):
+        self.g = ca.vec(self.g)
+        n = self.g.numel()
+        self.lower = np.broadcast_to(np.asarray(self.lower, float), (n,)).copy()
+        self.upper = np.broadcast_to(np.asarray(self.upper, float), (n,)).copy()
+
+    @property
+    def size(self) -> int:
+        return int(self.g.numel())
+
+    def row_label(self, i: int) -> str:
+        if self.labels and i < len(self.labels):
+            return f"{self.name}[{self.labels[i]}]"
+        return f"{self.name}[{i}]"
+
+    def violation(self, values: np.ndarray) -> np.ndarray:
+        """Elementwise violation [same units as g] of numeric values of g."""
+        v = np.asarray(values, float).ravel()
+        return np.maximum(np.maximum(self.lower - v, v - self.upper), 0.0)
 
 
 @dataclass
@@ -32,6 +82,7 @@ class Parameter:
     sym: ca.SX
     offset: int
     default: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    required: bool = False
 
 
 class StageProblem:
@@ -41,8 +92,8 @@ class StageProblem:
         self.name = name
         self.variables: dict[str, Variable] = {}
         self.parameters: dict[str, Parameter] = {}
-        self.costs: dict[str, CostTerm] = {}
-        self.constraints: dict[str, ConstraintTerm] = {}
+        self.costs: dict[str, Cost] = {}
+        self.constraints: dict[str, Constraint] = {}
         self._nx = 0
         self._np = 0
         self.meta: dict = {}
@@ -55,22 +106,31 @@ class StageProblem:
         self._nx += n
         return sym
 
-    def parameter(self, name: str, n: int, default=None) -> ca.SX:
+    def parameter(self, name: str, n: int, default=None, required: bool | None = None) -> ca.SX:
+        """A named parameter of size ``n``; declaring a name again returns the same symbol (terms
+        share parameters such as a contact's surface). ``required`` (default: no ``default``
+        given): packing parameters without a value for it raises :class:`UnboundParameterError`."""
+        if name in self.parameters:
+            par = self.parameters[name]
+            if par.sym.numel() != n:
+                raise ToolboxError(f"stage problem '{self.name}': parameter '{name}' declared with size "
+                                   f"{par.sym.numel()} and again with size {n}")
+            return par.sym
         sym = ca.SX.sym(name, n)
         d = np.zeros(n) if default is None else np.broadcast_to(np.asarray(default, float), (n,)).copy()
-        self.parameters[name] = Parameter(name, sym, self._np, d)
+        self.parameters[name] = Parameter(name, sym, self._np, d, default is None if required is None else required)
         self._np += n
         return sym
 
     def add_cost(self, name: str, expr, weight=1.0, doc: str = "") -> None:
         if name in self.costs:
             raise ToolboxError(f"stage problem '{self.name}': cost '{name}' added twice")
-        self.costs[name] = CostTerm(name, expr, weight, doc)
+        self.costs[name] = Cost(name, expr, weight, doc)
 
     def add_constraint(self, name: str, g, lower, upper, doc: str = "", labels=None) -> None:
         if name in self.constraints:
             raise ToolboxError(f"stage problem '{self.name}': constraint '{name}' added twice")
-        term = ConstraintTerm(name, g, lower, upper, doc, labels)
+        term = Constraint(name, g, lower, upper, doc, labels)
         if term.size:
             self.constraints[name] = term
 
@@ -119,10 +179,14 @@ class StageProblem:
         return self._np
 
     def pack_parameters(self, values: dict) -> np.ndarray:
-        """Parameter vector from {name: value}; missing names take their defaults."""
+        """Parameter vector from {name: value}. A required parameter without a value raises
+        :class:`UnboundParameterError` naming it; an optional one takes its default."""
         unknown = set(values) - set(self.parameters)
         if unknown:
             raise UnknownNameError(sorted(unknown)[0], list(self.parameters), f"parameters of '{self.name}'")
+        missing = [n for n, par in self.parameters.items() if par.required and n not in values]
+        if missing:
+            raise UnboundParameterError(self.name, missing)
         out = np.zeros(self._np)
         for name, par in self.parameters.items():
             n = par.sym.numel()
@@ -132,6 +196,11 @@ class StageProblem:
                 raise ToolboxError(f"stage problem '{self.name}': parameter '{name}' needs {n} values, got {v.size}")
             out[par.offset:par.offset + n] = v
         return out
+
+    def parameter_values(self, p: np.ndarray) -> dict[str, list[float]]:
+        """{name: values} of a parameter vector (the inverse of :meth:`pack_parameters`)."""
+        p = np.asarray(p, float).ravel()
+        return {n: [float(v) for v in p[par.offset:par.offset + par.sym.numel()]] for n, par in self.parameters.items()}
 
     def unpack(self, x: np.ndarray) -> dict[str, np.ndarray]:
         x = np.asarray(x, float).ravel()

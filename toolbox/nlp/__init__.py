@@ -1,0 +1,14 @@
+"""Stage NLPs built from term objects.
+
+- :mod:`toolbox.nlp.term`: the bases (:class:`~toolbox.nlp.term.Term`, ``CostTerm``, ``ConstraintTerm``,
+  ``ParameterSpec``) and :class:`~toolbox.nlp.term.StageInputs`, what a term binds its parameters from;
+- :mod:`toolbox.nlp.knot`: :class:`~toolbox.nlp.knot.Knot`, one configuration (q, forces) of a problem and its
+  kinematics, where terms put their expressions;
+- :mod:`toolbox.nlp.costs`, :mod:`toolbox.nlp.constraints`: the term classes;
+- :mod:`toolbox.nlp.stage`: the list of terms of a stance structure and the builder;
+- :mod:`toolbox.nlp.problem`: :class:`~toolbox.nlp.problem.StageProblem`, the assembled NLP;
+- :mod:`toolbox.nlp.priorities`: the paper's phase and precedence tables.
+
+Nothing is imported here (CasADi loads with the submodules).
+"""
+__all__ = ["term", "knot", "costs", "constraints", "stage", "problem", "priorities"]

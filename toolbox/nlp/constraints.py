@@ -1,0 +1,364 @@
+"""Constraint terms of the stage NLP. Each gives (g, lower, upper) at a knot; names as reported
+after a solve (a multi-knot problem appends ``@k<i>``).
+
+Contact terms take a contact site and share that contact's surface parameters
+(``contact.<site>.surface_point``, ``.normal``, ``.t1``, ``.t2``, ``.half_extent`` [m], ``.mu``,
+``.margin`` [m]), bound from the surface the stage puts the site on.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..collision import CollisionBox, CollisionSphere
+from .term import ConstraintTerm, ParameterSpec, StageInputs
+
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
+           "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "FloorCollision", "BoxCollision",
+           "SelfCollision", "Priority", "surface_specs", "bind_surface"]
+
+_SURFACE = {"surface_point": 3, "normal": 3, "t1": 3, "t2": 3, "half_extent": 2, "mu": 1, "margin": 1}
+
+
+def surface_specs(site: str) -> dict[str, ParameterSpec]:
+    """The shared parameters of the surface a contact site is on, by short name."""
+    docs = {"surface_point": "a point of the surface plane [m]", "normal": "outward unit normal",
+            "t1": "first tangent axis", "t2": "second tangent axis", "half_extent": "half-sizes along t1, t2 [m]",
+            "mu": "friction coefficient", "margin": "force points kept this far inside the bounds [m]"}
+    return {k: ParameterSpec(f"contact.{site}.{k}", n, doc=docs[k]) for k, n in _SURFACE.items()}
+
+
+def bind_surface(inputs: StageInputs, site: str, keys) -> dict:
+    """Values of ``contact.<site>.<key>`` for ``keys`` from the surface the site is on."""
+    s = inputs.surfaces[inputs.contact(site).surface]
+    values = {"surface_point": s.point, "normal": s.normal, "t1": s.t1, "t2": s.t2,
+              "half_extent": np.minimum(s.half_extent, 1e3), "mu": s.friction, "margin": inputs.margin}
+    return {f"contact.{site}.{k}": values[k] for k in keys}
+
+
+class _SurfaceTerm(ConstraintTerm):
+    """A contact term that uses some of its surface's parameters (``uses``)."""
+
+    uses: tuple[str, ...] = ()
+    suffix: str = ""
+
+    def __init__(self, site):
+        self.site = site  # a ContactSite
+        self.name = f"contact.{site.name}.{self.suffix}"
+        self.surface = {k: v for k, v in surface_specs(site.name).items() if k in self.uses}
+
+    def parameters(self) -> list[ParameterSpec]:
+        return list(self.surface.values())
+
+    def bind(self, inputs: StageInputs) -> dict:
+        return bind_surface(inputs, self.site.name, self.uses)
+
+    def s(self, knot, key):
+        return knot.param(self.surface[key])
+
+
+class QuaternionNorm(ConstraintTerm):
+    """|q_quat|^2 = 1 (the floating base's orientation is a unit quaternion)."""
+
+    name = "quaternion_norm"
+
+    def constraint(self, knot):
+        return ca.sumsqr(knot.q[3:7]), 1.0, 1.0
+
+
+class OnSurface(_SurfaceTerm):
+    """n . (p - p0) = 0: the contact frame on the surface plane [m]."""
+
+    uses, suffix = ("surface_point", "normal"), "on_surface"
+
+    def constraint(self, knot):
+        pc = knot.position(self.site.frame)
+        return ca.dot(self.s(knot, "normal"), pc - self.s(knot, "surface_point")), 0.0, 0.0
+
+
+class Held(_SurfaceTerm):
+    """The transition constraint: a contact kept from the previous stage stays where it was,
+    within ``hold_tol`` [m] along each tangent (the normal direction is ``on_surface``).
+    Inequalities, so two held contacts of one chain do not stack dependent equalities (the
+    paper's eq. 4 rank loss)."""
+
+    uses, suffix = ("t1", "t2"), "held"
+
+    def __init__(self, site):
+        super().__init__(site)
+        self.previous = ParameterSpec(f"contact.{site.name}.previous_position", 3, doc="where the contact was [m]")
+        self.tol = ParameterSpec(f"contact.{site.name}.hold_tol", 1, (5e-4,), "hold tolerance [m]")
+
+    def parameters(self):
+        return super().parameters() + [self.previous, self.tol]
+
+    def bind(self, inputs):
+        return {**super().bind(inputs), self.previous.name: inputs.held[self.site.name][0]}
+
+    def constraint(self, knot):
+        t1, t2, tol = self.s(knot, "t1"), self.s(knot, "t2"), knot.param(self.tol)
+        d = knot.position(self.site.frame) - knot.param(self.previous)
+        return (ca.vertcat(ca.dot(t1, d) - tol, ca.dot(t2, d) - tol, ca.dot(t1, d) + tol, ca.dot(t2, d) + tol),
+                [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
+
+
+class HeldYaw(Held):
+    """A held surface contact keeps its yaw: the frame's x-axis in the surface plane (both
+    components, since one alone leaves the mirror yaw free) within ``hold_tol``."""
+
+    suffix = "held_yaw"
+
+    def __init__(self, site):
+        super().__init__(site)
+        self.previous = ParameterSpec(f"contact.{site.name}.previous_x_axis", 2,
+                                      doc="the frame's x-axis in (t1, t2) before")
+
+    def bind(self, inputs):
+        return {**bind_surface(inputs, self.site.name, self.uses), self.previous.name: inputs.held[self.site.name][1]}
+
+    def constraint(self, knot):
+        t1, t2, tol = self.s(knot, "t1"), self.s(knot, "t2"), knot.param(self.tol)
+        R = knot.rotation(self.site.frame)
+        x_axis = ca.vertcat(ca.dot(R[:, 0], t1), ca.dot(R[:, 0], t2))
+        prev = knot.param(self.previous)
+        return (ca.vertcat(x_axis - prev - tol, x_axis - prev + tol),
+                [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
+
+
+class Flat(_SurfaceTerm):
+    """A surface contact lies flat: its frame's z-axis has no tangent component."""
+
+    uses, suffix = ("t1", "t2"), "flat"
+
+    def constraint(self, knot):
+        R = knot.rotation(self.site.frame)
+        return ca.vertcat(ca.dot(R[:, 2], self.s(knot, "t1")), ca.dot(R[:, 2], self.s(knot, "t2"))), 0.0, 0.0
+
+
+class Upright(_SurfaceTerm):
+    """... and faces the surface (z-axis . n >= 0.5, not the mirror solution)."""
+
+    uses, suffix = ("normal",), "upright"
+
+    def constraint(self, knot):
+        return ca.dot(knot.rotation(self.site.frame)[:, 2], self.s(knot, "normal")), 0.5, np.inf
+
+
+class InsideSurface(_SurfaceTerm):
+    """Every force point of the contact within the surface's bounds less ``margin``: each
+    tangent coordinate over (half extent - margin) in [-1, 1]."""
+
+    uses, suffix = ("surface_point", "t1", "t2", "half_extent", "margin"), "inside"
+
+    def constraint(self, knot):
+        sp, t1, t2 = self.s(knot, "surface_point"), self.s(knot, "t1"), self.s(knot, "t2")
+        half, margin = self.s(knot, "half_extent"), self.s(knot, "margin")
+        rows = []
+        for frame in self.site.force_frames:
+            d = knot.position(frame) - sp
+            rows += [ca.dot(t1, d) / (half[0] - margin), ca.dot(t2, d) / (half[1] - margin)]
+        return ca.vertcat(*rows), -1.0, 1.0
+
+
+class FrictionCone(_SurfaceTerm):
+    """Each force of the contact inside the inner friction pyramid of mu: n . f >= 0 and
+    |t_i . f| <= mu / sqrt(2) n . f; rows divided by the robot's weight."""
+
+    uses = ("normal", "t1", "t2", "mu")
+
+    def __init__(self, site):
+        super().__init__(site)
+        self.name = f"friction.{site.name}"
+
+    def constraint(self, knot):
+        n, t1, t2 = self.s(knot, "normal"), self.s(knot, "t1"), self.s(knot, "t2")
+        m = self.s(knot, "mu") / np.sqrt(2.0)
+        rows = []
+        for frame in self.site.force_frames:
+            f = knot.force(self.site.name, frame)
+            fn, f1, f2 = ca.dot(n, f), ca.dot(t1, f), ca.dot(t2, f)
+            rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
+        return ca.vertcat(*rows) / knot.weight, 0.0, np.inf
+
+
+class StaticEquilibrium(ConstraintTerm):
+    """The floating-base rows of tau = g(q) - sum_k J_k^T f_k vanish (force and moment balance of
+    the whole robot), divided by the weight M g."""
+
+    name = "static_equilibrium"
+
+    def constraint(self, knot):
+        return knot.tau[:6] / knot.weight, 0.0, 0.0
+
+
+class TorqueLimits(ConstraintTerm):
+    """|tau_j| <= tau_max_j [N m] for every actuated joint (the effective limits)."""
+
+    name = "torque_limits"
+
+    def __init__(self, joint_names):
+        self.joint_names = list(joint_names)
+        self.tau_max = ParameterSpec("tau_max", len(self.joint_names), doc="torque limit per joint [N m]")
+
+    def parameters(self):
+        return [self.tau_max]
+
+    def bind(self, inputs):
+        return {"tau_max": [inputs.torque_limits[j] for j in self.joint_names]}
+
+    def constraint(self, knot):
+        return knot.tau[6:] / knot.param(self.tau_max), -1.0, 1.0
+
+
+def _softplus(x, beta):
+    """log(1 + exp(beta x)) / beta, written so that large |x| never overflows."""
+    bx = beta * x
+    return (ca.fmax(bx, 0) + ca.log1p(ca.exp(-ca.fabs(bx)))) / beta
+
+
+@dataclass
+class CollisionGeometry:
+    """The robot's collision primitives and how the collision terms treat them: ``beta`` the
+    smoothing of the box distance [1/m], ``clearance`` [m] kept by box corners, ``contact_slack``
+    [m] by which spheres of a link in contact with a surface may come closer to it."""
+
+    spheres: list[CollisionSphere]
+    boxes: list[CollisionBox]
+    beta: float = 300.0
+    clearance: float = 0.005
+    contact_slack: float = 0.003
+
+    def sphere_label(self, i: int) -> str:
+        s = self.spheres[i]
+        k = sum(1 for t in self.spheres[:i] if t.link == s.link)
+        return f"{s.link}#{k}"
+
+    @staticmethod
+    def centre(knot, s: CollisionSphere):
+        return knot.position(s.link) + knot.rotation(s.link) @ ca.DM(s.center)
+
+
+class FloorCollision(ConstraintTerm):
+    """Every collision sphere above the floor (by its radius, less ``contact_slack`` for links in
+    contact with the floor) and every box corner of a link not on the floor above it by
+    ``clearance`` [m]."""
+
+    name = "collision.floor"
+
+    def __init__(self, geometry: CollisionGeometry, contact_links: set[str]):
+        self.geo, self.contact_links = geometry, set(contact_links)
+        self.floor_z = ParameterSpec("floor_z", 1, doc="floor height [m]")
+
+    def parameters(self):
+        return [self.floor_z]
+
+    def bind(self, inputs):
+        return {"floor_z": inputs.environment.floor_z}
+
+    def constraint(self, knot):
+        geo, z0 = self.geo, knot.param(self.floor_z)
+        g, labels = [], []
+        for i, s in enumerate(geo.spheres):
+            c = geo.centre(knot, s)
+            g.append(c[2] - z0 - (s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)))
+            labels.append(geo.sphere_label(i))
+        for bx in geo.boxes:
+            if bx.link in self.contact_links:
+                continue
+            R, p = knot.rotation(bx.link), knot.position(bx.link)
+            for k, corner in enumerate(bx.corners):
+                g.append((p + R @ ca.DM(corner))[2] - z0 - geo.clearance)
+                labels.append(f"{bx.link}.corner{k}")
+        return ca.vertcat(*g), 0.0, np.inf, labels
+
+
+class BoxCollision(ConstraintTerm):
+    """Every collision sphere outside a box (a smoothed box distance >= radius, less
+    ``contact_slack`` for links in contact with that box), every box corner of a link not in
+    contact with it outside by ``clearance`` [m]. Parameters ``box.<name>.center`` and
+    ``.half_size`` [m]."""
+
+    def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str]):
+        self.geo, self.box, self.contact_links = geometry, box, set(contact_links)
+        self.name = f"collision.{box}"
+        self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
+        self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
+
+    def parameters(self):
+        return [self.center, self.half]
+
+    def bind(self, inputs):
+        b = inputs.environment.box(self.box)
+        return {self.center.name: b.center, self.half.name: b.size / 2}
+
+    def _distance_sq(self, knot, c):
+        a = ca.sqrt((c - knot.param(self.center)) ** 2 + 1e-8) - knot.param(self.half)
+        return ca.sumsqr(_softplus(a, self.geo.beta))
+
+    def constraint(self, knot):
+        geo = self.geo
+        g, labels = [], []
+        for i, s in enumerate(geo.spheres):
+            r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)
+            g.append(self._distance_sq(knot, geo.centre(knot, s)) - r ** 2)
+            labels.append(geo.sphere_label(i))
+        for bx in geo.boxes:
+            if bx.link in self.contact_links:
+                continue
+            R, p = knot.rotation(bx.link), knot.position(bx.link)
+            for k, corner in enumerate(bx.corners):
+                g.append(self._distance_sq(knot, p + R @ ca.DM(corner)) - geo.clearance ** 2)
+                labels.append(f"{bx.link}.corner{k}")
+        return ca.vertcat(*g), 0.0, np.inf, labels
+
+
+class SelfCollision(ConstraintTerm):
+    """Spheres of different limbs apart (|c_a - c_b|^2 >= (r_a + r_b)^2 [m^2]): every pair of
+    spheres on two different chains whose group is leg or arm."""
+
+    name = "self_collision"
+
+    def __init__(self, geometry: CollisionGeometry, limbs: set[str]):
+        self.geo = geometry
+        sp = geometry.spheres
+        self.pairs = [(i, j) for i in range(len(sp)) for j in range(i + 1, len(sp))
+                      if sp[i].limb != sp[j].limb and sp[i].limb in limbs and sp[j].limb in limbs]
+
+    def constraint(self, knot):
+        geo = self.geo
+        g, labels = [], []
+        for i, j in self.pairs:
+            a, b = geo.spheres[i], geo.spheres[j]
+            g.append(ca.sumsqr(geo.centre(knot, a) - geo.centre(knot, b)) - (a.radius + b.radius) ** 2)
+            labels.append(f"{geo.sphere_label(i)}~{geo.sphere_label(j)}")
+        return ca.vertcat(*g), 0.0, np.inf, labels
+
+
+class Priority(ConstraintTerm):
+    """The second pass of the lexicographic (hard) priorities: the higher group's tracking cost
+    stays at its first-pass optimum (``priority.bound``); inactive (bound 1e9, no group selected)
+    otherwise."""
+
+    name = "priority"
+
+    def __init__(self, legs, arms):
+        self.tracking = {"legs": legs, "arms": arms}
+        self.select = {g: ParameterSpec(f"priority.select_{g}", 1, doc=f"1 to bound the {g}' tracking")
+                       for g in ("legs", "arms")}
+        self.bound = ParameterSpec("priority.bound", 1, doc="bound on the selected group's tracking [m^2]")
+
+    def parameters(self):
+        return list(self.select.values()) + [self.bound]
+
+    def bind(self, inputs):
+        pr = inputs.priority
+        out = {spec.name: float(pr is not None and pr["group"] == g) for g, spec in self.select.items()}
+        out[self.bound.name] = pr["bound"] if pr is not None else 1e9
+        return out
+
+    def constraint(self, knot):
+        expr = sum((knot.param(self.select[g]) * knot.cached(t.name, lambda t=t: t.expression(knot))
+                    for g, t in self.tracking.items()), ca.SX(0))
+        return expr - knot.param(self.bound), -np.inf, 0.0

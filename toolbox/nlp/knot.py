@@ -1,0 +1,83 @@
+"""A knot: one configuration q and its contact forces inside a problem, with the kinematics the
+terms need evaluated once (frame positions and rotations, potential energy, the map from
+velocities to dq), and the joint torques tau = g(q) - sum_k J_k^T f_k built on first use.
+
+Names the terms add get the knot's ``suffix`` (``""`` for a stance, ``"@k3"`` for knot 3 of a
+segment); parameters are shared by every knot unless their spec says ``per_knot``.
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import casadi as ca
+
+from .problem import StageProblem
+from .term import ParameterSpec
+
+__all__ = ["Knot"]
+
+
+class Knot:
+    """``q`` (nq SX), ``f`` the scaled force variables (3 per force point, f [N] = weight * f),
+    ``points`` [(site, frame)] in the order of the force variables."""
+
+    def __init__(self, problem: StageProblem, builder, q: ca.SX, f: ca.SX, points: list[tuple[str, str]],
+                 frames: list[str], suffix: str = ""):
+        self.problem, self.builder, self.q, self.f, self.points = problem, builder, q, f, list(points)
+        self.suffix = suffix
+        self.robot, self.kin = builder.robot, builder.kin
+        self.weight = builder.weight
+        self.F = f * self.weight
+        nq, nv = self.robot.model.nq, self.robot.model.nv
+        res = builder.kinematics_function(frames)(q)
+        self._pos = {n: res[2 * i] for i, n in enumerate(frames)}
+        self._rot = {n: ca.reshape(res[2 * i + 1], 3, 3) for i, n in enumerate(frames)}
+        self.U = res[-2]
+        self.Q = ca.reshape(res[-1], nq, nv)
+        self._cache: dict = {}
+
+    # ---------------------------------------------------------------- kinematics
+    def position(self, frame: str) -> ca.SX:
+        """World position [m] of a frame."""
+        return self._pos[frame]
+
+    def rotation(self, frame: str) -> ca.SX:
+        """World rotation (3x3) of a frame."""
+        return self._rot[frame]
+
+    def force(self, site: str, frame: str) -> ca.SX:
+        """The contact force [N] (world frame) at a force point."""
+        k = self.points.index((site, frame))
+        return self.F[3 * k:3 * k + 3]
+
+    @property
+    def has_forces(self) -> bool:
+        return bool(self.points)
+
+    @property
+    def tau(self) -> ca.SX:
+        """Generalised forces g(q) - sum_k J_k^T f_k [N, N m] (nv), from the virtual work of gravity
+        and the contact forces."""
+        def make():
+            work = self.U
+            for k, (_, frame) in enumerate(self.points):
+                work -= ca.dot(self.F[3 * k:3 * k + 3], self._pos[frame])
+            return (ca.jacobian(work, self.q) @ self.Q).T
+        return self.cached("tau", make)
+
+    def cached(self, key: str, make: Callable):
+        """``make()`` once per knot (shared sub-expressions between terms)."""
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
+
+    # ---------------------------------------------------------------- problem
+    def param(self, spec: ParameterSpec) -> ca.SX:
+        name = spec.name + (self.suffix if spec.per_knot else "")
+        return self.problem.parameter(name, spec.size, spec.default, required=spec.required)
+
+    def add_cost(self, name: str, expr, weight, doc: str = "") -> None:
+        self.problem.add_cost(name + self.suffix, expr, weight, doc)
+
+    def add_constraint(self, name: str, g, lower, upper, doc: str = "", labels=None) -> None:
+        self.problem.add_constraint(name + self.suffix, g, lower, upper, doc, labels)

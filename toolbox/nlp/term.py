@@ -1,0 +1,126 @@
+"""The unit of a stage NLP: a term.
+
+A term declares the parameters it needs (:class:`ParameterSpec`: name, size, default or
+required), builds its expression at one :class:`~toolbox.nlp.knot.Knot` (a cost adds
+``weight * expr``; a constraint adds ``lower <= g <= upper``), and binds its parameters' values
+from the stage's inputs (:class:`StageInputs`). A stance is the terms at one knot; a motion
+segment the same terms at N knots (names get the knot's suffix: ``friction.l_hand@k3``).
+
+To add a cost: subclass :class:`CostTerm`, give ``name``, ``parameters()``, ``expression(knot)``,
+``weight(knot)`` and ``bind(inputs)``, and list it in :func:`toolbox.nlp.stage.stage_terms`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .knot import Knot
+
+__all__ = ["ParameterSpec", "StageInputs", "Term", "CostTerm", "ConstraintTerm"]
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """A parameter a term needs. ``default`` None means required: building a parameter vector
+    without a value for it raises. ``per_knot``: one value per knot of a multi-knot problem (its
+    name gets the knot suffix) instead of one value shared by all knots."""
+
+    name: str
+    size: int
+    default: tuple | None = None
+    doc: str = ""
+    per_knot: bool = False
+
+    @property
+    def required(self) -> bool:
+        return self.default is None
+
+
+@dataclass
+class StageInputs:
+    """Everything a term may bind its parameters from, for one knot.
+
+    ``contacts``: the ContactSpecs of the knot; ``held``: site -> (position [m], frame x-axis in the
+    surface's tangent axes) of contacts kept from before; ``q_ref``: the posture reference;
+    ``weights``: cost weights by name (stability, tracking, posture, force);
+    ``group_weights``: tracking weight per group (legs, arms); ``site_weights``: tracking weight
+    per contact site (the soft weights 1 / 0.1); ``margin`` [m]: force points kept inside surface
+    bounds; ``torque_limits`` [N m] per joint (the effective ones); ``priority``: the
+    lexicographic bound ``{"group", "bound"}`` or None."""
+
+    robot: Any
+    environment: Any
+    contacts: tuple
+    q_ref: np.ndarray
+    weights: dict
+    torque_limits: dict
+    held: dict = field(default_factory=dict)
+    group_weights: dict = field(default_factory=lambda: {"legs": 1.0, "arms": 1.0})
+    site_weights: dict = field(default_factory=dict)
+    margin: float = 0.01
+    priority: dict | None = None
+
+    def __post_init__(self):
+        self.surfaces = self.environment.surfaces()
+
+    def contact(self, site: str):
+        for c in self.contacts:
+            if c.site == site:
+                return c
+        from ..errors import ToolboxError
+
+        raise ToolboxError(f"stage inputs: no contact '{site}'; contacts: {', '.join(c.site for c in self.contacts)}")
+
+
+class Term:
+    """Base of every term. ``name`` is the name at a single knot (the knot adds its suffix)."""
+
+    name: str = ""
+
+    def parameters(self) -> list[ParameterSpec]:
+        """The parameters this term declares."""
+        return []
+
+    def bind(self, inputs: StageInputs) -> dict[str, Any]:
+        """Values of this term's parameters, by ``ParameterSpec.name``."""
+        return {}
+
+    def build(self, knot: "Knot") -> None:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.name!r})"
+
+
+class CostTerm(Term):
+    """``weight(knot) * expression(knot)`` enters the objective; ``expression`` is a scalar."""
+
+    doc: str = ""
+
+    def expression(self, knot: "Knot"):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def weight(self, knot: "Knot"):
+        return 1.0
+
+    def build(self, knot: "Knot") -> None:
+        knot.add_cost(self.name, knot.cached(self.name, lambda: self.expression(knot)), self.weight(knot), self.doc)
+
+
+class ConstraintTerm(Term):
+    """``lower <= g <= upper`` elementwise; ``constraint(knot)`` returns (g, lower, upper) or
+    (g, lower, upper, row labels)."""
+
+    doc: str = ""
+
+    def constraint(self, knot: "Knot"):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def build(self, knot: "Knot") -> None:
+        out = self.constraint(knot)
+        g, lower, upper = out[:3]
+        labels = out[3] if len(out) > 3 else None
+        knot.add_constraint(self.name, g, lower, upper, self.doc, labels)

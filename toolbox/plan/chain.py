@@ -1,0 +1,151 @@
+"""Chaining: stance postures for every contact stage, transition postures between them.
+
+Stage k is solved warm-started from the posture before it. Contacts held from the previous
+stance (same site, same surface) keep their position (the transition constraint, as an
+inequality on parameters set from the previous solution). Between stances k and k+1 a transition
+posture is statically stable on the contacts common to both; the contact being made or broken
+carries no load there, so the robot can lift that limb.
+
+Two pipelines produce the postures of a stage: ``nlp`` (transition + stance from the whole-body
+stage NLP) and ``paper`` (the paper's IK / L-BFGS / IK pipeline, forces asked afterwards). A
+failed solve stops the chain; everything solved before it is kept (status "partial"). Only a
+:class:`~toolbox.errors.ToolboxError` (bad input, an infeasible stage) makes a plan partial; any
+other exception is a bug and propagates.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..contacts import ContactSpec, StageSpec
+from ..environment import Environment
+from ..errors import ToolboxError
+from .options import PlannerOptions
+from .paper import paper_stance
+from .planner import Planner
+from .result import Plan, Posture
+
+__all__ = ["plan_stages", "validate_stages", "PlanningError", "PIPELINES"]
+
+
+class PlanningError(ToolboxError):
+    """A stage specification the planner cannot use (raised before any graph is built)."""
+
+
+def validate_stages(robot, environment: Environment, stages: list[StageSpec], workspace: float = 3.0) -> None:
+    """Reject NaN or out-of-workspace references, unknown sites/surfaces, empty stages."""
+    if not stages:
+        raise PlanningError("no stages to plan")
+    surfaces = environment.surfaces()
+    for st in stages:
+        if not st.contacts:
+            raise PlanningError(f"stage {st.index} ({st.name}): has no contacts")
+        seen = set()
+        for c in st.contacts:
+            where = f"stage {st.index} ({st.name}) contact '{c.site}'"
+            if c.site in seen:
+                raise PlanningError(f"{where}: listed twice")
+            seen.add(c.site)
+            if c.site not in robot.contact_sites:
+                raise PlanningError(f"{where}: unknown contact site; sites: {', '.join(robot.contact_sites)}")
+            if c.surface not in surfaces:
+                raise PlanningError(f"{where}: unknown surface '{c.surface}'; surfaces: {', '.join(surfaces)}")
+            if c.reference is not None:
+                ref = np.asarray(c.reference, float)
+                if ref.shape != (3,) or not np.all(np.isfinite(ref)):
+                    raise PlanningError(f"{where}: reference {ref.tolist()} is not 3 finite numbers")
+                if np.linalg.norm(ref) > workspace:
+                    raise PlanningError(f"{where}: reference {np.round(ref, 3).tolist()} is {np.linalg.norm(ref):.2f} m "
+                                        f"from the origin, outside the {workspace} m workspace")
+
+
+def _same(c, others) -> bool:
+    return any(c.site == d.site and c.surface == d.surface for d in others)
+
+
+class _State:
+    """The chain's state between stages: the last posture's q, the previous stance's contacts and
+    where they are."""
+
+    def __init__(self, q):
+        self.q = q
+        self.contacts: tuple[ContactSpec, ...] = ()
+        self.where: dict = {}
+
+    def held(self, contacts) -> dict:
+        return {c.site: self.where[c.site] for c in contacts if _same(c, self.contacts)}
+
+
+def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state: _State):
+    """The transition from the previous stance (common contacts only), then the stance."""
+    common = tuple(c for c in state.contacts if _same(c, stage.contacts))
+    if k > 0 and planner.options.transitions and common:
+        post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common, state.held(common), state.q,
+                             state.q, tracking=False)
+        yield post  # the caller moves state.q on
+    post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts,
+                         state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"), phase=phase)
+    post.phase = phase
+    yield post
+
+
+def _paper_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state: _State):
+    held = state.held(stage.contacts)
+    post = paper_stance(planner, stage.name or f"stage{stage.index}", stage.index, stage.contacts, held, state.q, phase)
+    post.phase = phase
+    forces = planner.forces_for(post, held)  # the pipeline has no forces: do any exist?
+    post.solution.forces, post.solution.force_points = forces.forces, forces.force_points
+    post.solution.meta.update({"statically_feasible": forces.success, "force_solve_status": forces.status,
+                               "statics_worst": [[n, float(v)] for n, v in forces.worst]})
+    yield post
+
+
+PIPELINES = {"nlp": _nlp_postures, "paper": _paper_postures}
+
+
+def _start_posture(robot, stage: StageSpec) -> np.ndarray:
+    """Home posture moved under the first stage's foot references (if any)."""
+    q = robot.q_home.copy()
+    refs = [c.reference for c in stage.contacts if c.reference is not None]
+    if refs:
+        q[:2] = np.mean(np.asarray(refs)[:, :2], axis=0)
+    return q
+
+
+def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
+                options: PlannerOptions | None = None, progress=None, planner: Planner | None = None) -> Plan:
+    """Stances for every stage, transitions between them; stops at the first failure (a
+    ToolboxError raised inside a solve also ends the chain as a partial plan, the postures before
+    it kept). ``progress(plan, posture)`` is called after every posture. Pass a ``planner`` to
+    reuse its built graphs and solvers."""
+    options = options or PlannerOptions()
+    validate_stages(robot, environment, stages, options.workspace)
+    planner = planner or Planner(robot, kin, environment, options)
+    plan = Plan(robot, environment, stages, options=options, torque_limits=dict(planner.torque_limits))
+    from ..nlp.priorities import stage_phases
+
+    phases = stage_phases(robot, stages, options.phases)
+    state = _State(_start_posture(robot, stages[0]))
+    pipeline = PIPELINES[options.mode]
+    try:
+        for k, stage in enumerate(stages):
+            for post in pipeline(planner, k, stage, phases[k], state):
+                plan.postures.append(post)
+                if progress:
+                    progress(plan, post)
+                if not post.solution.success:
+                    return _fail(plan, post)
+                state.q = post.q
+            state.contacts = stage.contacts
+            state.where = planner.contact_state(stage.contacts, state.q)
+    except ToolboxError as exc:  # keep what was computed; report the failure
+        plan.status = "partial"
+        plan.failure = f"planning stopped after {len(plan.postures)} posture(s): {type(exc).__name__}: {exc}"
+    return plan
+
+
+def _fail(plan: Plan, post: Posture) -> Plan:
+    plan.status = "partial"
+    worst = ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
+    plan.failure = (f"{post.kind} '{post.name}' (stage {post.stage}) failed: solver status {post.solution.status}; "
+                    f"worst-violated constraints: {worst}")
+    return plan

@@ -1,0 +1,164 @@
+"""Planner options: one dataclass, validated on construction, from which the scenario schema's
+``planner`` section, docs/scenarios.md and the CLI flags are generated. A new option is one
+field here (with its metadata).
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, Callable
+
+from ..errors import ToolboxError
+
+__all__ = ["PlannerOptions", "OptionError", "option_fields", "planner_schema", "options_from_config",
+           "options_to_dict"]
+
+_NUM = (int, float)
+
+
+class OptionError(ToolboxError):
+    """A planner option with a value it cannot take. ``key`` is the scenario key
+    (``planner.priorities``), ``value`` what was given, ``allowed`` the valid values if a choice."""
+
+    def __init__(self, key: str, value: Any, reason: str, allowed: list | None = None):
+        self.key, self.value, self.allowed = key, value, list(allowed) if allowed is not None else None
+        self.reason = reason
+        super().__init__(f"{key}: {reason}")
+
+
+def _solvers() -> list[str]:
+    from ..solvers import SOLVERS
+
+    return list(SOLVERS)
+
+
+def _strategies() -> list[str]:
+    from .strategies import STRATEGIES
+
+    return list(STRATEGIES)
+
+
+def opt(default, key: str, doc: str, types: tuple, choices: Callable | tuple | None = None, minimum: float | None = None,
+        cli: str | None = None, each: Callable | tuple | None = None):
+    """A field with its scenario key (under ``planner.``), doc, accepted types, choices (values
+    allowed, or a callable giving them), minimum, CLI flag, and choices for each list item."""
+    meta = {"key": key, "doc": doc, "types": types, "choices": choices, "minimum": minimum, "cli": cli,
+            "each": each}
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda d=default: type(d)(d), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def _allowed(spec) -> list:
+    return list(spec() if callable(spec) else spec)
+
+
+@dataclass
+class PlannerOptions:
+    """How the planner solves a scenario's stages. Construction validates every field and raises
+    :class:`OptionError` naming the scenario key, the value and what is allowed."""
+
+    solver: str = opt("ipopt", "solver", "solver backend: ipopt | ipopt-lbfgs | sqpmethod", (str,), _solvers,
+                      cli="--solver")
+    mode: str = opt("nlp", "mode", "nlp (whole-body stage NLPs) or paper (the paper's pipeline, as a baseline)",
+                    (str,), ("nlp", "paper"), cli="--mode")
+    priorities: str = opt("soft", "priorities", "phase priorities: soft (weighted 1 / 0.1) or hard (lexicographic)",
+                          (str,), ("soft", "hard"), cli="--priorities")
+    transitions: bool = opt(True, "transitions", "solve transition postures between stances", (bool,))
+    margin: float = opt(0.01, "margin", "force points kept this far inside surface bounds [m]", _NUM, minimum=0.0)
+    w_stability: float = opt(1.0, "weights.stability", "weight of the paper's stability cost", _NUM, minimum=0.0)
+    w_tracking: float = opt(10.0, "weights.tracking", "weight of reference tracking", _NUM, minimum=0.0)
+    w_posture: float = opt(0.01, "weights.posture", "weight of posture regularisation", _NUM, minimum=0.0)
+    w_force: float = opt(0.01, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
+    soft_weight_low: float = opt(0.1, "soft_weight_low", "tracking weight of the lower-precedence contact of a chain",
+                                 _NUM, minimum=0.0)
+    torque_limits: dict = opt({}, "torque_limits", "joint -> torque limit [N m] overriding robot.yaml", (dict,))
+    collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
+    self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
+    phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
+    attempts: list = opt(["warm", "demonstrator_base", "collision_free"], "attempts",
+                         "initialisation strategies tried in order until a solve succeeds: warm (from the posture "
+                         "before), demonstrator_base (base placed as the demonstrator's), collision_free (a solve "
+                         "without collision terms first)", (list,), each=_strategies)
+    workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
+                           minimum=0.0)
+
+    def __post_init__(self):
+        for f in fields(self):
+            _check(f, getattr(self, f.name))
+        for j, v in self.torque_limits.items():
+            if isinstance(v, bool) or not isinstance(v, _NUM) or not v > 0:
+                raise OptionError(f"planner.torque_limits.{j}", v, f"expected a positive torque [N m], got {v!r}")
+        for k, v in self.phases.items():
+            if isinstance(k, bool) or not isinstance(k, int) or k < 0 or v not in (1, 2):
+                raise OptionError(f"planner.phases.{k}", v, f"expected a stage index >= 0 -> 1 or 2, got {k!r}: {v!r}")
+        if not self.attempts:
+            raise OptionError("planner.attempts", self.attempts, "give at least one initialisation strategy",
+                              _strategies())
+
+
+def _check(f, value) -> None:
+    m = f.metadata
+    key = f"planner.{m['key']}"
+    types = m["types"]
+    if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
+        names = "/".join("number" if t in _NUM else t.__name__ for t in types)
+        raise OptionError(key, value, f"expected {names}, got {type(value).__name__} {value!r}")
+    if m["choices"] is not None:
+        _choice(key, value, _allowed(m["choices"]))
+    if m["each"] is not None:
+        allowed = _allowed(m["each"])
+        for i, item in enumerate(value):
+            _choice(f"{key}[{i}]", item, allowed)
+    if m["minimum"] is not None and value < m["minimum"]:
+        raise OptionError(key, value, f"expected a number >= {m['minimum']}, got {value!r}")
+
+
+def _choice(key: str, value, allowed: list) -> None:
+    if value not in allowed:
+        close = difflib.get_close_matches(str(value), [str(a) for a in allowed], n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise OptionError(key, value, f"unknown value {value!r}{hint}; allowed: {', '.join(map(str, allowed))}",
+                          allowed)
+
+
+def option_fields():
+    """The option fields with their metadata, in declaration order."""
+    return [f for f in fields(PlannerOptions)]
+
+
+def _default(f):
+    return f.default_factory() if f.default is MISSING else f.default
+
+
+def planner_schema() -> dict:
+    """The scenario schema's ``planner`` section: nested {key: (types, default, doc)}."""
+    out: dict = {}
+    for f in option_fields():
+        m = f.metadata
+        node = out
+        parts = m["key"].split(".")
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        doc = m["doc"]
+        if m["choices"] is not None and "|" not in doc:
+            doc += f" ({' | '.join(map(str, _allowed(m['choices'])))})"
+        node[parts[-1]] = (m["types"], _default(f), doc)
+    return out
+
+
+def options_from_config(planner: dict, **extra) -> PlannerOptions:
+    """PlannerOptions from a validated scenario ``planner`` mapping (nested keys)."""
+    values = {}
+    for f in option_fields():
+        node = planner
+        for p in f.metadata["key"].split("."):
+            node = node[p]
+        values[f.name] = node
+    values.update(extra)
+    return PlannerOptions(**values)
+
+
+def options_to_dict(options: PlannerOptions) -> dict:
+    """{scenario key: value} (flat, e.g. ``weights.stability``), for plan.json."""
+    return {f.metadata["key"]: getattr(options, f.name) for f in option_fields()}

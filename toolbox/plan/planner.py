@@ -1,0 +1,214 @@
+"""The planner: builds a stage's NLP (cached by structure), binds its parameters from the stage's
+inputs, and solves it through the initialisation strategies of the options, recording each
+attempt. Phase priorities are soft (one solve) or hard (:func:`lexicographic`)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..contacts import ContactSpec
+from ..environment import Environment
+from ..errors import ToolboxError, UnknownNameError
+from ..nlp.stage import StageBuilder, StageStructure
+from ..nlp.term import StageInputs
+from ..solvers import StageSolution, solve_stage
+from .options import OptionError, PlannerOptions
+from .result import Attempt, Posture, ProblemRecord
+from .strategies import STRATEGIES, AttemptContext, Skip
+
+__all__ = ["Planner", "soft_weights", "lexicographic", "effective_torque_limits"]
+
+
+def soft_weights(robot, sites, low: float = 0.1) -> dict[str, float]:
+    """1 for the highest-precedence active contact of each chain, ``low`` for the others."""
+    out = {}
+    by_chain: dict[str, list] = {}
+    for s in sites:
+        site = robot.contact_site(s)
+        by_chain.setdefault(site.chain, []).append(site)
+    for members in by_chain.values():
+        top = max(m.precedence for m in members)
+        for m in members:
+            out[m.name] = 1.0 if m.precedence == top else low
+    return out
+
+
+def effective_torque_limits(robot, options: PlannerOptions) -> dict[str, float]:
+    """robot.yaml's limits [N m] with the options' overrides; an unknown joint raises."""
+    limits = dict(robot.torque_limits)
+    for j, v in options.torque_limits.items():
+        if j not in limits:
+            err = UnknownNameError(j, robot.joint_names, "the robot's joints")
+            raise OptionError(f"planner.torque_limits.{j}", v, str(err))
+        limits[j] = float(v)
+    return limits
+
+
+def lexicographic(solve, high: str, rel_tol: float = 1e-3, abs_tol: float = 1e-6, solution_of=lambda r: r):
+    """Hard priorities by two solves: the ``high`` group's tracking alone, then both groups with
+    tracking_high <= T* (1 + rel_tol) + abs_tol kept as a constraint. ``solve(group_weights,
+    priority, start_q)`` (start_q None: the caller's own start) returns a result;
+    ``solution_of(result)`` its StageSolution. Returns (first, second); second is None if the
+    first pass failed."""
+    low = "arms" if high == "legs" else "legs"
+    first = solve({high: 1.0, low: 0.0}, None, None)
+    sol = solution_of(first)
+    if not sol.success:
+        return first, None
+    best = sol.term_costs[f"tracking_{high}"]
+    second = solve({high: 1.0, low: 1.0}, {"group": high, "bound": best * (1 + rel_tol) + abs_tol}, sol.q)
+    return first, second
+
+
+class Planner:
+    def __init__(self, robot, kin, environment: Environment, options: PlannerOptions | None = None):
+        self.robot, self.kin, self.env = robot, kin, environment
+        self.options = options or PlannerOptions()
+        self.torque_limits = effective_torque_limits(robot, self.options)
+        self.builder = StageBuilder(robot, kin)
+        self.surfaces = environment.surfaces()
+        self._frame_fn = {}
+
+    # ------------------------------------------------------------------
+    def _frame(self, name: str, q):
+        if name not in self._frame_fn:
+            self._frame_fn[name] = self.kin.frame_placement_function(name)
+        p, R = self._frame_fn[name](q)
+        return np.array(p).ravel(), np.array(R)
+
+    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True) -> StageStructure:
+        o = self.options
+        return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
+                              tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics)
+
+    def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
+               group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
+        """The stage's inputs from the options and the chain's state."""
+        o = self.options
+        w = {"stability": o.w_stability, "tracking": o.w_tracking if tracking else 0.0, "posture": o.w_posture,
+             "force": o.w_force}
+        return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
+                           dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
+                           weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
+                           o.margin, priority)
+
+    def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
+        return built.bind(self.inputs(contacts, held_from, q_ref, **kw))
+
+    def contact_state(self, contacts, q) -> dict:
+        """site -> (frame position, frame x-axis in the surface's tangent axes) at q, for holding
+        contacts in the next solve."""
+        out = {}
+        for c in contacts:
+            frame = self.robot.contact_site(c.site).frame
+            p, R = self._frame(frame, q)
+            s = self.surfaces[c.surface]
+            out[c.site] = (p, np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2]))
+        return out
+
+    def initial_guess(self, built, q, forces=None) -> np.ndarray:
+        P = built.problem
+        npts = len(built.force_points)
+        if forces is None:
+            f = np.zeros((npts, 3))
+            f[:, 2] = 1.0 / max(npts, 1)
+        else:
+            f = forces / built.force_scale
+        return P.pack({"q": q, "f": f})
+
+    def record(self, built, p, x0, solver: str, extra: dict | None = None) -> ProblemRecord:
+        return ProblemRecord(built.structure, self.builder.settings, solver, built.problem.parameter_values(p),
+                             np.asarray(x0, float).copy(), dict(extra or {}))
+
+    # ------------------------------------------------------------------
+    def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
+              phase: int | None = None) -> Posture:
+        """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
+        soft (one solve) or hard (lexicographic: the higher group first, then both with the
+        higher group's optimum kept)."""
+        from ..nlp.priorities import group_of, phase_weights
+
+        if phase is None or not tracking:
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint)
+        high, soft = phase_weights(phase)
+        groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
+        if self.options.priorities != "hard" or len(groups) < 2:
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
+                               group_weights=soft if self.options.priorities == "soft" else None)
+
+        def one(gw, priority, start):
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start if start is None else start,
+                               q_ref, tracking, hint if start is None else None, group_weights=gw, priority=priority)
+
+        first, second = lexicographic(one, high, solution_of=lambda r: r.solution)
+        if second is None:
+            return first
+        second.solution.time_s += first.solution.time_s
+        second.solution.iterations += first.solution.iterations
+        second.solution.term_costs[f"first_pass_tracking_{high}"] = first.solution.term_costs[f"tracking_{high}"]
+        second.attempts = [Attempt(**{**a.__dict__, "strategy": f"first_pass:{a.strategy}", "used": False})
+                           for a in first.attempts] + second.attempts
+        return second
+
+    def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
+               group_weights=None, priority=None) -> Posture:
+        """Solve through the options' initialisation strategies (in order, until one succeeds);
+        keep the best solution (a success, or the smallest violation); record every attempt."""
+        held = set(held_state)
+        built = self.builder.get(self.structure(contacts, held))
+        kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
+        p = self.parameters(built, contacts, held_state, q_ref, **kw)
+        ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), hint, name,
+                             lambda other: self.parameters(other, contacts, held_state, q_ref, **kw))
+        attempts: list[Attempt] = []
+        best: StageSolution | None = None
+        best_x0, best_i = None, -1
+        total_t, total_it = 0.0, 0
+        for strategy in self.options.attempts:
+            if best is not None and best.success:
+                break
+            start = STRATEGIES[strategy](ctx)
+            if isinstance(start, Skip):
+                attempts.append(Attempt(strategy, False, note=start.reason, time_s=start.time_s,
+                                        iterations=start.iterations))
+                total_t += start.time_s
+                total_it += start.iterations
+                continue
+            sol = solve_stage(built, p, start.x0, self.options.solver, name=name)
+            attempts.append(Attempt(strategy, True, sol.status, sol.success, sol.iterations + start.iterations,
+                                    sol.time_s + start.time_s, sol.max_violation, note=start.note))
+            total_t += sol.time_s + start.time_s
+            total_it += sol.iterations + start.iterations
+            if best is None or sol.success or sol.max_violation < best.max_violation:
+                best, best_x0, best_i = sol, start.x0, len(attempts) - 1
+        if best is None:
+            raise ToolboxError(f"{kind} '{name}': no initialisation strategy applies "
+                               f"({'; '.join(f'{a.strategy}: {a.note}' for a in attempts)})")
+        attempts[best_i].used = True
+        best.time_s, best.iterations = total_t, total_it
+        post = Posture(name, kind, stage_index, tuple(contacts), best, attempts=attempts,
+                       problem=self.record(built, p, best_x0, self.options.solver))
+        return post
+
+    def forces_for(self, post: Posture, held_state) -> StageSolution:
+        """Contact forces for a posture held fixed (q bounded to itself) in the full stage NLP:
+        the posture is statically feasible iff this solves."""
+        built = self.builder.get(self.structure(post.contacts, set(held_state)))
+        p = self.parameters(built, post.contacts, held_state, post.q, tracking=False)
+        P = built.problem
+        lbx, ubx = P.lbx.copy(), P.ubx.copy()
+        nq = len(post.q)
+        lbx[:nq] = ubx[:nq] = post.q
+        S = built.functions.get("solver:fixed-q")
+        if S is None:
+            from ..solvers import make_solver
+
+            S = built.functions["solver:fixed-q"] = make_solver(P, "ipopt")
+        res = S(x0=self.initial_guess(built, post.q), p=p, lbx=lbx, ubx=ubx, lbg=P.lbg, ubg=P.ubg)
+        x = np.array(res["x"]).ravel()
+        costs, viol, rows = P.evaluate(x, p)
+        worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]
+        ok = bool(S.stats().get("success")) and not worst
+        return StageSolution(post.name, "fixed-q", str(S.stats().get("return_status")), ok, x, post.q,
+                             P.unpack(x)["f"].reshape(-1, 3) * built.force_scale, list(built.force_points),
+                             int(S.stats().get("iter_count", -1)), 0.0, float(res["f"]), costs, viol,
+                             max(viol.values()), worst, p)

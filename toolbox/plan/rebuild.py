@@ -1,0 +1,85 @@
+"""Rebuild the exact NLP that produced a posture, from plan.json alone.
+
+A posture's ``problem`` block holds the stage structure, the builder's constants, the solver and
+its extra options, every parameter by name and the start point x0; the robot comes from the
+plan's robot folder. ``rebuild_stage(path, name).solve()`` re-solves it (deterministically: the
+same solution as stored)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ToolboxError, UnknownNameError
+
+__all__ = ["RebuiltStage", "rebuild_stage", "robot_of_plan"]
+
+
+@dataclass
+class RebuiltStage:
+    """A posture's problem rebuilt: ``built`` (BuiltStage), parameters ``p``, start ``x0``, the
+    ``solver`` and its ``extra`` options, and the plan.json posture it came from."""
+
+    built: object
+    p: np.ndarray
+    x0: np.ndarray
+    solver: str
+    extra: dict
+    posture: dict
+
+    def solve(self, solver: str | None = None):
+        """Solve from the stored start (``solver`` overrides the stored backend)."""
+        from ..solvers import solve_stage
+
+        return solve_stage(self.built, self.p, self.x0, solver or self.solver, name=self.posture["name"],
+                           extra=self.extra or None)
+
+
+def robot_of_plan(plan: dict):
+    """The Robot a plan.json was made with (its robot folder, relative to the file)."""
+    from ..robot import Robot
+
+    base = Path(plan.get("_path", ".")).parent
+    rel = plan["robot"].get("config") or plan["robot"]["urdf"]
+    return Robot.load((base / rel).resolve().parent if rel.endswith(".urdf") else (base / rel).resolve())
+
+
+def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
+    """The NLP, parameters and start point of posture ``posture`` of a plan (a plan.json path or
+    the dict ``read_plan_json`` returns). Pass a ``builder`` (StageBuilder of the same robot and
+    constants) to reuse built graphs."""
+    from ..nlp.stage import StageBuilder, StageStructure
+    from ..plan_io import read_plan_json
+
+    if not isinstance(plan, dict):
+        plan = read_plan_json(plan)
+    where = plan.get("_path", "plan")
+    names = [p["name"] for p in plan["postures"]]
+    if posture not in names:
+        raise UnknownNameError(posture, names, f"{where}: postures")
+    post = plan["postures"][names.index(posture)]
+    rec = post.get("problem")
+    if not rec:
+        raise ToolboxError(f"{where}: posture '{posture}': no 'problem' block (written by an older toolbox?)")
+    if builder is None:
+        from ..kinematics import SymbolicKinematics
+
+        robot = robot_of_plan(plan)
+        builder = StageBuilder(robot, SymbolicKinematics(robot.model), **rec["builder"])
+    elif builder.settings != rec["builder"]:
+        raise ToolboxError(f"{where}: posture '{posture}': built with {rec['builder']}, the builder given has "
+                           f"{builder.settings}")
+    built = builder.get(StageStructure.from_dict(rec["structure"]))
+    P = built.problem
+    stored = rec["parameters"]
+    unknown = sorted(set(stored) - set(P.parameters))
+    missing = sorted(set(P.parameters) - set(stored))
+    if unknown or missing:
+        raise ToolboxError(f"{where}: posture '{posture}': stored parameters do not match the rebuilt problem "
+                           f"(not in the problem: {unknown[:5]}; not stored: {missing[:5]})")
+    p = P.pack_parameters(stored)
+    x0 = np.asarray(rec["x0"], float)
+    if x0.size != P.nx:
+        raise ToolboxError(f"{where}: posture '{posture}': x0 has {x0.size} values, the problem {P.nx}")
+    return RebuiltStage(built, p, x0, rec["solver"], dict(rec.get("solver_options") or {}), post)

@@ -1,0 +1,98 @@
+"""Initialisation strategies: where a posture's solve starts. The options list them by name
+(``attempts``); the planner tries them in that order until one solve succeeds and keeps the best
+(a success, or else the smallest constraint violation). Every attempt is recorded.
+
+| name | start point |
+| --- | --- |
+| ``warm`` | the posture before (the chain's warm start) |
+| ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
+| ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
+
+A strategy may move the configuration later strategies start from (``AttemptContext.q``): after
+``demonstrator_base`` ran and failed, ``collision_free`` starts from the demonstrator's base.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "demonstrator_base",
+           "collision_free"]
+
+
+@dataclass
+class AttemptContext:
+    """What a strategy may use: the built stage, its parameters, the start configuration ``q``
+    (updated by strategies), the stage's ``hint`` (or None), the planner (to pre-solve)."""
+
+    planner: object
+    built: object
+    p: np.ndarray
+    q: np.ndarray
+    hint: dict | None
+    name: str
+    inputs_for: Callable = None  # structure -> parameters of the same stage with another structure
+
+
+@dataclass
+class Start:
+    """A start point ``x0`` and the cost of finding it (a pre-solve's time and iterations)."""
+
+    x0: np.ndarray
+    time_s: float = 0.0
+    iterations: int = 0
+    note: str = ""
+
+
+@dataclass
+class Skip:
+    """The strategy does not apply (or its pre-solve failed): ``reason``, and what it cost."""
+
+    reason: str
+    time_s: float = 0.0
+    iterations: int = 0
+
+
+STRATEGIES: dict[str, Callable[[AttemptContext], "Start | Skip"]] = {}
+
+
+def register_strategy(name: str, fn: Callable[[AttemptContext], "Start | Skip"]) -> None:
+    STRATEGIES[name] = fn
+
+
+def warm(ctx: AttemptContext):
+    return Start(ctx.planner.initial_guess(ctx.built, ctx.q))
+
+
+def demonstrator_base(ctx: AttemptContext):
+    if ctx.hint is None:
+        return Skip("no demonstrator base hint for this stage")
+    q = ctx.q.copy()
+    q[:3] = ctx.hint["position"]
+    pitch = ctx.hint["pitch"]
+    q[3:7] = [0.0, np.sin(pitch / 2), 0.0, np.cos(pitch / 2)]
+    ctx.q = q
+    return Start(ctx.planner.initial_guess(ctx.built, q), note="base from the demonstration")
+
+
+def collision_free(ctx: AttemptContext):
+    st = ctx.built.structure
+    if not (st.collision or st.self_collision):
+        return Skip("the stage has no collision terms")
+    from ..solvers import solve_stage
+
+    relaxed = ctx.planner.builder.get(st.relaxed())
+    pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
+                      ctx.planner.options.solver, name=ctx.name)
+    if not pre.success:
+        return Skip(f"the pre-solve without collision terms failed ({pre.status}, {pre.iterations} it)", pre.time_s,
+                    pre.iterations)
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
+                 f"pre-solve without collisions: {pre.iterations} it")
+
+
+register_strategy("warm", warm)
+register_strategy("demonstrator_base", demonstrator_base)
+register_strategy("collision_free", collision_free)
