@@ -1,16 +1,18 @@
+import re
 import json
 
 from toolbox.cli import main
 
 
 def test_help_lists_subcommands(capsys):
-    try:
+    import pytest
+
+    with pytest.raises(SystemExit) as exc:
         main(["--help"])
-    except SystemExit as exc:
-        assert exc.code == 0
+    assert exc.value.code == 0
     out = capsys.readouterr().out
-    for sub in ("model", "urdf", "bench"):
-        assert sub in out
+    for sub in ("model", "urdf", "bench", "run", "plan", "check", "plot", "scenarios", "validate", "sweep", "export", "demo"):
+        assert re.search(rf"^\s+{sub}\s", out, re.M), sub
 
 
 def test_model_prints_joints_frames_chains_sites(capsys):
@@ -37,3 +39,18 @@ def test_bench_kinematics_quick_writes_json(tmp_path, capsys):
     assert main(["bench", "kinematics", "--quick", "--json", str(out)]) == 0
     result = json.loads(out.read_text())
     assert result["max_abs_difference"] < 1e-9 and result["casadi_fk_jac_median_us"] > 0
+
+
+def test_packaged_scenarios_by_name(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # outside the checkout
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    assert "table_climb " in out and "hands_on_table" in out
+    assert main(["validate", "hands_on_table"]) == 0
+    assert "2 stages" in capsys.readouterr().out
+    assert main(["validate", "table_clim"]) == 2
+    err = capsys.readouterr().err
+    assert "table_clim: no scenario file and no packaged scenario of that name (did you mean 'table_climb'?)" in err
+    from toolbox.scenario import load_scenario
+
+    assert load_scenario("hands_on_table").output_dir == tmp_path / "out" / "hands_on_table"

@@ -35,18 +35,21 @@ def test_default_plan_is_complete(planned):
 
 
 def test_every_posture_statically_feasible_by_pinocchio(planned):
+    from toolbox.statics import StaticsTolerance, check_plan_statics
+
     scenario, plan, paths, out = planned
     data = read_plan_json(paths["plan.json"])
-    env = environment_from_plan(data)
-    for post in data["postures"]:
-        m = check_posture(scenario.robot, env, post)
-        name = post["name"]
-        assert m["contact_distance_m"] < 1e-3 and m["outside_bounds_m"] <= 1e-6, (name, m)
-        assert m["force_residual"] < 1e-3 and m["moment_residual"] < 1e-3, (name, m)
-        assert m["friction_ratio"] <= 1.0 + 1e-6, (name, m)
-        assert m["joint_limit_excess_rad"] <= 1e-9, (name, m)
-        assert m["max_torque_ratio"] <= 1.0 + 1e-6, (name, m)
-        assert m["deepest_frame_m"] <= 1e-3, (name, m)
+    results = check_plan_statics(data, scenario.robot)
+    assert [r["name"] for r in results] == [p["name"] for p in data["postures"]]
+    for r in results:
+        assert r["passed"], (r["name"], r["failures"])
+    # the rule can fail: a posture moved 5 cm up leaves its contacts
+    lifted = dict(data["postures"][0])
+    lifted["base"] = {**lifted["base"], "position": [*lifted["base"]["position"][:2], lifted["base"]["position"][2] + 0.05]}
+    from toolbox.statics import check_posture, environment_from_plan
+
+    m = check_posture(scenario.robot, environment_from_plan(data), lifted, data["torque_limits"])
+    assert StaticsTolerance().failures(m) and "contact_distance_m" in StaticsTolerance().failures(m)[0]
 
 
 def test_plan_json_format(planned):
@@ -244,4 +247,4 @@ def test_cli_plan(tmp_path, capsys):
     from toolbox.cli import main
 
     assert main(["plan", str(SCENARIO), "--out", str(tmp_path), "--solver", "nope"]) == 2
-    assert "planner.solver: unknown value 'nope'; allowed: ipopt, ipopt-lbfgs, sqpmethod" in capsys.readouterr().err
+    assert "planner.solver (override planner.solver='nope'): unknown value 'nope'; allowed: ipopt, ipopt-lbfgs, sqpmethod" in capsys.readouterr().err

@@ -10,11 +10,24 @@ from toolbox.nlp.priorities import (PHASE_TABLE, PRECEDENCE_TABLE, hard_priority
 from toolbox.plan import soft_weights
 
 
-def test_phase_table():
-    # phase 1: legs (priority 2) over arms (1); phase 2: arms over legs
-    assert PHASE_TABLE == {1: {"legs": 2, "arms": 1}, 2: {"arms": 2, "legs": 1}}
-    assert phase_weights(1) == ("legs", {"legs": 1.0, "arms": 0.1})
-    assert phase_weights(2) == ("arms", {"arms": 1.0, "legs": 0.1})
+def test_phase_table_reaches_the_nlp(default_plan):
+    """phase 1: legs over arms, phase 2: arms over legs: the tracking weights each stance of the
+    default plan was solved with (its stored parameters) follow its phase (legs 1 / arms 0.1 or
+    the reverse), and both phases occur."""
+    from toolbox.plan_io import read_plan_json
+
+    scenario, plan, paths, out = default_plan
+    seen = set()
+    for post in read_plan_json(paths["plan.json"])["postures"]:
+        if post["kind"] != "stance":
+            continue
+        par = post["problem"]["parameters"]
+        high, weights = phase_weights(post["phase"])
+        assert high == ("legs" if post["phase"] == 1 else "arms")
+        assert (par["w_tracking_legs"][0], par["w_tracking_arms"][0]) == (weights["legs"], weights["arms"]), post["name"]
+        assert max(weights.values()) == 1.0 and min(weights.values()) == 0.1
+        seen.add(post["phase"])
+    assert seen == set(PHASE_TABLE) == {1, 2}
 
 
 def test_precedence_table(robot):

@@ -1,8 +1,33 @@
 """Humanoid multi-contact obstacle-climbing toolbox.
 
-Import the pieces from their modules (``toolbox.robot``, ``toolbox.kinematics``, ...); this
-package file imports nothing heavy.
-"""
-__version__ = "0.1.0"
+The main entry points, importable from here (each loads its module on first use, so
+``import toolbox`` itself stays light)::
 
-__all__ = ["__version__"]
+    import toolbox
+    scenario = toolbox.load_scenario("table_climb")            # a path or a packaged scenario
+    scenario, plan, paths = toolbox.plan_scenario("table_climb", "out/tc")   # plan.json, plan.mcap
+    statics = toolbox.check_plan_statics(toolbox.read_plan_json(paths["plan.json"]), scenario.robot)
+    rebuilt = toolbox.rebuild_stage(paths["plan.json"], "stage1")   # the exact NLP of a posture
+    check, _ = toolbox.check_plan_file(paths["plan.json"])          # PyBullet
+
+See docs/api.md.
+"""
+__version__ = "0.2.0"
+
+__all__ = ["__version__", "load_scenario", "plan_scenario", "run_scenario", "plan_stages", "PlannerOptions",
+           "read_plan_json", "check_plan_statics", "StaticsTolerance", "check_plan_file", "rebuild_stage",
+           "stage_for_embedding", "export_stage", "packaged_scenarios", "Robot", "ToolboxError"]
+
+_WHERE = {"load_scenario": "scenario", "plan_scenario": "run", "run_scenario": "report", "plan_stages": "plan",
+          "PlannerOptions": "plan.options", "read_plan_json": "plan_io", "check_plan_statics": "statics",
+          "StaticsTolerance": "statics", "check_plan_file": "report", "rebuild_stage": "plan.rebuild",
+          "stage_for_embedding": "export", "export_stage": "export", "packaged_scenarios": "data", "Robot": "robot",
+          "ToolboxError": "errors"}
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__name__}.{_WHERE[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -122,8 +122,7 @@ def _cmd_demo_show(args) -> int:
 def _cmd_plan(args) -> int:
     from .run import format_summary, plan_scenario
 
-    _, plan, paths = plan_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario),
-                                   priorities=args.priorities, mode=args.mode)
+    _, plan, paths = plan_scenario(args.scenario, args.out, _progress_for(args.scenario), planner_overrides(args))
     print(format_summary(plan))
     for kind, path in paths.items():
         print(f"wrote {path}")
@@ -151,9 +150,10 @@ class _Progress:
 def _progress_for(scenario_path):
     bar = _Progress()
     try:
+        from .data import resolve_scenario
         from .scenario import load_config
 
-        cfg = load_config(scenario_path)
+        cfg = load_config(resolve_scenario(scenario_path)[0])
         n = len(cfg["stages"]) if cfg["stages"] else None
         if n:
             bar.total = 2 * n - 1 if cfg["planner"]["transitions"] else n
@@ -170,15 +170,15 @@ def _sim_progress(r):
 def _cmd_run(args) -> int:
     from .report import format_run, run_scenario
 
-    res = run_scenario(args.scenario, args.out, args.solver, _progress_for(args.scenario), figures=not args.no_figures,
-                       priorities=args.priorities, mode=args.mode, check_progress=_sim_progress)
-    print(format_run(res["plan"], res["check"]))
+    res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
+                       overrides=planner_overrides(args), check_progress=_sim_progress)
+    print(format_run(res["plan"], res["check"], res["statics"]))
     for kind, path in res["paths"].items():
         if kind != "figures":
             print(f"wrote {path}")
     for path in res["paths"].get("figures", []):
         print(f"wrote {path}")
-    return 0 if res["plan"].success and res["check"]["passed"] else 1
+    return 0 if res["passed"] else 1
 
 
 def _cmd_check(args) -> int:
@@ -200,6 +200,18 @@ def _cmd_plot(args) -> int:
     robot = Robot.load((out / plan["robot"]["urdf"]).resolve().parent)
     for path in make_figures(out, robot, tuple(args.formats)):
         print(f"wrote {path}")
+    return 0
+
+
+def _cmd_scenarios(args) -> int:
+    from .data import packaged_scenarios
+    from .scenario import load_config
+
+    for name, path in packaged_scenarios().items():
+        cfg = load_config(path)
+        first = next((line[2:] for line in path.read_text().splitlines() if line.startswith("# ")), "")
+        print(f"{name:28s} {first}")
+        print(f"{'':28s} {path}  (robot {cfg['robot']})")
     return 0
 
 
@@ -291,12 +303,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="the whole job: plan, PyBullet check, figures (DIR/plan.json, plan.mcap, "
                                    "check.json, figures/)")
-    p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
-    p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
-    p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("--out", default=None, help=OUT_HELP)
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
-    p.add_argument("--priorities", choices=["soft", "hard"], default=None, help="phase priorities")
-    p.add_argument("--mode", choices=["nlp", "paper"], default=None, help="stage NLPs or the paper's pipeline")
+    _planner_flags(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("check", help="check DIR/plan.json in PyBullet: DIR/check.json")
@@ -318,6 +328,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-pybullet", action="store_true", help="plan only")
     p.set_defaults(func=_cmd_sweep)
 
+    p = sub.add_parser("scenarios", help="list the packaged scenarios (runnable by name: climb run table_climb)")
+    p.set_defaults(func=_cmd_scenarios)
+
     p = sub.add_parser("validate", help="load and validate a scenario file; print its stages")
     p.add_argument("scenario")
     p.set_defaults(func=_cmd_validate)
@@ -329,20 +342,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_export)
 
     p = sub.add_parser("plan", help="plan every contact stage of a scenario: DIR/plan.json and DIR/plan.mcap")
-    p.add_argument("scenario", help="scenario YAML, e.g. scenarios/table_climb.yaml")
-    p.add_argument("--out", default=None, help="output folder (default: the scenario's outputs.directory)")
-    p.add_argument("--solver", default=None, help="ipopt | ipopt-lbfgs | sqpmethod (default: the scenario's)")
-    p.add_argument("--priorities", choices=["soft", "hard"], default=None,
-                   help="phase priorities: soft (weighted) or hard (lexicographic)")
-    p.add_argument("--mode", choices=["nlp", "paper"], default=None,
-                   help="nlp: whole-body stage NLPs (default); paper: the paper's pipeline, as a baseline")
+    p.add_argument("scenario", help=SCENARIO_HELP)
+    p.add_argument("--out", default=None, help=OUT_HELP)
+    _planner_flags(p)
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
     p.add_argument("what", nargs="?", choices=["planner", "kinematics"], default="planner",
                    help="what to benchmark (default: planner, which includes kinematics)")
-    p.add_argument("--scenario", default=str(Path(__file__).resolve().parents[1] / "scenarios" / "table_climb.yaml"),
-                   help="scenario for the planner benchmark (default: the default scenario)")
+    p.add_argument("--scenario", default="table_climb",
+                   help="scenario for the planner benchmark (default: the packaged table_climb)")
     p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solve")
     p.add_argument("--robot", default=None, help="robot folder (default: robots/coman)")
     p.add_argument("--backend", default="transcribed", help="kinematics backend")
@@ -350,6 +359,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", help="also write the results as JSON to this file")
     p.set_defaults(func=_cmd_bench)
     return parser
+
+
+SCENARIO_HELP = "scenario YAML (e.g. scenarios/table_climb.yaml) or the name of a packaged one (climb scenarios)"
+OUT_HELP = "output folder (default: the scenario's outputs.directory; ./out/<name> for a packaged scenario)"
+
+
+def _planner_flags(p) -> None:
+    """One flag per planner option that declares one (toolbox.plan.options), as a scenario override."""
+    from .plan.options import _allowed, option_fields
+
+    for f in option_fields():
+        m = f.metadata
+        if m["cli"]:
+            allowed = f"{{{','.join(map(str, _allowed(m['choices'])))}}}" if m["choices"] is not None else None
+            p.add_argument(m["cli"], dest=f"planner.{m['key']}", default=None, metavar=allowed,
+                           help=f"{m['doc']} (default: the scenario's; checked as planner.{m['key']})")
+
+
+def planner_overrides(args) -> dict:
+    """The planner flags given, as scenario overrides {planner.<key>: value}."""
+    return {k: v for k, v in vars(args).items() if k.startswith("planner.") and v is not None}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -54,6 +54,7 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             contacts.append(entry)
         postures.append({
             "name": post.name, "kind": post.kind, "stage": int(post.stage),
+            "phase": None if post.phase is None else int(post.phase),
             "base": {"position": _f(q[:3]), "quaternion": _f(quat)},
             "joints": joint_dict(model, q),
             "contacts": contacts,

@@ -25,26 +25,16 @@ def check_scenario(path, out_dir, pybullet: bool = True) -> dict:
     from .plan_io import read_plan_json
     from .report import check_plan_file, format_check
     from .run import format_summary, plan_scenario
-    from .statics import check_posture, environment_from_plan
+    from .statics import check_plan_statics
 
     scenario, plan, paths = plan_scenario(path, out_dir)
     problems = []
     if not plan.success:
         problems.append(f"planning: {plan.failure}")
     data = read_plan_json(paths["plan.json"])
-    env = environment_from_plan(data)
-    for post in data["postures"]:
-        if not post["solver"]["success"]:
-            continue
-        m = check_posture(scenario.robot, env, post)
-        bad = [k for k, limit in (("contact_distance_m", 1e-3), ("force_residual", 1e-3), ("moment_residual", 1e-3),
-                                   ("deepest_frame_m", 1e-3), ("joint_limit_excess_rad", 1e-9)) if m[k] > limit]
-        if m["friction_ratio"] > 1 + 1e-6:
-            bad.append("friction_ratio")
-        if m["max_torque_ratio"] > 1 + 1e-6:
-            bad.append("max_torque_ratio")
-        if bad:
-            problems.append(f"statics: {post['name']}: " + ", ".join(f"{k}={m[k]:.3g}" for k in bad))
+    for r in check_plan_statics(data, scenario.robot):
+        if not r["passed"]:
+            problems.append(f"statics: {r['name']}: " + ", ".join(r["failures"]))
     result = {"scenario": scenario, "plan": plan, "paths": paths}
     if pybullet:
         check, _ = check_plan_file(paths["plan.json"])

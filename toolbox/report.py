@@ -73,18 +73,24 @@ def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path
     return result, path
 
 
-def format_run(plan, result: dict) -> str:
-    """One table per posture: planning status, iterations, ms, stability cost, PyBullet verdict."""
+def format_run(plan, result: dict, statics: list | None = None) -> str:
+    """One table per posture: planning status, iterations, ms, stability cost, the winning
+    initialisation strategy, the independent statics verdict, PyBullet verdict."""
     verdict = {r["name"]: r for r in result["postures"]}
+    stat = {r["name"]: r for r in statics or []}
     lines = [f"{'posture':18s} {'kind':10s} {'planned':8s} {'iter':>5s} {'ms':>8s} {'stability [m]':>13s} "
-             f"{'PyBullet':8s} {'drift/slip [mm]':>15s}"]
+             f"{'start':17s} {'statics':7s} {'PyBullet':8s} {'drift/slip [mm]':>15s}"]
     for p in plan.postures:
-        s, v = p.solution, verdict.get(p.name)
+        s, v, st = p.solution, verdict.get(p.name), stat.get(p.name)
         pb = ("pass" if v["passed"] else "FAIL") if v else "-"
         ds = f"{1e3 * v['base_drift_m']:.1f}/{1e3 * v['max_contact_slip_m']:.1f}" if v else "-"
+        used = next((a.strategy for a in p.attempts if a.used), "-")
+        sv = ("pass" if st["passed"] else "FAIL") if st else "-"
         lines.append(f"{p.name:18s} {p.kind:10s} {'yes' if s.success else 'NO':8s} {s.iterations:5d} "
-                     f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {pb:8s} {ds:>15s}")
+                     f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {used[:17]:17s} {sv:7s} {pb:8s} {ds:>15s}")
+    bad_statics = [r["name"] for r in statics or [] if not r["passed"]]
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
+                 (f"; statics FAILED at {', '.join(bad_statics)}" if bad_statics else "; statics passed") +
                  f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
     lines += _replay_line(result)
     return "\n".join(lines)
@@ -107,13 +113,17 @@ def format_check(result: dict) -> str:
     return "\n".join(lines + _replay_line(result))
 
 
-def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True, priorities=None, mode=None,
+def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
                  check_progress=None):
     """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
     from .run import plan_scenario
 
-    scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress, priorities=priorities, mode=mode)
+    scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
     out = paths["plan.json"].parent
+    from .plan_io import read_plan_json
+    from .statics import check_plan_statics
+
+    statics = check_plan_statics(read_plan_json(paths["plan.json"]), scenario.robot)
     result, check_path = check_plan_file(paths["plan.json"], progress=check_progress)
     paths["check.json"] = check_path
     if plan.postures and plan.success and scenario.options.mode == "nlp":
@@ -122,4 +132,5 @@ def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figure
         paths["convergence.json"] = out / "convergence.json"
     if figures:
         paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
-    return {"scenario": scenario, "plan": plan, "check": result, "paths": paths}
+    return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
+            "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics))}

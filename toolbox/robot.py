@@ -15,13 +15,13 @@ from .errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNam
 from .urdf_io import pinocchio_model, read_urdf
 from .yamlio import read_mapping
 
-__all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "ROBOTS_DIR", "default_robot_dir"]
-
-ROBOTS_DIR = Path(__file__).resolve().parents[1] / "robots"
-
+__all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "default_robot_dir"]
 
 def default_robot_dir(name: str = "coman") -> Path:
-    return ROBOTS_DIR / name
+    """A robot folder shipped with the toolbox (``robots/<name>``)."""
+    from .data import robots_dir
+
+    return robots_dir() / name
 
 
 @dataclass(frozen=True)

@@ -6,22 +6,16 @@ from pathlib import Path
 __all__ = ["plan_scenario", "format_summary"]
 
 
-def plan_scenario(scenario_path, out_dir=None, solver: str | None = None, progress=None, overrides=None,
-                  priorities: str | None = None, mode: str | None = None):
-    """Load a scenario, plan every stage, write DIR/plan.json (rewritten after every posture,
-    so a late failure keeps what was computed) and DIR/plan.mcap. Returns (scenario, plan, paths)."""
+def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | None = None):
+    """Load a scenario (a path, or the name of a packaged scenario), plan every stage, write
+    DIR/plan.json (rewritten after every posture, so a late failure keeps what was computed) and
+    DIR/plan.mcap. ``overrides``: {scenario key: value}, e.g. ``{"planner.solver": "ipopt-lbfgs"}``.
+    Returns (scenario, plan, paths)."""
     from .kinematics import SymbolicKinematics
     from .plan import plan_stages
     from .plan_io import plan_to_dict, write_plan_json, write_plan_mcap
     from .scenario import load_scenario
 
-    overrides = dict(overrides or {})
-    if solver:
-        overrides["planner.solver"] = solver
-    if priorities:
-        overrides["planner.priorities"] = priorities
-    if mode:
-        overrides["planner.mode"] = mode
     scenario = load_scenario(scenario_path, overrides)
     if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
         n = len(scenario.stages)
@@ -60,7 +54,7 @@ def compare_modes(scenario_path) -> dict:
     from .plan import plan_stages
     from .plan_io import plan_to_dict
     from .scenario import load_scenario
-    from .statics import check_posture, environment_from_plan
+    from .statics import check_plan_statics
 
     out = {}
     for mode in ("nlp", "paper"):
@@ -70,16 +64,13 @@ def compare_modes(scenario_path) -> dict:
         kin = SymbolicKinematics(sc.robot.model)
         plan = plan_stages(sc.robot, kin, sc.environment, sc.stages, sc.options)
         data = plan_to_dict(plan, Path("."))
-        env = environment_from_plan(data)
+        statics = {r["name"]: r["passed"] for r in check_plan_statics(data, sc.robot)}
         rows = []
-        for post, d in zip(plan.postures, data["postures"]):
+        for post in plan.postures:
             if post.kind != "stance":
                 continue
-            m = check_posture(sc.robot, env, d)
             feasible = bool(post.solution.success and post.solution.meta.get("statically_feasible", True)
-                            and m["force_residual"] < 1e-3 and m["moment_residual"] < 1e-3
-                            and m["friction_ratio"] <= 1 + 1e-6 and m["max_torque_ratio"] <= 1 + 1e-6
-                            and m["contact_distance_m"] < 1e-3)
+                            and statics.get(post.name, False))
             rows.append({"stage": post.name, "stability_cost": post.solution.stability_cost, "feasible": feasible,
                          "time_s": post.solution.time_s})
         out[mode] = {"status": plan.status, "stances": rows,

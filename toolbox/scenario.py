@@ -126,9 +126,14 @@ class Scenario:
     stages: list[StageSpec]
     options: PlannerOptions
     demo: Any = None
+    packaged: bool = False
 
     @property
     def output_dir(self) -> Path:
+        """``outputs.directory`` relative to the scenario; for a packaged scenario (inside the
+        installed package) ``./out/<name>`` in the working directory instead."""
+        if self.packaged:
+            return (Path.cwd() / "out" / self.path.stem).resolve()
         return (self.path.parent / self.config["outputs"]["directory"]).resolve()
 
 
@@ -147,11 +152,14 @@ def load_config(path: Path | str) -> dict:
 
 
 def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
-    """Load, validate and build everything the planner needs (no NLP is built here)."""
+    """Load, validate and build everything the planner needs (no NLP is built here). ``path``: a
+    scenario file, or the name of a packaged scenario (``table_climb``)."""
+    from .data import resolve_scenario
     from .errors import DemonstrationError, ModelFileError, RobotConfigError
     from .robot import Robot
 
-    path = Path(path).resolve()
+    path, packaged = resolve_scenario(path)
+    path = path.resolve()
     cfg = load_config(path)
     lines = _key_lines(path.read_text())
     for key, value in (overrides or {}).items():
@@ -224,8 +232,11 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
 
         effective_torque_limits(robot, options)
     except OptionError as exc:
+        given = next((k for k in (overrides or {}) if exc.key == k or exc.key.startswith(k + ".") or exc.key.startswith(k + "[")), None)
+        if given is not None:  # the value came from an override (a CLI flag, a sweep point), not the file
+            raise ScenarioError(path, f"{exc.key} (override {given}={overrides[given]!r})", exc.reason) from None
         raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key)) from None
-    return Scenario(path, cfg, robot, env, stages, options, demo)
+    return Scenario(path, cfg, robot, env, stages, options, demo, packaged)
 
 
 def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
@@ -276,7 +287,7 @@ def schema_markdown() -> str:
             types, default, doc = spec
             tnames = "/".join(sorted({"number" if t in (int, float) else ("null" if t is type(None) else t.__name__)
                                       for t in types}))
-            rows.append(f"| `{prefix}{key}` | {tnames} | `{default!r}` | {doc} |")
+            rows.append(f"| `{prefix}{key}` | {tnames} | `{default!r}` | {doc.replace('|', chr(92) + '|')} |")
 
     walk(SCHEMA, "")
     return "\n".join(rows) + "\n"

@@ -5,12 +5,51 @@ Pinocchio's algorithms, forces from the file.
 """
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
+
 import numpy as np
 
 from .environment import Box, Environment
 from .plan_io import posture_q
 
-__all__ = ["check_posture", "environment_from_plan"]
+__all__ = ["check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics"]
+
+
+@dataclass(frozen=True)
+class StaticsTolerance:
+    """The one feasibility rule for a posture's independent statics check (used by ``climb run``,
+    the pytest plugin and the tests): each metric of :func:`check_posture` at most its bound."""
+
+    contact_distance_m: float = 1e-3      # contact point off its surface [m]
+    outside_bounds_m: float = 1e-6        # contact point beyond the surface's edges [m]
+    force_residual: float = 1e-3          # |sum f + m g| / (m g)
+    moment_residual: float = 1e-3         # |sum (x - com) x f| / (m g) [m]
+    friction_ratio: float = 1.0 + 1e-6    # |f_t| / (mu f_n)
+    joint_limit_excess_rad: float = 1e-9
+    max_torque_ratio: float = 1.0 + 1e-6  # |tau| / tau_max with the plan's effective limits
+    deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
+
+    def failures(self, metrics: dict) -> list[str]:
+        """The metrics beyond their bound, as 'name=value > bound'."""
+        return [f"{k}={metrics[k]:.3g} > {bound:g}" for k, bound in asdict(self).items() if not metrics[k] <= bound]
+
+    def passed(self, metrics: dict) -> bool:
+        return not self.failures(metrics)
+
+
+def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = None) -> list[dict]:
+    """Every solved posture of a plan.json dict checked with the plan's effective torque limits:
+    [{name, passed, failures, metrics}]."""
+    tolerance = tolerance or StaticsTolerance()
+    env = environment_from_plan(plan)
+    out = []
+    for post in plan["postures"]:
+        if not post["solver"]["success"]:
+            continue
+        m = check_posture(robot, env, post, plan.get("torque_limits"))
+        bad = tolerance.failures(m)
+        out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
+    return out
 
 
 def environment_from_plan(plan: dict) -> Environment:
@@ -55,7 +94,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
             tau -= J.T @ f
     limits = dict(robot.torque_limits)
-    limits.update(torque_limits or {})
+    limits.update(torque_limits or {})  # the plan's effective limits (plan.json "torque_limits")
     ratios = [abs(tau[model.joints[model.getJointId(j)].idx_v]) / limits[j] for j in robot.joint_names]
     lo, hi = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
     limit_excess = float(max(np.max(lo - q[7:]), np.max(q[7:] - hi), 0.0))

@@ -102,7 +102,7 @@ def _check(f, value) -> None:
     key = f"planner.{m['key']}"
     types = m["types"]
     if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
-        names = "/".join("number" if t in _NUM else t.__name__ for t in types)
+        names = "/".join(dict.fromkeys("number" if t in _NUM else t.__name__ for t in types))
         raise OptionError(key, value, f"expected {names}, got {type(value).__name__} {value!r}")
     if m["choices"] is not None:
         _choice(key, value, _allowed(m["choices"]))
@@ -140,10 +140,7 @@ def planner_schema() -> dict:
         parts = m["key"].split(".")
         for p in parts[:-1]:
             node = node.setdefault(p, {})
-        doc = m["doc"]
-        if m["choices"] is not None and "|" not in doc:
-            doc += f" ({' | '.join(map(str, _allowed(m['choices'])))})"
-        node[parts[-1]] = (m["types"], _default(f), doc)
+        node[parts[-1]] = (m["types"], _default(f), m["doc"])
     return out
 
 

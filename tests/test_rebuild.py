@@ -1,0 +1,82 @@
+"""Results stand alone: plan.json rebuilds every posture's exact NLP (rebuild_stage), re-solving
+from the stored start gives the stored posture, the attempts and effective torque limits are
+recorded, and the default plan still matches the reference stored before the term redesign."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from toolbox.plan_io import read_plan_json
+
+from conftest import REPO
+
+
+def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.stage import StageBuilder
+    from toolbox.plan import rebuild_stage
+
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model))
+    for post in data["postures"]:
+        rb = rebuild_stage(paths["plan.json"], post["name"], builder)
+        sol = rb.solve()
+        assert sol.success, post["name"]
+        joints = np.array([post["joints"][j] for j in scenario.robot.joint_names])
+        assert np.max(np.abs(sol.q[7:] - joints)) < 1e-9, post["name"]
+        assert np.max(np.abs(sol.q[:3] - post["base"]["position"])) < 1e-9, post["name"]
+        assert sol.cost == pytest.approx(post["solver"]["cost"], rel=1e-9, abs=1e-12)
+
+
+def test_attempts_and_start_points_are_recorded(default_plan):
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    assert data["planner"]["attempts"] == ["warm", "demonstrator_base", "collision_free"]
+    for post, live in zip(data["postures"], plan.postures):
+        att = post["attempts"]
+        assert att and sum(a["used"] for a in att) == 1, post["name"]
+        used = next(a for a in att if a["used"])
+        assert used["ran"] and used["success"] and used["status"] == post["solver"]["status"]
+        # every attempt before the one used ran and failed, or did not apply (with a reason)
+        for a in att[:att.index(used)]:
+            assert (a["ran"] and not a["success"]) or (not a["ran"] and a["note"]), (post["name"], a)
+        assert len(post["problem"]["x0"]) == len(live.problem.x0)
+        assert np.allclose(post["problem"]["x0"], live.problem.x0)
+    # at least one posture of the default climb needs a fallback (transition 3 -> 4)
+    assert any(not post["attempts"][0]["used"] for post in data["postures"])
+
+
+def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
+    import warnings
+
+    from toolbox.run import plan_scenario
+    from toolbox.statics import check_plan_statics
+
+    sc_path = REPO / "scenarios" / "hands_on_table.yaml"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, plan, paths = plan_scenario(sc_path, tmp_path, overrides={"planner.torque_limits": {"LKneeSag": 40.0}})
+    data = read_plan_json(paths["plan.json"])
+    assert data["torque_limits"]["LKneeSag"] == 40.0 and data["torque_limits"]["RKneeSag"] == 50.0
+    assert data["postures"][0]["problem"]["parameters"]["tau_max"][scenario.robot.joint_names.index("LKneeSag")] == 40.0
+    # the check uses the plan's limits: tighter limits in the file make the same postures fail it
+    data["torque_limits"] = {j: 1.0 for j in data["torque_limits"]}
+    assert not any(r["passed"] for r in check_plan_statics(data, scenario.robot))
+
+
+def test_default_plan_matches_the_reference(default_plan):
+    """tests/data/reference_plan.json: the default plan before the term-object redesign."""
+    scenario, plan, paths, out = default_plan
+    ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]
+    data = read_plan_json(paths["plan.json"])["postures"]
+    assert [p["name"] for p in data] == [p["name"] for p in ref]
+    for r, n in zip(ref, data):
+        dq = max(abs(r["joints"][j] - n["joints"][j]) for j in r["joints"])
+        db = np.max(np.abs(np.subtract(r["base"]["position"], n["base"]["position"])))
+        assert dq < 1e-5 and db < 1e-5, (n["name"], dq, db)
+        assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-6, abs=1e-9)
+        for k, v in r["terms"].items():
+            assert n["terms"][k] == pytest.approx(v, rel=1e-5, abs=1e-9), (n["name"], k)

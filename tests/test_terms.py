@@ -1,0 +1,292 @@
+"""Every term class of the stage NLP: its value at a random configuration against an independent
+computation with Pinocchio numerics, its derivative against finite differences, and one property
+each (satisfied where it should be, violated where it should not)."""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from toolbox.contacts import ContactSpec
+from toolbox.environment import Box, Environment
+from toolbox.nlp import constraints as C
+from toolbox.nlp import costs
+from toolbox.nlp.problem import UnboundParameterError
+from toolbox.nlp.stage import StageBuilder, StageStructure, stage_terms
+from toolbox.nlp.term import StageInputs
+
+ENV = Environment(0.0, 0.6, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
+CONTACTS = (ContactSpec("l_foot", "floor", np.array([0.0, 0.1, 0.0])), ContactSpec("r_knee", "floor", np.array([0.05, -0.1, 0.0])),
+            ContactSpec("l_hand", "table", np.array([0.45, 0.2, 0.3])), ContactSpec("r_elbow", "table", None))
+STRUCTURE = StageStructure((("l_foot", True), ("r_knee", False), ("l_hand", False), ("r_elbow", False)),
+                           ("floor", "floor", "table", "table"), ("table",))
+
+
+@pytest.fixture(scope="module")
+def setup(robot):
+    from toolbox.kinematics import SymbolicKinematics
+
+    builder = StageBuilder(robot, SymbolicKinematics(robot.model))
+    built = builder.get(STRUCTURE)
+    rng = np.random.default_rng(7)
+    limits = {j: 50.0 for j in robot.joint_names}
+    inputs = StageInputs(robot, ENV, CONTACTS, robot.q_home.copy(), {"stability": 1.0, "tracking": 10.0, "posture": 0.01,
+                                                                     "force": 0.01}, limits,
+                         held={"l_foot": (np.array([0.01, 0.09, 0.0]), np.array([1.0, 0.05]))},
+                         site_weights={"l_foot": 1.0, "r_knee": 1.0, "l_hand": 1.0, "r_elbow": 1.0},
+                         priority={"group": "arms", "bound": 0.01})
+    p = built.bind(inputs)
+    fn = built.problem.term_function()
+    q = robot.random_configuration(rng, 0.3)
+    f = rng.normal(size=built.problem.variables["f"].sym.numel())
+    x = built.problem.pack({"q": q, "f": f})
+    return builder, built, inputs, p, fn, x, q, f * builder.weight
+
+
+def _frames(robot, q):
+    d = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, d, q)
+    return d
+
+
+def _value(built, fn, x, p, name):
+    key = f"cost:{name}" if name in built.problem.costs else f"g:{name}"
+    return np.array(fn(x=x, p=p)[key]).ravel()
+
+
+def _expected(robot, builder, inputs, term, q, F, points):
+    """The term's value computed with Pinocchio numerics (independent of the CasADi graph)."""
+    d = _frames(robot, q)
+    pos = lambda f: d.oMf[robot.frame_id(f)].translation  # noqa: E731
+    rot = lambda f: d.oMf[robot.frame_id(f)].rotation  # noqa: E731
+    force = {pt: F[3 * k:3 * k + 3] for k, pt in enumerate(points)}
+    surf = lambda site: inputs.surfaces[inputs.contact(site).surface]  # noqa: E731
+    W = builder.weight
+    if isinstance(term, C.QuaternionNorm):
+        return [q[3:7] @ q[3:7]]
+    if isinstance(term, C.OnSurface):
+        s = surf(term.site.name)
+        return [s.normal @ (pos(term.site.frame) - s.point)]
+    if isinstance(term, C.HeldYaw):
+        s, (_, prev) = surf(term.site.name), inputs.held[term.site.name]
+        xa = np.array([rot(term.site.frame)[:, 0] @ s.t1, rot(term.site.frame)[:, 0] @ s.t2])
+        return np.concatenate([xa - prev - 5e-4, xa - prev + 5e-4])
+    if isinstance(term, C.Held):
+        s, (prev, _) = surf(term.site.name), inputs.held[term.site.name]
+        dd = pos(term.site.frame) - prev
+        return [s.t1 @ dd - 5e-4, s.t2 @ dd - 5e-4, s.t1 @ dd + 5e-4, s.t2 @ dd + 5e-4]
+    if isinstance(term, C.Flat):
+        s = surf(term.site.name)
+        return [rot(term.site.frame)[:, 2] @ s.t1, rot(term.site.frame)[:, 2] @ s.t2]
+    if isinstance(term, C.Upright):
+        return [rot(term.site.frame)[:, 2] @ surf(term.site.name).normal]
+    if isinstance(term, C.InsideSurface):
+        s = surf(term.site.name)
+        h = np.minimum(s.half_extent, 1e3) - inputs.margin
+        return np.concatenate([[s.t1 @ (pos(f) - s.point) / h[0], s.t2 @ (pos(f) - s.point) / h[1]]
+                               for f in term.site.force_frames])
+    if isinstance(term, C.FrictionCone):
+        s = surf(term.site.name)
+        m = s.friction / np.sqrt(2)
+        rows = []
+        for f in term.site.force_frames:
+            v = force[(term.site.name, f)]
+            fn, f1, f2 = s.normal @ v, s.t1 @ v, s.t2 @ v
+            rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
+        return np.array(rows) / W
+    if isinstance(term, (C.StaticEquilibrium, C.TorqueLimits)):
+        model = robot.model
+        dd = model.createData()
+        pin.computeJointJacobians(model, dd, q)
+        pin.framesForwardKinematics(model, dd, q)
+        tau = pin.computeGeneralizedGravity(model, dd, q).copy()
+        for (site, frame), v in force.items():
+            tau -= pin.getFrameJacobian(model, dd, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3].T @ v
+        return tau[:6] / W if isinstance(term, C.StaticEquilibrium) else tau[6:] / 50.0
+    if isinstance(term, C.FloorCollision):
+        geo = term.geo
+        rows = [(pos(s.link) + rot(s.link) @ s.center)[2] - (s.radius - (geo.contact_slack if s.link in term.contact_links else 0))
+                for s in geo.spheres]
+        rows += [(pos(b.link) + rot(b.link) @ c)[2] - geo.clearance for b in geo.boxes if b.link not in term.contact_links
+                 for c in b.corners]
+        return rows
+    if isinstance(term, C.SelfCollision):
+        sp = term.geo.spheres
+        c = lambda s: pos(s.link) + rot(s.link) @ s.center  # noqa: E731
+        return [np.sum((c(sp[i]) - c(sp[j])) ** 2) - (sp[i].radius + sp[j].radius) ** 2 for i, j in term.pairs]
+    if isinstance(term, costs.Stability):
+        off = sum((pos(s.support_mass) - pos(s.frame))[:2] for s in term.sites)
+        return [off @ off]
+    if isinstance(term, costs.Tracking):
+        return [sum(np.sum((pos(s.frame) - inputs.contact(s.name).reference) ** 2) for s in term.sites
+                    if inputs.contact(s.name).reference is not None)]
+    if isinstance(term, costs.Posture):
+        return [np.sum((q[7:] - inputs.q_ref[7:]) ** 2)]
+    if isinstance(term, costs.ForceRegularisation):
+        return [np.sum((np.concatenate(list(force.values())) / W) ** 2)]
+    if isinstance(term, C.Priority):
+        arms = [s for s in term.tracking["arms"].sites if inputs.contact(s.name).reference is not None]
+        return [sum(np.sum((pos(s.frame) - inputs.contact(s.name).reference) ** 2) for s in arms) - 0.01]
+    return None
+
+
+def test_every_term_value_against_pinocchio(robot, setup):
+    builder, built, inputs, p, fn, x, q, F = setup
+    checked = set()
+    for term in built.terms:
+        want = _expected(robot, builder, inputs, term, q, F, built.force_points)
+        if want is None:  # the box distance is smoothed: checked by its property below
+            assert isinstance(term, C.BoxCollision), term
+            continue
+        got = _value(built, fn, x, p, term.name)
+        np.testing.assert_allclose(got, np.asarray(want, float), rtol=1e-9, atol=1e-10, err_msg=term.name)
+        checked.add(type(term).__name__)
+    assert checked >= {"QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
+                       "StaticEquilibrium", "TorqueLimits", "FloorCollision", "SelfCollision", "Stability", "Tracking",
+                       "Posture", "ForceRegularisation", "Priority"}
+
+
+def test_every_term_derivative_against_finite_differences(setup):
+    builder, built, inputs, p, fn, x, q, F = setup
+    P = built.problem
+    X = P.x
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=P.nx)
+    v /= np.linalg.norm(v)
+    h = 1e-6
+    for term in built.terms:
+        expr = P.costs[term.name].expr if term.name in P.costs else P.constraints[term.name].g
+        J = ca.Function("J", [X, P.p], [ca.jacobian(expr, X) @ v])
+        E = ca.Function("E", [X, P.p], [expr])
+        fd = (np.array(E(x + h * v, p)) - np.array(E(x - h * v, p))).ravel() / (2 * h)
+        an = np.array(J(x, p)).ravel()
+        np.testing.assert_allclose(an, fd, rtol=1e-4, atol=1e-6, err_msg=term.name)
+
+
+def _rows(built, fn, x, p, name):
+    c = built.problem.constraints[name]
+    return c.violation(_value(built, fn, x, p, name))
+
+
+def test_friction_cone_inside_and_outside(setup):
+    builder, built, inputs, p, fn, x, q, F = setup
+    P = built.problem
+    k = built.force_points.index(("l_foot", built.force_points[0][1]))
+    f = np.zeros((len(built.force_points), 3))
+    f[k] = [0.1, 0.1, 1.0]  # tangential 0.14 < mu/sqrt(2) * 1 = 0.42 per axis: inside
+    xi = P.pack({"q": q, "f": f.ravel()})
+    assert _rows(built, fn, xi, p, "friction.l_foot").max() == 0.0
+    f[k] = [0.5, 0.0, 1.0]  # 0.5 > 0.42: outside the inner pyramid
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "friction.l_foot").max() > 0.0
+    f[k] = [0.0, 0.0, -0.1]  # pulling on the floor
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "friction.l_foot").max() > 0.0
+
+
+def test_contact_terms_at_home_and_away(robot, setup):
+    """At the home posture the feet are flat on the floor: on_surface, flat and upright hold; lifted
+    1 cm and tilted they do not. The held foot: inside its tolerance at the previous point only."""
+    builder, built, inputs, p, fn, x, q, F = setup
+    P = built.problem
+    qh = robot.q_home.copy()
+    d = _frames(robot, qh)
+    sole = d.oMf[robot.frame_id("l_sole")]
+    held = {"l_foot": (sole.translation.copy(), np.array([sole.rotation[0, 0], sole.rotation[1, 0]]))}
+    p2 = built.bind(StageInputs(robot, ENV, CONTACTS, qh, inputs.weights, inputs.torque_limits, held=held,
+                                site_weights=inputs.site_weights))
+    xh = P.pack({"q": qh})
+    for name in ("contact.l_foot.on_surface", "contact.l_foot.flat", "contact.l_foot.upright", "contact.l_foot.held",
+                 "contact.l_foot.held_yaw", "contact.l_foot.inside"):
+        assert _rows(built, fn, xh, p2, name).max() < 1e-8, name  # home base height given to 1e-8 m
+    up = qh.copy()
+    up[2] += 0.01
+    assert _rows(built, fn, P.pack({"q": up}), p2, "contact.l_foot.on_surface").max() == pytest.approx(0.01, rel=1e-6)
+    moved = qh.copy()
+    moved[0] += 0.01
+    assert _rows(built, fn, P.pack({"q": moved}), p2, "contact.l_foot.held").max() == pytest.approx(0.0095, rel=1e-6)
+    tilted = qh.copy()
+    tilted[3:7] = [np.sin(0.1), 0.0, 0.0, np.cos(0.1)]
+    assert _rows(built, fn, P.pack({"q": tilted}), p2, "contact.l_foot.flat").max() > 0.1
+    far = qh.copy()
+    far[1] = 2e3  # beyond the floor's (capped) 1 km bounds
+    assert _rows(built, fn, P.pack({"q": far}), p2, "contact.l_foot.inside").max() > 0.0
+
+
+def test_box_collision_sign_follows_the_true_distance(robot, setup):
+    """The smoothed box distance row is negative exactly for spheres that overlap the box (away from
+    the touching boundary, where smoothing decides)."""
+    builder, built, inputs, p, fn, x, q, F = setup
+    term = next(t for t in built.terms if isinstance(t, C.BoxCollision))
+    box = ENV.box("table")
+    rng = np.random.default_rng(11)
+    n_in = n_out = 0
+    for _ in range(20):
+        qr = robot.random_configuration(rng, 0.6)
+        qr[2] = rng.uniform(0.0, 0.6)
+        rows = _value(built, fn, built.problem.pack({"q": qr}), p, term.name)
+        d = _frames(robot, qr)
+        for i, s in enumerate(term.geo.spheres):
+            c = d.oMf[robot.frame_id(s.link)].rotation @ s.center + d.oMf[robot.frame_id(s.link)].translation
+            gap = box.signed_distance(c) - s.radius
+            if gap > 0.01:
+                assert rows[i] > 0, (s.link, gap)
+                n_out += 1
+            elif gap < -0.01:
+                assert rows[i] < 0, (s.link, gap)
+                n_in += 1
+    assert n_in > 5 and n_out > 5
+
+
+def test_torque_limits_and_equilibrium_properties(robot, setup):
+    """Standing at home on both feet with the weight split by a statics solve: equilibrium holds and
+    torques are within 50 N m; with 1 N m limits the same posture violates them."""
+    from toolbox.nlp.stage import StageStructure
+
+    builder = setup[0]
+    st = StageStructure((("l_foot", False), ("r_foot", False)), ("floor", "floor"), ("table",))
+    built = builder.get(st)
+    feet = (ContactSpec("l_foot", "floor"), ContactSpec("r_foot", "floor"))
+    base = dict(weights={"stability": 1.0, "tracking": 0.0, "posture": 0.01, "force": 0.01},
+                site_weights={"l_foot": 1.0, "r_foot": 1.0})
+    qh = robot.q_home.copy()
+    p = built.bind(StageInputs(robot, ENV, feet, qh, torque_limits={j: 50.0 for j in robot.joint_names}, **base))
+    P = built.problem
+    lbx, ubx = P.lbx.copy(), P.ubx.copy()
+    lbx[:robot.model.nq] = ubx[:robot.model.nq] = qh
+    S = ca.nlpsol("fixed", "ipopt", P.nlp_dict(), {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
+    r = S(x0=P.pack({"q": qh, "f": np.tile([0, 0, 0.125], 8)}), p=p, lbx=lbx, ubx=ubx, lbg=P.lbg, ubg=P.ubg)
+    assert S.stats()["success"]
+    fn = P.term_function()
+    xs = np.array(r["x"]).ravel()
+    assert _rows(built, fn, xs, p, "static_equilibrium").max() < 1e-8
+    assert _rows(built, fn, xs, p, "torque_limits").max() == 0.0
+    p1 = built.bind(StageInputs(robot, ENV, feet, qh, torque_limits={j: 1.0 for j in robot.joint_names}, **base))
+    assert _rows(built, fn, xs, p1, "torque_limits").max() > 0.5
+
+
+def test_unbound_required_parameter_is_named(robot, setup):
+    builder, built, inputs, p, fn, x, q, F = setup
+    values = {}
+    for t in built.terms:
+        values.update(t.bind(inputs))
+    values.pop("box.table.center")
+    with pytest.raises(UnboundParameterError, match=r"parameter\(s\) not bound: box.table.center"):
+        built.problem.pack_parameters(values)
+
+
+def test_terms_instantiate_per_knot_with_suffixed_names(robot, setup):
+    """The same term classes at two knots of one problem: names carry the knot (``@k1``), shared
+    parameters are shared, per-knot ones (q_ref) are not."""
+    from toolbox.nlp.problem import StageProblem
+
+    builder = setup[0]
+    P = StageProblem("two_knots")
+    for k in range(2):
+        knot = builder.knot(P, STRUCTURE, f"@k{k}")
+        for t in stage_terms(robot, STRUCTURE, builder.geometry):
+            t.build(knot)
+    assert "friction.l_hand@k0" in P.constraints and "friction.l_hand@k1" in P.constraints
+    assert "stability@k1" in P.costs
+    assert "q_ref@k0" in P.parameters and "q_ref@k1" in P.parameters and "q_ref" not in P.parameters
+    assert "contact.l_hand.normal" in P.parameters and "contact.l_hand.normal@k1" not in P.parameters
+    assert P.nx == 2 * builder.get(STRUCTURE).problem.nx
