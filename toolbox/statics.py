@@ -12,7 +12,7 @@ import numpy as np
 from .environment import Box, Environment
 from .plan_io import posture_q
 
-__all__ = ["check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics"]
+__all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics"]
 
 
 @dataclass(frozen=True)
@@ -57,6 +57,34 @@ def environment_from_plan(plan: dict) -> Environment:
     fr = float(e.get("friction", 0.5))
     return Environment(float(e.get("floor_z", 0.0)), fr,
                        [Box(b["name"], b["center"], b["size"], float(b.get("friction", fr))) for b in e.get("boxes", [])])
+
+
+def cop_margins(robot, posture: dict, min_load: float = 0.01) -> dict[str, float]:
+    """Per loaded surface contact (normal force >= ``min_load`` x body weight): the distance [m]
+    from its centre of pressure to the nearest edge of its corners' rectangle, in the contact
+    frame, from the posture's planned forces with Pinocchio numerics (negative: outside)."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    q = posture_q(model, posture)
+    pin.framesForwardKinematics(model, data, q)
+    weight = robot.total_mass * np.linalg.norm(model.gravity.linear)
+    out = {}
+    for c in posture["contacts"]:
+        site = robot.contact_site(c["site"])
+        if site.kind != "surface":
+            continue
+        M = data.oMf[robot.frame_id(site.frame)]
+        n = M.rotation[:, 2]
+        uv = np.array([M.actInv(data.oMf[robot.frame_id(p["frame"])]).translation[:2] for p in c["points"]])
+        fn = np.array([max(float(np.asarray(p["force"]) @ n), 0.0) for p in c["points"]])
+        if fn.sum() < min_load * weight:
+            continue
+        cop = fn @ uv / fn.sum()
+        lo, hi = uv.min(axis=0), uv.max(axis=0)
+        out[c["site"]] = float(min(cop[0] - lo[0], hi[0] - cop[0], cop[1] - lo[1], hi[1] - cop[1]))
+    return out
 
 
 def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:

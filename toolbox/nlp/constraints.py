@@ -16,7 +16,7 @@ from ..collision import CollisionBox, CollisionSphere
 from .term import ConstraintTerm, ParameterSpec, StageInputs
 
 __all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
-           "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "FloorCollision", "BoxCollision",
+           "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface"]
 
 _SURFACE = {"surface_point": 3, "normal": 3, "t1": 3, "t2": 3, "half_extent": 2, "mu": 1, "margin": 1}
@@ -183,6 +183,43 @@ class FrictionCone(_SurfaceTerm):
         return ca.vertcat(*rows) / knot.weight, 0.0, np.inf
 
 
+class CopMargin(ConstraintTerm):
+    """A robustness margin for a surface contact: its centre of pressure (the normal forces'
+    weighted mean of the corner positions, in the contact frame) at least ``stability_margin``
+    [m] inside the corners' rectangle, along both of the frame's tangent axes. Linear in the
+    forces: sum_i fn_i (u_i - u_min - d) >= 0 and sum_i fn_i (u_max - d - u_i) >= 0 (same for v),
+    divided by the weight; an unloaded contact satisfies it. The margin is capped at 45 % of the
+    rectangle's half-size on each axis (so a small palm keeps a non-empty polygon)."""
+
+    def __init__(self, site, corners_uv: np.ndarray):
+        self.site = site
+        self.name = f"contact.{site.name}.cop_margin"
+        self.uv = np.asarray(corners_uv, float)  # (n, 2) corner coordinates in the contact frame [m]
+        self.lo, self.hi = self.uv.min(axis=0), self.uv.max(axis=0)
+        self.margin = ParameterSpec("stability_margin", 1, doc="centre of pressure kept this far inside [m]")
+        self.normal = surface_specs(site.name)["normal"]
+
+    def parameters(self):
+        return [self.margin, self.normal]
+
+    def bind(self, inputs):
+        return {"stability_margin": inputs.stability_margin, **bind_surface(inputs, self.site.name, ["normal"])}
+
+    def constraint(self, knot):
+        n = knot.param(self.normal)
+        d = knot.param(self.margin)
+        cap = 0.45 * (self.hi - self.lo)
+        du, dv = ca.fmin(d, cap[0]), ca.fmin(d, cap[1])
+        rows = [ca.SX(0)] * 4
+        for frame, (u, v) in zip(self.site.force_frames, self.uv):
+            fn = ca.dot(n, knot.force(self.site.name, frame))
+            rows[0] += fn * (u - self.lo[0] - du)
+            rows[1] += fn * (self.hi[0] - du - u)
+            rows[2] += fn * (v - self.lo[1] - dv)
+            rows[3] += fn * (self.hi[1] - dv - v)
+        return ca.vertcat(*rows) / knot.weight, 0.0, np.inf
+
+
 class StaticEquilibrium(ConstraintTerm):
     """The floating-base rows of tau = g(q) - sum_k J_k^T f_k vanish (force and moment balance of
     the whole robot), divided by the weight M g."""
@@ -240,6 +277,16 @@ class CollisionGeometry:
         return knot.position(s.link) + knot.rotation(s.link) @ ca.DM(s.center)
 
 
+@dataclass
+class RowSelection:
+    """Which rows a collision term keeps: sphere indices and (box index, corner index) pairs of the
+    geometry (None in a term: all rows). Used by motion segments, which keep the rows near
+    contact and check every row after the solve."""
+
+    spheres: set
+    corners: set
+
+
 class FloorCollision(ConstraintTerm):
     """Every collision sphere above the floor (by its radius, less ``contact_slack`` for links in
     contact with the floor) and every box corner of a link not on the floor above it by
@@ -247,8 +294,8 @@ class FloorCollision(ConstraintTerm):
 
     name = "collision.floor"
 
-    def __init__(self, geometry: CollisionGeometry, contact_links: set[str]):
-        self.geo, self.contact_links = geometry, set(contact_links)
+    def __init__(self, geometry: CollisionGeometry, contact_links: set[str], rows: RowSelection | None = None):
+        self.geo, self.contact_links, self.rows = geometry, set(contact_links), rows
         self.floor_z = ParameterSpec("floor_z", 1, doc="floor height [m]")
 
     def parameters(self):
@@ -261,14 +308,18 @@ class FloorCollision(ConstraintTerm):
         geo, z0 = self.geo, knot.param(self.floor_z)
         g, labels = [], []
         for i, s in enumerate(geo.spheres):
+            if self.rows is not None and i not in self.rows.spheres:
+                continue
             c = geo.centre(knot, s)
             g.append(c[2] - z0 - (s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)))
             labels.append(geo.sphere_label(i))
-        for bx in geo.boxes:
+        for b, bx in enumerate(geo.boxes):
             if bx.link in self.contact_links:
                 continue
             R, p = knot.rotation(bx.link), knot.position(bx.link)
             for k, corner in enumerate(bx.corners):
+                if self.rows is not None and (b, k) not in self.rows.corners:
+                    continue
                 g.append((p + R @ ca.DM(corner))[2] - z0 - geo.clearance)
                 labels.append(f"{bx.link}.corner{k}")
         return ca.vertcat(*g), 0.0, np.inf, labels
@@ -280,8 +331,8 @@ class BoxCollision(ConstraintTerm):
     contact with it outside by ``clearance`` [m]. Parameters ``box.<name>.center`` and
     ``.half_size`` [m]."""
 
-    def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str]):
-        self.geo, self.box, self.contact_links = geometry, box, set(contact_links)
+    def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None):
+        self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
         self.name = f"collision.{box}"
         self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
         self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
@@ -301,14 +352,18 @@ class BoxCollision(ConstraintTerm):
         geo = self.geo
         g, labels = [], []
         for i, s in enumerate(geo.spheres):
+            if self.rows is not None and i not in self.rows.spheres:
+                continue
             r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)
             g.append(self._distance_sq(knot, geo.centre(knot, s)) - r ** 2)
             labels.append(geo.sphere_label(i))
-        for bx in geo.boxes:
+        for b, bx in enumerate(geo.boxes):
             if bx.link in self.contact_links:
                 continue
             R, p = knot.rotation(bx.link), knot.position(bx.link)
             for k, corner in enumerate(bx.corners):
+                if self.rows is not None and (b, k) not in self.rows.corners:
+                    continue
                 g.append(self._distance_sq(knot, p + R @ ca.DM(corner)) - geo.clearance ** 2)
                 labels.append(f"{bx.link}.corner{k}")
         return ca.vertcat(*g), 0.0, np.inf, labels
@@ -320,11 +375,12 @@ class SelfCollision(ConstraintTerm):
 
     name = "self_collision"
 
-    def __init__(self, geometry: CollisionGeometry, limbs: set[str]):
+    def __init__(self, geometry: CollisionGeometry, limbs: set[str], pairs: set | None = None):
         self.geo = geometry
         sp = geometry.spheres
         self.pairs = [(i, j) for i in range(len(sp)) for j in range(i + 1, len(sp))
-                      if sp[i].limb != sp[j].limb and sp[i].limb in limbs and sp[j].limb in limbs]
+                      if sp[i].limb != sp[j].limb and sp[i].limb in limbs and sp[j].limb in limbs
+                      and (pairs is None or (i, j) in pairs)]
 
     def constraint(self, knot):
         geo = self.geo

@@ -51,7 +51,8 @@ from .knot import Knot
 from .problem import StageProblem
 from .term import StageInputs, Term
 
-__all__ = ["StageStructure", "BuiltStage", "StageBuilder", "stage_terms", "stage_frames"]
+__all__ = ["StageStructure", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links",
+           "corner_coordinates", "bind_terms"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,7 @@ class StageStructure:
     self_collision: bool = True
     collision: bool = True
     statics: bool = True   # False: kinematics only (no forces, equilibrium, friction, torques)
+    cop_margin: bool = False  # the centre-of-pressure margin term on surface contacts
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -77,14 +79,14 @@ class StageStructure:
     def from_dict(cls, d: dict) -> "StageStructure":
         try:
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
-                       bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]))
+                       bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)))
         except (KeyError, TypeError, ValueError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
                                f"statics; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
-        return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics)
+        return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin)
 
 
 @dataclass
@@ -120,6 +122,17 @@ def bind_terms(terms, inputs: StageInputs, suffix: str = "", per_knot: set | Non
     return values
 
 
+def corner_coordinates(robot, site) -> np.ndarray:
+    """(n, 2) coordinates [m] of a surface site's force points in its contact frame's x-y plane
+    (rigid: computed once at the neutral configuration)."""
+    import pinocchio as pin
+
+    d = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, d, pin.neutral(robot.model))
+    M = d.oMf[robot.frame_id(site.frame)]
+    return np.array([M.actInv(d.oMf[robot.frame_id(p)]).translation[:2] for p in site.force_frames])
+
+
 def stage_frames(robot, geometry: C.CollisionGeometry, sites) -> list[str]:
     """Every frame whose placement the terms of a stage use."""
     return sorted({s.frame for s in sites} | {f for s in sites for f in s.force_frames} | {s.support_mass for s in sites}
@@ -136,8 +149,13 @@ def contact_links(robot, st: StageStructure) -> dict[str, set[str]]:
     return out
 
 
-def stage_terms(robot, st: StageStructure, geometry: C.CollisionGeometry) -> list[Term]:
-    """The terms of a stance with structure ``st``, in the order they enter the NLP."""
+def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
+                     extra_contact_links: dict[str, set[str]] | None = None, rows: dict | None = None) -> list[Term]:
+    """The constraint terms of one knot with structure ``st``, in the order they enter the NLP.
+    ``extra_contact_links``: surface body -> links that may touch it besides the contacts' own
+    (a limb arriving at or leaving a surface in a motion segment); ``rows``: the collision rows
+    kept ({"floor" | box: RowSelection, "self": set of sphere pairs}; None: all)."""
+    rows = rows or {}
     sites = [robot.contact_site(s) for s, _ in st.contacts]
     terms: list[Term] = [C.QuaternionNorm()]
     for (name, held), site in zip(st.contacts, sites):
@@ -151,15 +169,31 @@ def stage_terms(robot, st: StageStructure, geometry: C.CollisionGeometry) -> lis
         terms.append(C.InsideSurface(site))
         if st.statics:
             terms.append(C.FrictionCone(site))
+            if site.kind == "surface" and st.cop_margin:
+                terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
     if st.statics:
         terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     links = contact_links(robot, st)
+    for body, extra in (extra_contact_links or {}).items():
+        links.setdefault(body, set()).update(extra)
     if st.collision:
-        terms.append(C.FloorCollision(geometry, links.get("floor", set())))
-        terms += [C.BoxCollision(geometry, b, links.get(b, set())) for b in st.boxes]
+        terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor")))
+        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b)) for b in st.boxes]
     if st.self_collision:
-        limbs = {c.name for c in robot.chains.values() if c.group in ("leg", "arm")}
-        terms.append(C.SelfCollision(geometry, limbs))
+        terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
+    return terms
+
+
+def self_collision_limbs(robot) -> set[str]:
+    """The chains whose spheres are kept apart: every leg and arm chain."""
+    return {c.name for c in robot.chains.values() if c.group in ("leg", "arm")}
+
+
+def stage_terms(robot, st: StageStructure, geometry: C.CollisionGeometry) -> list[Term]:
+    """The terms of a stance with structure ``st``: its constraints (:func:`constraint_terms`),
+    then the costs (stability, tracking per group with the priority constraint, posture, force)."""
+    sites = [robot.contact_site(s) for s, _ in st.contacts]
+    terms = constraint_terms(robot, st, geometry)
     free = [site for (_, held), site in zip(st.contacts, sites) if not held]
     legs = costs.Tracking("legs", [s for s in free if robot.group_of_site(s.name) == "leg"])
     arms = costs.Tracking("arms", [s for s in free if robot.group_of_site(s.name) != "leg"])
@@ -213,13 +247,14 @@ class StageBuilder:
         sites = [self.robot.contact_site(s) for s, _ in st.contacts]
         return [(s.name, f) for s in sites for f in s.force_frames] if st.statics else []
 
-    def knot(self, P: StageProblem, st: StageStructure, suffix: str = "") -> Knot:
-        """New variables q{suffix}, f{suffix} in ``P`` and their knot."""
+    def knot(self, P: StageProblem, st: StageStructure, suffix: str = "", extra_sites=()) -> Knot:
+        """New variables q{suffix}, f{suffix} in ``P`` and their knot (whose kinematics also cover
+        the frames of ``extra_sites``, contact sites that are not in contact there)."""
         robot = self.robot
         q = P.variable("q" + suffix, robot.model.nq, robot.q_lower, robot.q_upper)
         points = self.force_points(st)
         f = P.variable("f" + suffix, 3 * len(points))
-        sites = [robot.contact_site(s) for s, _ in st.contacts]
+        sites = [robot.contact_site(s) for s, _ in st.contacts] + [robot.contact_site(s) for s in extra_sites]
         return Knot(P, self, q, f, points, stage_frames(robot, self.geometry, sites), suffix)
 
     # ------------------------------------------------------------------

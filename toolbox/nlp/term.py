@@ -49,7 +49,8 @@ class StageInputs:
     ``group_weights``: tracking weight per group (legs, arms); ``site_weights``: tracking weight
     per contact site (the soft weights 1 / 0.1); ``margin`` [m]: force points kept inside surface
     bounds; ``torque_limits`` [N m] per joint (the effective ones); ``priority``: the
-    lexicographic bound ``{"group", "bound"}`` or None."""
+    lexicographic bound ``{"group", "bound"}`` or None; ``stability_margin`` [m]: centre of pressure
+    of each surface contact kept this far inside its corners."""
 
     robot: Any
     environment: Any
@@ -62,6 +63,7 @@ class StageInputs:
     site_weights: dict = field(default_factory=dict)
     margin: float = 0.01
     priority: dict | None = None
+    stability_margin: float = 0.0
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()

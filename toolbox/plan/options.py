@@ -76,10 +76,15 @@ class PlannerOptions:
     collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
     self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
     phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
-    attempts: list = opt(["warm", "demonstrator_base", "collision_free"], "attempts",
+    attempts: list = opt(["warm", "demonstrator_base", "collision_free", "margin_free"], "attempts",
                          "initialisation strategies tried in order until a solve succeeds: warm (from the posture "
                          "before), demonstrator_base (base placed as the demonstrator's), collision_free (a solve "
-                         "without collision terms first)", (list,), each=_strategies)
+                         "without collision terms first), margin_free (a solve without the stability margin first)",
+                         (list,), each=_strategies)
+    stability_margin: float = opt(0.0, "stability_margin",
+                                  "centre of pressure of every loaded surface contact (soles, palms) kept this far "
+                                  "inside its corners, in every posture and motion knot [m]; 0 turns the term off",
+                                  _NUM, minimum=0.0)
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
 

@@ -7,6 +7,7 @@
 | ``warm`` | the posture before (the chain's warm start) |
 | ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
 | ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
+| ``margin_free`` | the same stage solved without the stability-margin terms first, then with them from there; skipped when the margin is off |
 
 A strategy may move the configuration later strategies start from (``AttemptContext.q``): after
 ``demonstrator_base`` ran and failed, ``collision_free`` starts from the demonstrator's base.
@@ -19,7 +20,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "demonstrator_base",
-           "collision_free"]
+           "collision_free", "margin_free"]
 
 
 @dataclass
@@ -93,6 +94,25 @@ def collision_free(ctx: AttemptContext):
                  f"pre-solve without collisions: {pre.iterations} it")
 
 
+def margin_free(ctx: AttemptContext):
+    st = ctx.built.structure
+    if not st.cop_margin:
+        return Skip("the stage has no stability-margin terms")
+    from dataclasses import replace
+
+    from ..solvers import solve_stage
+
+    relaxed = ctx.planner.builder.get(replace(st, cop_margin=False))
+    pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
+                      ctx.planner.options.solver, name=ctx.name)
+    if not pre.success:
+        return Skip(f"the pre-solve without the stability margin failed ({pre.status}, {pre.iterations} it)",
+                    pre.time_s, pre.iterations)
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
+                 f"pre-solve without the stability margin: {pre.iterations} it")
+
+
 register_strategy("warm", warm)
 register_strategy("demonstrator_base", demonstrator_base)
 register_strategy("collision_free", collision_free)
+register_strategy("margin_free", margin_free)

@@ -1,0 +1,225 @@
+"""The motion of a whole plan: the segments between every pair of consecutive stances, solved one
+after another (each starts where the one before ended), time-scaled, then sampled.
+
+Time scaling: the interval between knots i and i+1 lasts
+dt_i = max(min_knot_dt, max_j |dq_j| / joint_speed, |d base| / base_speed, max_c |d fn_c| / force_rate),
+so no joint moves faster than ``joint_speed`` [rad/s]; a segment whose largest dt_i exceeds
+``max_knot_dt`` is solved again with more knots (at most ``max_rounds`` times).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..contacts import ContactSpec
+from ..errors import ToolboxError
+from .problem import MotionSettings, SegmentProblem, SegmentResult, _line
+from .segments import pair_segments
+
+__all__ = ["Motion", "plan_motion", "knot_times", "stance_states"]
+
+
+@dataclass
+class Motion:
+    """Solved segments with their knot times [s] (``times[i]`` for ``segments[i]``, starting at the
+    segment's t0)."""
+
+    segments: list[SegmentResult] = field(default_factory=list)
+    times: list[np.ndarray] = field(default_factory=list)
+    settings: MotionSettings = field(default_factory=MotionSettings)
+    failure: str = ""
+    plan_s: float = 0.0
+
+    @property
+    def success(self) -> bool:
+        return not self.failure and all(s.success for s in self.segments)
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1][-1]) if self.times else 0.0
+
+
+def stance_states(robot, env, posture: dict) -> dict:
+    """site -> (contact frame position [m], frame x-axis in the surface's tangent axes) of a
+    plan.json posture, with Pinocchio numerics."""
+    import pinocchio as pin
+
+    from ..plan_io import posture_q
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, posture_q(robot.model, posture))
+    surfaces = env.surfaces()
+    out = {}
+    for c in posture["contacts"]:
+        M = data.oMf[robot.frame_id(robot.contact_site(c["site"]).frame)]
+        s = surfaces[c["surface"]]
+        out[c["site"]] = (M.translation.copy(), np.array([M.rotation[:, 0] @ s.t1, M.rotation[:, 0] @ s.t2]))
+    return out
+
+
+def knot_times(qs: np.ndarray, forces: dict, settings: MotionSettings, robot) -> np.ndarray:
+    """Interval durations [s] between consecutive knots (see the module docstring)."""
+    dq = np.abs(np.diff(qs[:, 7:], axis=0)).max(axis=1)
+    db = np.linalg.norm(np.diff(qs[:, :3], axis=0), axis=1)
+    dt = np.maximum(dq / settings.joint_speed, db / settings.base_speed)
+    if forces:
+        by_site: dict = {}
+        for (site, _), f in forces.items():
+            by_site[site] = by_site.get(site, 0.0) + f[:, 2]  # vertical load per site
+        df = np.max([np.abs(np.diff(v)) for v in by_site.values()], axis=0)
+        dt = np.maximum(dt, df / settings.force_rate)
+    return np.maximum(dt, settings.min_knot_dt)
+
+
+def _align(q, ref):
+    """q with its quaternion's sign matching ref's (the same rotation)."""
+    q = np.array(q, float)
+    if q[3:7] @ ref[3:7] < 0:
+        q[3:7] = -q[3:7]
+    return q
+
+
+def _knots_for(q_a, q_b, dforce, kind, settings) -> int:
+    span = max(np.abs(q_b[7:] - q_a[7:]).max() / settings.joint_speed,
+               np.linalg.norm(q_b[:3] - q_a[:3]) / settings.base_speed, dforce / settings.force_rate)
+    n = int(np.ceil(span / (0.7 * settings.max_knot_dt))) + 1 + (2 if kind == "swing" else 0)
+    return int(np.clip(n, settings.min_knots + (1 if kind == "swing" else 0), settings.max_knots))
+
+
+def _resample(qs, fs, n):
+    """qs (m, nq) and forces resampled to n knots along the knot index."""
+    m = len(qs)
+    s_old, s_new = np.linspace(0, 1, m), np.linspace(0, 1, n)
+    q = np.array([np.interp(s_new, s_old, qs[:, j]) for j in range(qs.shape[1])]).T
+    q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
+    f = {pt: np.array([np.interp(s_new, s_old, v[:, i]) for i in range(3)]).T for pt, v in fs.items()}
+    return q, f
+
+
+def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettings | None = None,
+                progress=None) -> Motion:
+    """Segments between consecutive stances of a plan.json dict (``builder``: a StageBuilder of
+    the robot; ``options``: the PlannerOptions). Stops at the first segment that fails (the
+    segments before it kept, ``failure`` says why)."""
+    from ..plan_io import posture_q
+
+    settings = settings or MotionSettings()
+    t_start = time.perf_counter()
+    stances = [p for p in plan["postures"] if p["kind"] == "stance"]
+    transitions = {p["stage"]: p for p in plan["postures"] if p["kind"] == "transition"}
+    if len(stances) < 2:
+        raise ToolboxError(f"{plan.get('_path', 'plan')}: a motion needs at least two stances, got {len(stances)}")
+    limits = {j: float(v) for j, v in plan["torque_limits"].items()}
+    motion = Motion(settings=settings)
+    from .rows import CollisionRows
+
+    rows_fn = CollisionRows(builder)
+    q_prev = posture_q(robot.model, stances[0])
+    f_prev = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in stances[0]["contacts"] for p in c["points"]}
+    t_now = 0.0
+    for a, b in zip(stances, stances[1:]):
+        A = tuple(ContactSpec(c["site"], c["surface"]) for c in a["contacts"])
+        B = tuple(ContactSpec(c["site"], c["surface"]) for c in b["contacts"])
+        state_a, state_b = stance_states(robot, env, a), stance_states(robot, env, b)
+        targets = {**{s: v for s, v in state_b.items()}, **{s: v for s, v in state_a.items()}}
+        for s in state_b:  # contacts made in b are held where b has them
+            if not any(c.site == s for c in A):
+                targets[s] = state_b[s]
+        q_b = _align(posture_q(robot.model, b), q_prev)
+        t_k = transitions.get(a["stage"])
+        for spec in pair_segments(robot, a["name"], A, b["name"], B):
+            q_end = q_b if spec.end is not None else None
+            guess_end = q_b if (spec.kind != "shift" or t_k is None) else _align(posture_q(robot.model, t_k), q_prev)
+            if spec.end is None and spec.kind == "shift" and t_k is None:
+                guess_end = q_prev
+            load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
+            load_a = sum(f[2] for (site, _), f in f_prev.items() if site in spec.unload)
+            n = _knots_for(q_prev, guess_end, max(load_a, load_b), spec.kind, settings)
+            lift_point = None
+            if spec.lift is not None:
+                lift_point = targets[spec.lift[0]][0]
+            qs = _line(q_prev, guess_end, n)
+            fs = _force_guess(f_prev, spec, b, n)
+            result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
+                                        qs, fs, q_prev, f_prev, q_end, lift_point)
+            motion.segments.append(result)
+            if progress:
+                progress(result)
+            if not result.success:
+                motion.failure = (f"segment '{spec.name}' failed: solver status {result.status}; worst-violated "
+                                  f"constraints: {', '.join(f'{k} ({v:.2e})' for k, v in result.worst) or 'none'}")
+                motion.times.append(np.full(len(result.q), t_now))
+                break
+            if dt.max() > settings.max_knot_dt + 1e-9:
+                motion.failure = (f"segment '{spec.name}': knot spacing {dt.max():.3f} s > {settings.max_knot_dt} s "
+                                  f"with {n} knots (the most allowed)")
+            motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
+            t_now = float(motion.times[-1][-1])
+            q_prev = result.q[-1].copy()
+            f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
+        if motion.failure:
+            break
+    motion.plan_s = time.perf_counter() - t_start
+    return motion
+
+
+def _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
+                   lift_point):
+    """Solve a segment with the collision rows near contact along the guess; add every row found
+    violated at the solution and solve again; re-solve with more knots while the time scaling
+    needs a spacing above max_knot_dt. Returns (result, interval durations or None)."""
+    from .problem import links_per_knot
+    from .rows import CollisionRows
+
+    result, dt = None, None
+    total_it, total_t, total_build = 0, 0.0, 0.0
+    for rnd in range(settings.max_rounds):
+        structure_links = None
+        rows = None
+        for check in range(settings.max_row_rounds):
+            if rows is None:
+                from ..nlp.stage import StageStructure
+
+                st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
+                                    tuple(b.name for b in env.boxes))
+                structure_links = links_per_knot(builder.robot, st, spec, n)
+                rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
+            problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point)
+            total_it += result.iterations
+            total_t += result.time_s
+            total_build += result.build_s
+            if not result.success:
+                break
+            bad = rows_fn.violated(result.q, env, structure_links)
+            if CollisionRows.count(bad) == 0:
+                break
+            rows = CollisionRows.merge(rows, bad)
+            qs, fs = result.q, result.forces
+            result.success = False
+            result.status = f"collision rows violated after {check + 1} round(s)"
+        result.rounds = rnd + 1
+        result.iterations, result.time_s, result.build_s = total_it, total_t, total_build
+        result.meta = {"collision_rows": CollisionRows.count(rows)}
+        if not result.success:
+            break
+        dt = knot_times(result.q, result.forces, settings, builder.robot)
+        if dt.max() <= settings.max_knot_dt + 1e-9 or n >= settings.max_knots:
+            break
+        n = int(min(settings.max_knots, np.ceil((n - 1) * dt.max() / settings.max_knot_dt * 1.15) + 1))
+        qs, fs = _resample(result.q, result.forces, n)
+    return result, dt
+
+
+def _force_guess(f_prev: dict, spec, b: dict, n: int) -> dict:
+    """Forces at n knots: the previous end's, the unloading sites going to zero, the loading site
+    rising to its force in the next stance."""
+    s = np.linspace(0, 1, n)[:, None]
+    out = {pt: np.repeat(f[None], n, axis=0) * ((1 - s) if pt[0] in spec.unload else 1.0) for pt, f in f_prev.items()}
+    for c in b["contacts"]:
+        if c["site"] in spec.load:
+            for p in c["points"]:
+                out[(c["site"], p["frame"])] = s * np.asarray(p["force"], float)[None]
+    return out

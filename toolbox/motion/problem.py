@@ -1,0 +1,254 @@
+"""One motion segment as a multi-knot NLP built from the stage terms.
+
+At every knot k (variables q@k, f@k): the constraint terms of a stance whose contacts are the
+segment's, all held at their places (on the surface, not sliding, flat, inside, friction cones,
+the centre-of-pressure margin, static equilibrium, torque limits, collisions with the floor, the
+boxes and between limbs), a posture cost towards the straight line between the segment's ends
+and the force regularisation. Between knots: velocity and acceleration smoothness of q and the
+rate of the forces. A swing adds the arriving contact's terms at its last knot (on its target,
+unloaded), a lift-off term at its second knot and an approach term at its second-to-last.
+
+End conditions are variable bounds: the first knot's q and forces are the previous segment's
+end; the last knot's q is the next stance's when the segment ends in it; the forces of the
+contacts a shift unloads are zero at its last knot, those of the contact a place loads are zero
+at its first.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from ..nlp import constraints as C
+from ..nlp import costs
+from ..nlp.problem import StageProblem
+from ..nlp.stage import StageStructure, bind_terms, constraint_terms
+from ..nlp.term import StageInputs
+from .segments import SegmentSpec
+from .terms import Approach, ForceSmoothness, LiftOff, Smoothness
+
+__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem"]
+
+
+@dataclass
+class MotionSettings:
+    """Constants of the motion problems. Speeds: joint speed limit [rad/s] and base speed limit
+    [m/s] used by the time scaling; ``force_rate`` [N/s] the largest change of a contact's
+    normal force; ``max_knot_dt`` [s] the largest knot spacing after time scaling; ``swing_height``
+    [m] the lift-off and approach clearance; ``swing_tol`` [m] the tangential tolerance there."""
+
+    joint_speed: float = 0.5
+    base_speed: float = 0.1
+    force_rate: float = 150.0
+    max_knot_dt: float = 0.1
+    min_knot_dt: float = 0.02
+    swing_height: float = 0.02
+    swing_tol: float = 0.01
+    w_velocity: float = 1.0
+    w_acceleration: float = 10.0
+    w_force_rate: float = 1.0
+    w_posture: float = 0.01
+    w_force: float = 0.001
+    min_knots: int = 4
+    max_knots: int = 60
+    solver: str = "ipopt"
+    max_rounds: int = 3
+    near_rows: float = 0.05      # collision rows kept when nearer than this [m] along the guess
+    max_row_rounds: int = 4
+
+
+@dataclass
+class SegmentResult:
+    """The solved knots of a segment: ``q`` (N, nq), ``forces`` {(site, frame): (N, 3) [N]},
+    solver status, iterations, time [s], worst violation and its constraint."""
+
+    spec: SegmentSpec
+    q: np.ndarray
+    forces: dict
+    success: bool
+    status: str
+    iterations: int
+    time_s: float
+    build_s: float
+    max_violation: float
+    worst: list = field(default_factory=list)
+    knots: int = 0
+    rounds: int = 1
+    meta: dict = field(default_factory=dict)
+
+
+class SegmentProblem:
+    """Builds and solves one segment's NLP with ``n`` knots (see the module docstring)."""
+
+    def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
+                 torque_limits: dict, targets: dict, rows: dict | None = None):
+        """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
+        contact of the segment (and an arriving one) is held; ``rows``: the collision rows kept
+        (toolbox.motion.rows; None: all)."""
+        self.builder, self.env, self.spec, self.n = builder, env, spec, int(n)
+        self.robot = builder.robot
+        self.options, self.settings = options, settings
+        self.torque_limits, self.targets = torque_limits, targets
+        robot = self.robot
+        self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
+                                        tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
+                                        options.stability_margin > 0)
+        P = self.problem = StageProblem(spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_"))
+        self.knots, self.knot_terms = [], []
+        touching = self.touching = {}  # knot -> surface body -> links that may touch it (a leaving / arriving limb)
+        for role, k in (("lift", 0), ("arrive", self.n - 1)):
+            pair = getattr(spec, role)
+            if pair is not None:
+                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
+                touching.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+        for k in range(self.n):
+            extra = [pair[0] for pair in (spec.lift, spec.arrive) if pair is not None]
+            knot = builder.knot(P, self.structure, f"@k{k}", extra)
+            terms = constraint_terms(robot, self.structure, builder.geometry, touching.get(k), rows)
+            terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
+            if spec.arrive is not None and k == self.n - 1:
+                site = robot.contact_site(spec.arrive[0])
+                terms += [C.OnSurface(site), C.Held(site)] + ([C.HeldYaw(site), C.Flat(site), C.Upright(site)]
+                                                               if site.kind == "surface" else [])
+            for t in terms:
+                t.build(knot)
+            self.knots.append(knot)
+            self.knot_terms.append(terms)
+        self.coupling = [Smoothness(), ForceSmoothness()]
+        if spec.lift is not None and self.n >= 3:
+            self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], 1))
+        if spec.arrive is not None and self.n >= 3:
+            self.coupling.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], self.n - 2))
+        for t in self.coupling:
+            t.build(self.knots)
+        self.points = self.knots[0].points
+        self._solver = None
+
+    def links_per_knot(self) -> list[dict]:
+        """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
+        return links_per_knot(self.robot, self.structure, self.spec, self.n)
+
+    # ------------------------------------------------------------------
+    def parameters(self, q_refs: np.ndarray, lift_point=None) -> np.ndarray:
+        robot, spec, st = self.robot, self.spec, self.settings
+        contacts = spec.contacts + ((_contact(spec.arrive),) if spec.arrive is not None else ())
+        held = {c.site: self.targets[c.site] for c in contacts}
+        w = {"stability": 0.0, "tracking": 0.0, "posture": st.w_posture, "force": st.w_force}
+        values = {}
+        for k, terms in enumerate(self.knot_terms):
+            inputs = StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
+                                 margin=self.options.margin, stability_margin=self.options.stability_margin)
+            values.update(bind_terms(terms, inputs, f"@k{k}"))
+        surfaces = self.env.surfaces()
+        cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
+              "swing_height": st.swing_height, "swing_tol": st.swing_tol}
+        if spec.lift is not None:
+            cv[f"lift.{spec.lift[0]}"] = (surfaces[spec.lift[1]], lift_point)
+        if spec.arrive is not None:
+            cv[f"approach.{spec.arrive[0]}"] = (surfaces[spec.arrive[1]], self.targets[spec.arrive[0]][0])
+        for t in self.coupling:
+            values.update(t.bind(cv))
+        return self.problem.pack_parameters(values)
+
+    def bounds(self, q0, f0: dict | None, q_end) -> tuple[np.ndarray, np.ndarray]:
+        P, spec = self.problem, self.spec
+        lbx, ubx = P.lbx.copy(), P.ubx.copy()
+        w = self.builder.weight
+
+        def fix(name, value):
+            v = P.variables[name]
+            lbx[v.offset:v.offset + v.sym.numel()] = value
+            ubx[v.offset:v.offset + v.sym.numel()] = value
+
+        fix("q@k0", q0)
+        if q_end is not None:
+            fix(f"q@k{self.n - 1}", q_end)
+        for k, zero in ((0, spec.load), (self.n - 1, spec.unload)):
+            v = P.variables[f"f@k{k}"]
+            for i, (site, _) in enumerate(self.points):
+                if site in zero:
+                    lbx[v.offset + 3 * i:v.offset + 3 * i + 3] = 0.0
+                    ubx[v.offset + 3 * i:v.offset + 3 * i + 3] = 0.0
+        if f0 is not None:
+            v = P.variables["f@k0"]
+            for i, pt in enumerate(self.points):
+                if pt in f0:
+                    lbx[v.offset + 3 * i:v.offset + 3 * i + 3] = f0[pt] / w
+                    ubx[v.offset + 3 * i:v.offset + 3 * i + 3] = f0[pt] / w
+        return lbx, ubx
+
+    def guess(self, qs: np.ndarray, fs: dict | None) -> np.ndarray:
+        P = self.problem
+        values = {}
+        for k in range(self.n):
+            values[f"q@k{k}"] = qs[k]
+            f = np.zeros((len(self.points), 3))
+            f[:, 2] = 1.0 / max(len(self.points), 1)
+            if fs is not None:
+                for i, pt in enumerate(self.points):
+                    if pt in fs:
+                        f[i] = fs[pt][k] / self.builder.weight
+            values[f"f@k{k}"] = f
+        return P.pack(values)
+
+    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
+        from ..solvers import make_solver
+
+        P = self.problem
+        t0 = time.perf_counter()
+        if self._solver is None:
+            self._solver = make_solver(P, self.settings.solver, {"ipopt.max_iter": 1500})
+            self._terms = P.term_function()
+        build_s = time.perf_counter() - t0
+        p = self.parameters(_line(qs_guess[0], qs_guess[-1], self.n), lift_point)
+        lbx, ubx = self.bounds(q0, f0, q_end)
+        x0 = np.clip(self.guess(qs_guess, fs_guess), lbx, ubx)
+        t1 = time.perf_counter()
+        res = self._solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=P.lbg, ubg=P.ubg)
+        solve_s = time.perf_counter() - t1
+        stats = self._solver.stats()
+        x = np.array(res["x"]).ravel()
+        _, viol, rows = P.evaluate(x, p, self._terms)
+        bx = np.maximum(np.maximum(lbx - x, x - ubx), 0.0)
+        viol["bounds"] = float(bx.max(initial=0.0))
+        worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]
+        parts = P.unpack(x)
+        qs = np.array([parts[f"q@k{k}"] for k in range(self.n)])
+        forces = {pt: np.array([parts[f"f@k{k}"].reshape(-1, 3)[i] for k in range(self.n)]) * self.builder.weight
+                  for i, pt in enumerate(self.points)}
+        max_v = max(viol.values())
+        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6,
+                             str(stats.get("return_status")), int(stats.get("iter_count", -1)), solve_s, build_s,
+                             max_v, worst, self.n)
+
+
+def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
+    from ..nlp.stage import contact_links
+
+    base = contact_links(robot, structure)
+    out = []
+    for k in range(n):
+        links = {b: set(v) for b, v in base.items()}
+        for role, kk in (("lift", 0), ("arrive", n - 1)):
+            pair = getattr(spec, role)
+            if pair is not None and k == kk:
+                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
+                links.setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+        out.append(links)
+    return out
+
+
+def _contact(pair):
+    from ..contacts import ContactSpec
+
+    return ContactSpec(pair[0], pair[1])
+
+
+def _line(a, b, n) -> np.ndarray:
+    """n configurations on the straight line from a to b (quaternion normalised)."""
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    qs = (1 - s) * a + s * b
+    qs[:, 3:7] /= np.linalg.norm(qs[:, 3:7], axis=1, keepdims=True)
+    return qs
