@@ -200,9 +200,15 @@ def test_unknown_units_renamed_markers_truncated(demo, tmp_path):
         read_demo_mcap(trunc)
     with pytest.raises(DemonstrationError, match="format: unknown format '.txt'"):
         load_demonstration(tmp_path / "x.txt")
+    (tmp_path / "nothere.csv").write_text(text)
     with pytest.raises(DemonstrationError, match="side file: .*nothere.demo.yaml not found"):
-        (tmp_path / "nothere.csv").write_text(text)
-        load_demonstration(tmp_path / "nothere.csv")
+        load_demonstration(tmp_path / "nothere.csv", require_side=True)
+    with pytest.raises(DemonstrationError, match="side file: .*other.demo.yaml not found"):
+        load_demonstration(tmp_path / "nothere.csv", meta=tmp_path / "other.demo.yaml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # gap filling
+        bare = load_demonstration(tmp_path / "nothere.csv")  # import needs no side file: a bare floor, no tags
+    assert bare.obstacle.boxes == [] and bare.events == [] and list(bare.obstacle.surfaces()) == ["floor"]
 
 
 def test_events_yaml(tmp_path):

@@ -78,8 +78,10 @@ def _cmd_demo_import(args) -> int:
     demo = load_demonstration(args.file, args.format, args.meta, args.events)
     stages = extract_stages(demo) if demo.events else None
     write_demo_mcap(demo, args.out, stages)
-    print(f"wrote {args.out}: {len(demo.markers.names)} markers, {demo.markers.times.size} frames, "
-          f"{len(demo.events)} events, {len(stages or [])} stages")
+    m = demo.markers
+    print(f"wrote {args.out}: {len(m.names)} markers, {m.times.size} frames at {m.rate_hz:g} Hz from "
+          f"{m.times[0]:.3f} s, {len(m.other)} non-marker points left out, {len(demo.events)} events, "
+          f"{len(stages or [])} stages")
     return 0
 
 
@@ -88,7 +90,7 @@ def _cmd_demo_tag(args) -> int:
     from .demo.tagging import compare_events, suggest_events, write_events_yaml
 
     demo = load_demonstration(args.file, meta=args.meta)
-    suggested = suggest_events(demo)
+    suggested = suggest_events(demo, **demo.meta.get("tagging", {}))
     if args.out:
         write_events_yaml(suggested, args.out)
         print(f"wrote {len(suggested)} suggested events to {args.out}")
@@ -99,6 +101,9 @@ def _cmd_demo_tag(args) -> int:
             print(f"{m['part']:10s} {m['kind']:6s} {m['time']:10.3f} {m['suggested']:10.3f} {1e3 * m['error_s']:10.1f}")
         print(f"matched {len(r['matched'])}, missing {len(r['missing'])}, extra {len(r['extra'])}, "
               f"max |error| {1e3 * r['max_abs_error_s']:.1f} ms, median {1e3 * r['median_abs_error_s']:.1f} ms")
+    elif not args.out:
+        for e in suggested:
+            print(f"{e.time:8.3f} s  {e.part:10s} {e.kind:6s} {e.surface}")
     return 0
 
 
@@ -108,14 +113,36 @@ def _cmd_demo_show(args) -> int:
     from .plots.demo import plot_marker_heights, plot_stage_snapshots
 
     demo = load_demonstration(args.file, meta=args.meta)
-    stages = extract_stages(demo)
+    stages = extract_stages(demo) if demo.events else []
     for st in stages:
         print(f"stage {st.index}: {st.t_start:6.2f}-{st.t_end:6.2f} s  " + ", ".join(st.contacts))
     out = Path(args.out)
     paths = plot_marker_heights(demo, stages, out / "demo_marker_heights", formats=args.formats)
-    paths += plot_stage_snapshots(demo, stages, out / "demo_stages", formats=args.formats)
+    if stages:
+        paths += plot_stage_snapshots(demo, stages, out / "demo_stages", formats=args.formats)
+    else:
+        print("no contact tags: marker heights only (tag with climb demo tag; see docs/demonstrations.md)")
     for p in paths:
         print(f"wrote {p}")
+    return 0
+
+
+def _cmd_demo_map(args) -> int:
+    from .demo.mapping import TOOLBOX_MARKERS, side_file_skeleton
+
+    text, mapping, conv = side_file_skeleton(args.file)
+    print(f"{args.file}: {conv} convention, {len(mapping)} of {len(TOOLBOX_MARKERS)} body parts found")
+    for part in TOOLBOX_MARKERS:
+        print(f"  {part:11s} <- {mapping.get(part, '(not found)')}")
+    if args.out:
+        out = Path(args.out)
+        if out.exists() and not args.force:
+            print(f"climb: error: {out} exists; use --force to overwrite", file=sys.stderr)
+            return 2
+        out.write_text(text)
+        print(f"wrote {out}")
+    else:
+        print(text, end="")
     return 0
 
 
@@ -261,7 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="only check that the URDF is current")
     p.set_defaults(func=_cmd_urdf)
 
-    demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show")
+    demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show, map")
     dsub = demo.add_subparsers(dest="demo_command", metavar="SUBCOMMAND")
     dsub.required = True
     p = dsub.add_parser("synth", help="generate the synthetic table-climbing demonstration (MCAP, Motive CSV, C3D)")
@@ -270,9 +297,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=7)
     p.add_argument("--table-height", type=float, default=0.65, help="[m]")
     p.set_defaults(func=_cmd_demo_synth)
-    p = dsub.add_parser("import", help="convert a Motive CSV / C3D recording (+ side file) to the MCAP log")
+    p = dsub.add_parser("import", help="convert a Motive CSV / C3D / BVH recording (+ optional side file) to the MCAP log")
     p.add_argument("file")
-    p.add_argument("--format", choices=["motive-csv", "c3d", "mcap"], default=None)
+    p.add_argument("--format", choices=["motive-csv", "c3d", "bvh", "mcap"], default=None)
     p.add_argument("--meta", default=None, help="side file (default: <name>.demo.yaml beside the file)")
     p.add_argument("--events", default=None, help="tags YAML (overrides the side file's)")
     p.add_argument("--out", required=True, help="MCAP file to write")
@@ -288,6 +315,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="figures", help="folder for the figures")
     p.add_argument("--formats", nargs="+", default=["png", "pdf"])
     p.set_defaults(func=_cmd_demo_show)
+    p = dsub.add_parser("map", help="suggest a marker mapping from a recording's labels; write a side file to edit")
+    p.add_argument("file")
+    p.add_argument("--out", default=None, help="side file to write (default: print it)")
+    p.add_argument("--force", action="store_true", help="overwrite --out")
+    p.set_defaults(func=_cmd_demo_map)
 
     p = sub.add_parser("run", help="the whole job: plan, PyBullet check, figures (DIR/plan.json, plan.mcap, "
                                    "check.json, figures/)")

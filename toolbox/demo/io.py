@@ -1,46 +1,182 @@
 """Load a demonstration from any supported file, and write all formats at once.
 
-MCAP logs carry everything. Motive CSV and C3D carry only markers, so they come with a small
-YAML side file (``<name>.demo.yaml``) giving the obstacle, the marker offsets, the subject and
-the tags (or a path to a tags file).
+MCAP logs carry everything. Motive CSV, C3D and BVH carry only markers (or joints); what they
+cannot say comes from a small YAML side file (``<name>.demo.yaml``, keys :data:`SIDE_KEYS`): the
+marker mapping, axes and units where the file does not state them, the obstacles, the marker
+offsets, the subject and the tags (or a path to a tags file). Import and plotting need no side
+file; tagging and planning do.
 """
 from __future__ import annotations
 
 import warnings
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from ..errors import DemonstrationError
-from .model import Demonstration, Obstacle, fill_gaps
+from .model import Demonstration, DemoBox, MarkerData, Obstacle, fill_gaps
 
-__all__ = ["load_demonstration", "write_all_formats", "FORMATS", "write_side_file"]
+__all__ = ["load_demonstration", "write_all_formats", "FORMATS", "SIDE_KEYS", "write_side_file", "read_side_file",
+           "read_markers", "check_side_keys"]
 
-FORMATS = {".mcap": "mcap", ".csv": "motive-csv", ".c3d": "c3d"}
+FORMATS = {".mcap": "mcap", ".csv": "motive-csv", ".c3d": "c3d", ".bvh": "bvh"}
+
+#: side-file key -> what it holds (docs/demonstrations.md); any other key is an error
+SIDE_KEYS: dict[str, str] = {
+    "markers": "{body part: label in the file}, e.g. {l_knee: LKNE}",
+    "up_axis": "the file's up axis: x, y or z, optionally signed",
+    "forward_axis": "the file's forward (climbing) axis",
+    "units": "length unit of the file (mm, cm, m, in) or metres per unit",
+    "obstacle": "{marker, size, offset, floor_z}: one box relative to an obstacle marker",
+    "obstacles": "[{name, center, size}] boxes in the recording's frame [m]",
+    "floor_z": "floor height in the recording's frame [m] (with obstacles)",
+    "marker_offsets": "{body part: height [m] of its marker above a surface it touches}",
+    "subject_height": "[m]",
+    "leg_length": "hip to floor [m]",
+    "events": "tags: a list of {time, part, kind, surface} or a tags YAML file",
+    "tagging": "options of suggest_events: rest_speed, height_tol, min_rest_s, window_s, bridge_s, parts",
+    "source": "where the recording comes from", "attribution": "credit the recording's authors",
+    "license": "the recording's license", "notes": "free text",
+}
+_TAGGING = ("rest_speed", "height_tol", "min_rest_s", "window_s", "bridge_s", "parts")
 
 
-def _side_file(path: Path, meta: Path | None) -> dict:
-    meta = meta or path.with_name(path.name.rsplit(".", 1)[0] + ".demo.yaml")
+def _side_path(path: Path) -> Path:
+    return path.with_name(path.name.rsplit(".", 1)[0] + ".demo.yaml")
+
+
+def read_side_file(path: Path, meta: Path | None = None, required: bool = False) -> dict:
+    """The side file of ``path`` (``meta`` or ``<name>.demo.yaml`` beside it) as a dict, keys
+    checked against :data:`SIDE_KEYS`; ``{}`` when there is none and none is ``required``."""
+    given = meta is not None
+    meta = meta or _side_path(path)
     if not meta.is_file():
-        raise DemonstrationError(str(path), "side file",
-                                 f"{meta} not found: a {path.suffix} file needs the obstacle, marker offsets and tags "
-                                 "in a .demo.yaml side file (see docs/demonstrations.md)")
+        if given or required:
+            raise DemonstrationError(str(path), "side file",
+                                     f"{meta} not found: a {path.suffix} file needs the obstacle, marker offsets and tags "
+                                     "in a .demo.yaml side file (see docs/demonstrations.md)")
+        return {}
     try:
         data = yaml.safe_load(meta.read_text()) or {}
     except yaml.YAMLError as exc:
         raise DemonstrationError(str(meta), "YAML", str(exc)) from None
-    if "obstacle" not in data:
-        raise DemonstrationError(str(meta), "obstacle", "missing: {marker, size, offset, floor_z}")
+    if not isinstance(data, dict):
+        raise DemonstrationError(str(meta), "side file", f"expected a mapping of keys, got {type(data).__name__}")
+    check_side_keys(data, str(meta))
     data["_path"] = meta
     return data
 
 
+def check_side_keys(data: dict, source: str, prefix: str = "") -> None:
+    """Unknown side-file keys raise, with "did you mean"."""
+    from .mapping import did_you_mean
+
+    for k in data:
+        if k not in SIDE_KEYS and not str(k).startswith("_"):
+            raise DemonstrationError(source, f"{prefix}{k}", f"unknown key{did_you_mean(k, SIDE_KEYS)}; "
+                                                             f"side-file keys: {', '.join(SIDE_KEYS)}")
+    if "obstacle" in data and "obstacles" in data:
+        raise DemonstrationError(source, f"{prefix}obstacles", "give either 'obstacle' (one box at a marker) or "
+                                                               "'obstacles' (boxes in the recording's frame), not both")
+    tagging = data.get("tagging")
+    if tagging is not None:
+        if not isinstance(tagging, dict):
+            raise DemonstrationError(source, f"{prefix}tagging", f"expected {{{', '.join(_TAGGING)}}}, got {tagging!r}")
+        for k in tagging:
+            if k not in _TAGGING:
+                raise DemonstrationError(source, f"{prefix}tagging.{k}",
+                                         f"unknown option{did_you_mean(k, _TAGGING)}; options: {', '.join(_TAGGING)}")
+
+
+def _obstacles(side: dict, source: str) -> Obstacle:
+    """Obstacle from ``obstacle`` (legacy: one box at a marker), ``obstacles`` (boxes in the
+    recording's frame) or neither (a bare floor at ``floor_z``)."""
+    if "obstacle" in side:
+        return Obstacle.from_dict(side["obstacle"], source)
+    floor = side.get("floor_z", 0.0)
+    if isinstance(floor, bool) or not isinstance(floor, (int, float)):
+        raise DemonstrationError(source, "floor_z", f"expected a height [m], got {floor!r}")
+    items = side.get("obstacles") or []
+    if not isinstance(items, list):
+        raise DemonstrationError(source, "obstacles", f"expected a list of {{name, center, size}}, got {items!r}")
+    boxes = []
+    for i, it in enumerate(items):
+        key = f"obstacles[{i}]"
+        if not isinstance(it, dict) or not {"name", "center", "size"} <= set(it) or set(it) - {"name", "center", "size"}:
+            raise DemonstrationError(source, key, f"expected {{name, center: [x, y, z], size: [dx, dy, dz]}} [m], got {it!r}")
+        vals = {}
+        for k in ("center", "size"):
+            try:
+                v = np.asarray(it[k], dtype=float)
+            except (TypeError, ValueError):
+                v = np.zeros(0)
+            if v.shape != (3,) or not np.all(np.isfinite(v)):
+                raise DemonstrationError(source, f"{key}.{k}", f"expected three numbers [m], got {it[k]!r}")
+            vals[k] = v
+        if np.any(vals["size"] <= 0):
+            raise DemonstrationError(source, f"{key}.size", f"expected positive lengths [m], got {it['size']!r}")
+        name = str(it["name"])
+        if name == "floor" or name in [b.name for b in boxes]:
+            raise DemonstrationError(source, f"{key}.name", f"'{name}' is taken (the floor, or an earlier box)")
+        boxes.append(DemoBox(name, vals["center"], vals["size"]))
+    if not boxes:
+        return Obstacle(None, None, None, float(floor))
+    return Obstacle(None, boxes[0].size, boxes[0].offset, float(floor), boxes[0].name, tuple(boxes[1:]))
+
+
+def _number(side: dict, key: str, default: float, source: str) -> float:
+    v = side.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0:
+        raise DemonstrationError(source, key, f"expected a length [m] >= 0, got {v!r}")
+    return float(v)
+
+
+def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
+    """The recording's markers [m, toolbox axes] with the side file's units, axes and mapping."""
+    from .mapping import apply_mapping
+
+    src = str(side.get("_path", path))
+    mapping = side.get("markers") or {}
+    if not isinstance(mapping, dict):
+        raise DemonstrationError(src, "markers", f"expected {{body part: label}}, got {mapping!r}")
+    up, forward, units = side.get("up_axis"), side.get("forward_axis"), side.get("units")
+    if fmt == "c3d":
+        from .c3d_io import read_c3d
+
+        markers = read_c3d(path, up, forward, units, keep=[str(v) for v in mapping.values()])
+    elif fmt == "bvh":
+        from .bvh import read_bvh
+
+        if units is None:
+            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; "
+                          "assuming metres", stacklevel=3)
+        markers = read_bvh(path, 1.0 if units is None else units, up or "y", forward)
+    elif fmt == "motive-csv":
+        from .motive_csv import read_motive_csv
+
+        if any(k in side for k in ("up_axis", "forward_axis", "units")):
+            raise DemonstrationError(src, "up_axis", "a Motive CSV states its units and axes (Y up); "
+                                                     "up_axis, forward_axis and units apply to C3D and BVH files")
+        markers = read_motive_csv(path)
+    else:
+        from .mcap_log import read_demo_mcap
+
+        markers = read_demo_mcap(path).markers
+    return apply_mapping(markers, mapping, src)
+
+
 def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | str | None = None,
-                       events: Path | str | None = None, max_gap_s: float = 0.25) -> Demonstration:
-    """Read a demonstration; short marker gaps are filled (with a warning)."""
-    from .c3d_io import read_c3d
+                       events: Path | str | None = None, max_gap_s: float = 0.25,
+                       overrides: dict | None = None, require_side: bool = False) -> Demonstration:
+    """Read a demonstration; short marker gaps are filled (with a warning).
+
+    The recording says what it can (points, rate, units, first frame, axes where it states
+    them); the side file (``meta``, default ``<name>.demo.yaml``; optional unless
+    ``require_side``) adds what it cannot: the marker mapping, axes, units, obstacles, marker
+    offsets and tags. ``overrides`` (e.g. a scenario's ``demonstration`` keys) replace side-file
+    keys. Without a side file the obstacle is a bare floor at z = 0 and there are no tags."""
     from .mcap_log import read_demo_mcap
-    from .motive_csv import read_motive_csv
     from .tagging import read_events_yaml
 
     path = Path(path)
@@ -50,23 +186,42 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
                                  f"unknown format {fmt or path.suffix!r}; expected one of {', '.join(FORMATS.values())}")
     if not path.is_file():
         raise DemonstrationError(str(path), "file", "not found")
+    if overrides:
+        check_side_keys(overrides, "overrides")
     if fmt == "mcap":
         demo = read_demo_mcap(path)
+        if overrides and overrides.get("markers"):
+            from .mapping import apply_mapping
+
+            demo.markers = apply_mapping(demo.markers, overrides["markers"], "overrides")
     else:
-        side = _side_file(path, Path(meta) if meta else None)
-        markers = read_motive_csv(path) if fmt == "motive-csv" else read_c3d(path)
+        side = read_side_file(path, Path(meta) if meta else None, require_side)
+        side.update(overrides or {})
+        src = str(side.get("_path", path))
+        markers = read_markers(path, fmt, side)
         tags = side.get("events", [])
         if isinstance(tags, str):
             tags_events = read_events_yaml(Path(side["_path"]).parent / tags)
         else:
-            tmp = Path(side["_path"])
-            tags_events = read_events_yaml(tmp) if tags else []
-        demo = Demonstration(markers, Obstacle.from_dict(side["obstacle"], str(side["_path"])), tags_events,
-                             {k: float(v) for k, v in (side.get("marker_offsets") or {}).items()},
-                             float(side.get("subject_height", 1.75)), float(side.get("leg_length", 0.0)))
+            tags_events = read_events_yaml(Path(side["_path"])) if tags else []
+        offsets = side.get("marker_offsets") or {}
+        if not isinstance(offsets, dict):
+            raise DemonstrationError(src, "marker_offsets", f"expected {{body part: height [m]}}, got {offsets!r}")
+        demo = Demonstration(markers, _obstacles(side, src), tags_events,
+                             {k: float(v) for k, v in offsets.items()},
+                             _number(side, "subject_height", 1.75, src), _number(side, "leg_length", 0.0, src),
+                             meta={k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
+        for part in demo.marker_offsets:
+            if part not in markers.positions:
+                from .mapping import did_you_mean
+
+                raise DemonstrationError(src, f"marker_offsets.{part}", f"no marker '{part}' in the recording"
+                                                                         f"{did_you_mean(part, markers.names)}; map it "
+                                                                         "with 'markers' or remove it")
     if events is not None:
         demo.events = read_events_yaml(events)
-    demo.markers.require([demo.obstacle.marker])
+    if demo.obstacle.marker is not None:
+        demo.markers.require([demo.obstacle.marker])
     demo.markers = fill_gaps(demo.markers, max_gap_s)
     demo.check_events()
     return demo

@@ -14,17 +14,23 @@ import numpy as np
 
 from ..errors import DemonstrationError
 
-__all__ = ["MarkerData", "ContactEvent", "ContactStage", "Obstacle", "Demonstration", "fill_gaps"]
+__all__ = ["MarkerData", "ContactEvent", "ContactStage", "Obstacle", "DemoBox", "Demonstration", "fill_gaps"]
 
 
 @dataclass
 class MarkerData:
-    """Marker trajectories: ``times`` (T,) [s] strictly increasing; ``positions[name]`` (T, 3) [m]."""
+    """Marker trajectories: ``times`` (T,) [s] strictly increasing; ``positions[name]`` (T, 3) [m].
+
+    ``other``: points of the file that are not marker positions (a C3D's model outputs: angles,
+    forces, moments, powers), (T, 3) in the file's own units and axes, never used as markers;
+    ``other_kinds[label]`` says which (``"angles"``, ``"forces"``, ...)."""
 
     times: np.ndarray
     positions: dict[str, np.ndarray]
     rate_hz: float
     source: str = "<memory>"
+    other: dict[str, np.ndarray] = field(default_factory=dict)
+    other_kinds: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self):
         self.times = np.asarray(self.times, dtype=float)
@@ -105,37 +111,87 @@ class ContactStage:
                 "made": list(self.made), "broken_before_next": list(self.broken_before_next)}
 
 
-@dataclass
-class Obstacle:
-    """The demonstration's box obstacle in the obstacle frame (origin at the reference marker).
+@dataclass(frozen=True)
+class DemoBox:
+    """One box of a demonstration's obstacles, in the obstacle frame: ``offset`` its centre,
+    ``size`` [m] (depth along x, width along y, height along z). Its top is a surface named
+    ``name``."""
 
-    ``size`` [m] (depth along x, width along y, height along z); ``offset`` [m]: the box centre in
-    the obstacle frame. The floor lies at z = -(height of the marker above the floor)."""
-
-    marker: str
-    size: np.ndarray
+    name: str
     offset: np.ndarray
-    floor_z: float
+    size: np.ndarray
 
     @property
     def top_z(self) -> float:
         return float(self.offset[2] + self.size[2] / 2)
 
+    @property
+    def front_top(self) -> np.ndarray:
+        """Centre of the top front edge (-x side) [m], obstacle frame."""
+        return np.array([self.offset[0] - self.size[0] / 2, self.offset[1], self.top_z])
+
+
+@dataclass
+class Obstacle:
+    """The demonstration's obstacles in the obstacle frame.
+
+    The obstacle frame has the world's axes and its origin at the reference marker ``marker``
+    (the synthetic table's top front edge centre) or, when ``marker`` is None, at the
+    recording's world origin. The first box is ``name`` with ``size`` and ``offset`` (its centre)
+    [m]; ``others`` are further boxes (:class:`DemoBox`), e.g. the steps of a ladder. The floor
+    lies at z = ``floor_z``. An obstacle without boxes (``size`` None) is a bare floor: a
+    recording imported without a side file."""
+
+    marker: Optional[str]
+    size: Optional[np.ndarray] = None
+    offset: Optional[np.ndarray] = None
+    floor_z: float = 0.0
+    name: str = "table"
+    others: tuple = ()
+
+    @property
+    def boxes(self) -> list[DemoBox]:
+        first = [DemoBox(self.name, np.asarray(self.offset, float), np.asarray(self.size, float))] \
+            if self.size is not None else []
+        return first + list(self.others)
+
+    @property
+    def top_z(self) -> float:
+        """Top of the first box [m], obstacle frame (the floor's height without boxes)."""
+        boxes = self.boxes
+        return boxes[0].top_z if boxes else float(self.floor_z)
+
     def surfaces(self) -> dict[str, tuple[float, np.ndarray, np.ndarray]]:
         """name -> (height z, xy lower bound, xy upper bound) of horizontal surfaces, obstacle frame."""
-        lo = self.offset[:2] - self.size[:2] / 2
-        hi = self.offset[:2] + self.size[:2] / 2
-        return {"table": (self.top_z, lo, hi), "floor": (self.floor_z, np.full(2, -np.inf), np.full(2, np.inf))}
+        out = {}
+        for b in self.boxes:
+            out[b.name] = (b.top_z, b.offset[:2] - b.size[:2] / 2, b.offset[:2] + b.size[:2] / 2)
+        out["floor"] = (float(self.floor_z), np.full(2, -np.inf), np.full(2, np.inf))
+        return out
 
     def to_dict(self) -> dict:
-        return {"marker": self.marker, "size": [float(x) for x in self.size],
-                "offset": [float(x) for x in self.offset], "floor_z": float(self.floor_z)}
+        d: dict = {"marker": self.marker, "floor_z": float(self.floor_z)}
+        if self.size is not None:
+            d.update(size=[float(x) for x in self.size], offset=[float(x) for x in self.offset])
+            if self.name != "table":
+                d["name"] = self.name
+        if self.others:
+            d["boxes"] = [{"name": b.name, "size": [float(x) for x in b.size], "offset": [float(x) for x in b.offset]}
+                          for b in self.others]
+        return d
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "metadata") -> "Obstacle":
+        """``{marker, size, offset, floor_z, name?, boxes?: [{name, size, offset}]}``."""
         try:
-            return cls(str(d["marker"]), np.asarray(d["size"], float), np.asarray(d["offset"], float), float(d["floor_z"]))
-        except (KeyError, TypeError, ValueError) as exc:
+            others = tuple(DemoBox(str(b["name"]), np.asarray(b["offset"], float).reshape(3),
+                                   np.asarray(b["size"], float).reshape(3)) for b in d.get("boxes") or [])
+            size = np.asarray(d["size"], float).reshape(3) if d.get("size") is not None else None
+            offset = np.asarray(d["offset"], float).reshape(3) if size is not None else None
+            marker = d["marker"]
+            return cls(None if marker is None else str(marker), size, offset, float(d["floor_z"]),
+                       str(d.get("name", "table")), others)
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise DemonstrationError(source, "obstacle", f"expected marker, size, offset, floor_z; got {d!r} ({exc})") from None
 
 
@@ -155,7 +211,10 @@ class Demonstration:
     meta: dict = field(default_factory=dict)
 
     def obstacle_origin(self) -> np.ndarray:
-        """(T, 3) positions of the obstacle marker (gaps filled)."""
+        """(T, 3) positions of the obstacle marker (gaps filled); zeros when the obstacle frame is
+        the recording's world frame (no marker)."""
+        if self.obstacle.marker is None:
+            return np.zeros((self.markers.times.size, 3))
         return self.markers.marker(self.obstacle.marker)
 
     def in_obstacle_frame(self, name: str) -> np.ndarray:
@@ -205,4 +264,4 @@ def fill_gaps(markers: MarkerData, max_gap_s: float = 0.25) -> MarkerData:
             warnings.warn(f"{markers.source}: marker '{name}': {kept} missing frame(s) in gaps longer than "
                           f"{max_gap_s} s or at the ends left as NaN", stacklevel=2)
         out[name] = arr
-    return MarkerData(t.copy(), out, markers.rate_hz, markers.source)
+    return MarkerData(t.copy(), out, markers.rate_hz, markers.source, dict(markers.other), dict(markers.other_kinds))

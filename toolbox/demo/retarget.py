@@ -5,8 +5,9 @@ Scaling (documented in docs/demonstrations.md): sagittal coordinates (x forward,
 posture; hip to floor for the demonstrator), the lateral coordinate y by the ratio of hip
 half-widths (so that feet and hands keep the robot's own stance width). Each reference is taken
 relative to the surface it touches (table top or floor), scaled, and placed on the robot's
-surface of the same name; the robot's obstacle frame is the top front edge centre of the
-scenario's table (a box named like the demonstration's obstacle surface).
+surface of the same name, measured from that box's top front edge centre (the first box's for
+the floor) in both worlds, so a scenario may place several boxes (the steps of a ladder) with
+names matching the demonstration's obstacles.
 
 Markers map to contact sites through robot.yaml's ``demonstration_markers``.
 """
@@ -20,7 +21,7 @@ from ..contacts import ContactSpec, StageSpec
 from ..errors import DemonstrationError, RobotConfigError
 from .model import ContactStage, Demonstration
 
-__all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table"]
+__all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table", "scaled_boxes"]
 
 
 @dataclass(frozen=True)
@@ -52,12 +53,36 @@ def robot_scale(demo: Demonstration, robot) -> RetargetScale:
 
 
 def scaled_table(demo: Demonstration, scale: RetargetScale, front_x: float, name: str = "table", friction: float = 0.5):
-    """The demonstration's obstacle scaled to the robot, its front face at x = ``front_x`` [m]."""
+    """The demonstration's (first) obstacle box scaled to the robot, its front face at
+    x = ``front_x`` [m], on a floor at z = 0."""
+    return _scaled(demo, scale, front_x, friction, only_first=True, first_name=name)[0]
+
+
+def scaled_boxes(demo: Demonstration, scale: RetargetScale, front_x: float, friction: float = 0.5,
+                 floor_z: float = 0.0) -> list:
+    """Every box of the demonstration scaled to the robot (names kept): the first box's front
+    face at x = ``front_x`` [m] and centred on y = 0, the others placed relative to it by the
+    same scaling, all standing on a floor at ``floor_z`` [m] as they stand on the demonstration's."""
+    return _scaled(demo, scale, front_x, friction, floor_z=floor_z)
+
+
+def _scaled(demo, scale, front_x, friction, floor_z=0.0, only_first=False, first_name=None):
     from ..environment import Box
 
-    ob = demo.obstacle
-    size = scale.apply(ob.size)
-    return Box(name, np.array([front_x + size[0] / 2, 0.0, size[2] / 2]), size, friction)
+    boxes = demo.obstacle.boxes
+    if not boxes:
+        raise DemonstrationError(demo.markers.source, "obstacles",
+                                 "the demonstration has no obstacle box to scale: give 'obstacles' (or 'obstacle') "
+                                 "in its side file")
+    anchor = boxes[0].front_top.copy()
+    anchor[2] = demo.obstacle.floor_z
+    out = []
+    for i, b in enumerate(boxes[:1] if only_first else boxes):
+        size = scale.apply(b.size)
+        d = scale.apply(b.offset - anchor)
+        out.append(Box(first_name if (i == 0 and first_name) else b.name,
+                       np.array([front_x + d[0], d[1], floor_z + d[2]]), size, friction))
+    return out
 
 
 def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment,
@@ -82,7 +107,7 @@ def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment
             if surface not in surfaces:
                 raise DemonstrationError(demo.markers.source, f"stage {st.index} contact '{part}'",
                                          f"surface '{surface}' is not one of {', '.join(surfaces)}")
-            rel = st.references[part] - np.array([0.0, 0.0, surfaces[surface][0]])
+            rel = st.references[part] - _demo_anchor(demo, surface, surfaces)
             robot_surface = environment.surface(surface)
             origin = _robot_obstacle_origin(environment, surface)
             ref = origin + scale.apply(rel)
@@ -170,11 +195,25 @@ def _base_hint(demo: Demonstration, st: ContactStage, scale: RetargetScale, envi
     return {"position": position.tolist(), "pitch": pitch}
 
 
+def _demo_anchor(demo: Demonstration, surface: str, surfaces) -> np.ndarray:
+    """Where a reference on ``surface`` is measured from, demonstration's obstacle frame: the
+    top front edge centre (x, y) of that box (of the first box for the floor; the frame's
+    origin without boxes) at the surface's height. Its counterpart in the robot's world is
+    :func:`_robot_obstacle_origin`."""
+    boxes = {b.name: b for b in demo.obstacle.boxes}
+    box = boxes.get(surface) or (demo.obstacle.boxes[0] if demo.obstacle.boxes else None)
+    xy = box.front_top[:2] if box is not None else np.zeros(2)
+    return np.array([xy[0], xy[1], surfaces[surface][0]])
+
+
 def _nearest_surface(ref, surfaces) -> str:
     return min(surfaces, key=lambda n: abs(ref[2] - surfaces[n][0]))
 
 
 def _robot_obstacle_origin(environment, surface: str) -> np.ndarray:
-    """Top front edge centre of the table in the robot's world (the floor uses the same x, y)."""
+    """Top front edge centre of the box ``surface`` in the robot's world (the floor uses the
+    first box's x, y; the world origin without boxes)."""
+    if surface == "floor" and not environment.boxes:
+        return np.array([0.0, 0.0, environment.floor_z])
     box = environment.box(surface if surface != "floor" else environment.boxes[0].name)
     return np.array([box.lower[0], box.center[1], box.upper[2]])

@@ -56,16 +56,24 @@ def suggest_events(demo: Demonstration, parts: list[str] | None = None, rest_spe
     make, end = break (none at the end of the recording)."""
     parts = parts or sorted(demo.marker_offsets)
     m = demo.markers
+    if not parts:
+        raise DemonstrationError(m.source, "marker_offsets", "no body parts to tag: give marker_offsets "
+                                                             "(body part -> marker height above a surface [m]) in the side file")
     t = m.times
-    half = max(1, int(round(window_s * m.rate_hz / 2)))
+    # half-window in frames, at most what the recording holds (a recording shorter than the
+    # window uses its whole length: central differences over fewer frames)
+    half = max(1, min(int(round(window_s * m.rate_hz / 2)), (len(t) - 1) // 2))
     origin = np.nanmedian(demo.obstacle_origin(), axis=0)
     surfaces = demo.obstacle.surfaces()
     events = []
     for part in parts:
         p = m.marker(part) - origin
         v = np.full(len(t), np.inf)
-        v[half:-half] = np.linalg.norm(p[2 * half:] - p[:-2 * half], axis=1) / (t[2 * half:] - t[:-2 * half])
-        v[:half], v[-half:] = v[half], v[-half - 1]
+        if len(t) >= 2 * half + 1:
+            v[half:-half] = np.linalg.norm(p[2 * half:] - p[:-2 * half], axis=1) / (t[2 * half:] - t[:-2 * half])
+            v[:half], v[-half:] = v[half], v[-half - 1]
+        else:  # two frames: one forward difference for both
+            v[:] = np.linalg.norm(p[-1] - p[0]) / (t[-1] - t[0])
         v = np.where(np.isnan(v), np.inf, v)
         offset = demo.marker_offsets.get(part, 0.0)
         label = np.full(len(t), "", dtype=object)

@@ -22,22 +22,27 @@ def plot_marker_heights(demo, stages, path_stem, markers=None, formats=("png", "
     import matplotlib.pyplot as plt
 
     markers = markers or [m for m in demo.markers.names if m != demo.obstacle.marker]
+    t = demo.markers.times
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(9, 3.6))
         t = demo.markers.times
+        floor = float(np.nanmedian(demo.obstacle_origin()[:, 2])) + demo.obstacle.floor_z
         for name in markers:
-            ax.plot(t, demo.markers.marker(name)[:, 2], lw=1, label=name)
+            ax.plot(t, demo.markers.marker(name)[:, 2] - floor, lw=1, label=name)
         for st in stages:
             ax.axvspan(st.t_start, st.t_end, color=f"C{st.index % 2 + 7}", alpha=0.08)
             ax.text(0.5 * (st.t_start + st.t_end), 0.02, f"S{st.index}", transform=ax.get_xaxis_transform(),
                     ha="center", fontsize=8, weight="bold")
         for e in demo.events:
             ax.axvline(e.time, color="k" if e.kind == "make" else "0.6", lw=0.6, ls="-" if e.kind == "make" else ":")
-        ax.axhline(demo.obstacle.top_z - demo.obstacle.floor_z, color="saddlebrown", lw=1, ls="--", label="table top")
+        for b in demo.obstacle.boxes:
+            ax.axhline(b.top_z - demo.obstacle.floor_z, color="saddlebrown", lw=1, ls="--")
+            ax.text(t[-1], b.top_z - demo.obstacle.floor_z, f" {b.name}", color="saddlebrown", fontsize=7, va="bottom")
         ax.set_xlabel("time [s]")
         ax.set_ylabel("marker height above the floor [m]")
         ax.set_title("Demonstration: marker heights, contact tags (solid: make, dotted: break) and stages")
-        ax.legend(ncol=1, fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
+        ax.legend(ncol=1 if len(markers) <= 20 else 2, fontsize=7 if len(markers) <= 40 else 5, loc="center left",
+                  bbox_to_anchor=(1.01, 0.5))
         paths = save(fig, path_stem, formats)
         plt.close(fig)
     return paths
@@ -62,8 +67,9 @@ def plot_stage_snapshots(demo, stages, path_stem, formats=("png", "pdf")):
             t_mid = st.t_start + 0.4 * (st.t_end - st.t_start)
             i = int(np.argmin(np.abs(demo.markers.times - t_mid)))
             pts = {n: demo.markers.marker(n)[i] for n in demo.markers.names}
-            ax.add_patch(Rectangle((origin[0] + ob.offset[0] - ob.size[0] / 2, floor), ob.size[0], ob.size[2],
-                                   color="burlywood", alpha=0.7))
+            for b in ob.boxes:
+                ax.add_patch(Rectangle((origin[0] + b.offset[0] - b.size[0] / 2, origin[2] + b.offset[2] - b.size[2] / 2),
+                                       b.size[0], b.size[2], color="burlywood", alpha=0.7))
             ax.axhline(floor, color="k", lw=1)
             for a, b in SKELETON:
                 if a in pts and b in pts:
@@ -72,7 +78,12 @@ def plot_stage_snapshots(demo, stages, path_stem, formats=("png", "pdf")):
                 ax.plot(pts[n][0], pts[n][2], "o", color="red", ms=5)
             ax.set_title(f"S{st.index}: t = {t_mid:.1f} s", fontsize=8)
             ax.set_aspect("equal")
-            ax.set_xlim(origin[0] - 0.8, origin[0] + 0.9)
+            if ob.boxes:
+                ax.set_xlim(origin[0] - 0.8, origin[0] + 0.9)
+            else:  # no obstacle: centre on the demonstrator
+                xs = [p[0] for p in pts.values() if np.isfinite(p[0])]
+                cx = float(np.median(xs)) if xs else 0.0
+                ax.set_xlim(cx - 0.85, cx + 0.85)
             ax.set_ylim(floor - 0.05, floor + 1.9)
             ax.set_xlabel("x [m]")
         axes[0].set_ylabel("z [m]")
