@@ -56,6 +56,33 @@ def _open(path: Path):
         raise DemonstrationError(src, "C3D", f"cannot be read ({type(exc).__name__}: {exc})") from None
 
 
+def _leftover_bytes(path: Path, c, n_points: int, n_frames: int) -> int | None:
+    """Bytes of the file's data section beyond the ``n_frames`` frames ezc3d read (ezc3d trims
+    its header and POINT:FRAMES to what a truncated file holds, so this is checked from the file
+    size). A complete file leaves only its last block's padding (at most 512 bytes); a
+    truncated one leaves a partial frame. None when the layout cannot be computed."""
+    import struct
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+            fh.seek(max(head[0] - 1, 0) * 512)
+            pblock = fh.read(4)
+        big = len(pblock) == 4 and pblock[3] == 86  # processor 84 Intel, 85 DEC, 86 MIPS (big-endian)
+        start = (struct.unpack(">H" if big else "<H", head[16:18])[0] - 1) * 512
+        params = c["parameters"]
+        scale = float((_values(params["POINT"], "SCALE") or [-1.0])[0])
+        word = 4 if scale < 0 else 2
+        analog = c["header"].get("analogs", {})
+        n_analog = int(analog.get("size", 0) or 0)
+        a_rate, p_rate = float(analog.get("frame_rate", 0) or 0), float(c["header"]["points"]["frame_rate"] or 0)
+        per_frame = int(round(a_rate / p_rate)) if n_analog and p_rate else 0
+        frame_bytes = word * (4 * n_points + n_analog * per_frame)
+        return path.stat().st_size - start - n_frames * frame_bytes
+    except (KeyError, IndexError, ValueError, struct.error, ZeroDivisionError, TypeError):
+        return None
+
+
 def _values(group: dict, key: str) -> list:
     item = group.get(key)
     if not isinstance(item, dict):
@@ -158,6 +185,10 @@ def read_c3d(path: Path | str, up_axis: str | None = None, forward_axis: str | N
     n, T = int(data.shape[1]), int(data.shape[2])
     if T == 0:
         raise DemonstrationError(src, "C3D", "has no frames")
+    left = _leftover_bytes(path, c, n, T)
+    if left is not None and left > 512:
+        raise DemonstrationError(src, "C3D", f"truncated: {left} bytes after the last whole frame ({T} frames read); "
+                                             "the file was cut while being written or copied")
     if n == 0:
         raise DemonstrationError(src, "C3D", "has no points (POINT:USED = 0)")
     rate = float(c["header"]["points"]["frame_rate"]) or float((_values(point, "RATE") or [0])[0])

@@ -148,10 +148,12 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
     elif fmt == "bvh":
         from .bvh import read_bvh
 
-        if units is None:
-            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; "
-                          "assuming metres", stacklevel=3)
         markers = read_bvh(path, 1.0 if units is None else units, up or "y", forward)
+        if units is None:
+            z0 = np.array([p[0, 2] for p in markers.positions.values()])
+            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; assuming "
+                          f"metres (the first frame's skeleton is then {np.nanmax(z0) - np.nanmin(z0):.3g} m tall)",
+                          stacklevel=3)
     elif fmt == "motive-csv":
         from .motive_csv import read_motive_csv
 
