@@ -13,11 +13,21 @@ import numpy as np
 
 from .errors import ToolboxError, UnknownNameError
 
-__all__ = ["Surface", "Box", "Environment", "SurfaceNotFoundError"]
+__all__ = ["Surface", "Box", "Environment", "SurfaceNotFoundError", "EnvironmentConfigError", "boxes_from_config",
+           "BOX_KEYS"]
 
 
 class SurfaceNotFoundError(UnknownNameError):
     kind = "surface"
+
+
+class EnvironmentConfigError(ToolboxError):
+    """A box list in a configuration file that does not describe valid boxes: carries the file,
+    the key path (``environment.boxes[1].size``) and what was expected."""
+
+    def __init__(self, path, key: str, reason: str):
+        self.path, self.key, self.reason = path, key, reason
+        super().__init__(f"{path}: {key}: {reason}")
 
 
 @dataclass(frozen=True)
@@ -115,3 +125,75 @@ class Environment:
 
     def to_dict(self) -> dict:
         return {"floor_z": self.floor_z, "friction": self.friction, "boxes": [b.to_dict() for b in self.boxes]}
+
+
+#: keys of one entry of ``environment.boxes`` -> meaning
+BOX_KEYS = {"name": "surface name of the top face (the sides are <name>.front, ...)",
+            "center": "[x, y, z] of the box centre [m]", "size": "[depth x, width y, height z] [m]",
+            "yaw": "rotation about z [rad]; only 0 is supported (boxes are axis-aligned)",
+            "friction": "friction coefficient of its faces (default: environment.friction)"}
+
+
+def _vec3(v, path, key: str, positive: bool = False) -> np.ndarray:
+    ok = isinstance(v, (list, tuple)) and len(v) == 3 and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    arr = np.asarray(v, float) if ok else None
+    if arr is None or not np.all(np.isfinite(arr)):
+        raise EnvironmentConfigError(path, key, f"expected three numbers [m], got {v!r}")
+    if positive and np.any(arr <= 0):
+        raise EnvironmentConfigError(path, key, f"expected three positive lengths [m], got {v!r}")
+    return arr
+
+
+def boxes_from_config(items, path, key: str = "environment.boxes", default_friction: float = 0.5) -> list[Box]:
+    """Boxes from a configuration list ``[{name, center, size, yaw?, friction?}]`` [m].
+
+    Every problem raises :class:`EnvironmentConfigError` naming ``path``, the key path
+    (``environment.boxes[2].size``) and what was expected: not a list, an entry that is not a
+    mapping, a missing or unknown key ("did you mean"), a name that is empty, contains '.', is
+    ``floor`` or repeats, a centre or size that is not three numbers (sizes positive), a
+    non-zero yaw (boxes are axis-aligned throughout: surfaces, collisions, plots), a friction
+    that is not positive. Boxes whose interiors overlap are accepted with a warning naming both."""
+    import difflib
+    import warnings
+
+    if not isinstance(items, list):
+        raise EnvironmentConfigError(path, key, f"expected a list of {{{', '.join(BOX_KEYS)}}}, got {type(items).__name__}")
+    boxes: list[Box] = []
+    for i, it in enumerate(items):
+        k = f"{key}[{i}]"
+        if not isinstance(it, dict):
+            raise EnvironmentConfigError(path, k, f"expected a mapping {{name, center, size, yaw?, friction?}}, got {it!r}")
+        for extra in it:
+            if extra not in BOX_KEYS:
+                close = difflib.get_close_matches(str(extra), list(BOX_KEYS), n=1)
+                hint = f" (did you mean '{close[0]}'?)" if close else ""
+                raise EnvironmentConfigError(path, f"{k}.{extra}", f"unknown key{hint}; keys: {', '.join(BOX_KEYS)}")
+        for req in ("name", "center", "size"):
+            if req not in it:
+                raise EnvironmentConfigError(path, f"{k}.{req}", f"missing: {BOX_KEYS[req]}")
+        name = it["name"]
+        if not isinstance(name, str) or not name or "." in name or name == "floor":
+            raise EnvironmentConfigError(path, f"{k}.name", f"expected a non-empty name without '.', not 'floor'; got {name!r}")
+        if name in [b.name for b in boxes]:
+            raise EnvironmentConfigError(path, f"{k}.name", f"duplicate box name '{name}'")
+        center = _vec3(it["center"], path, f"{k}.center")
+        size = _vec3(it["size"], path, f"{k}.size", positive=True)
+        yaw = it.get("yaw", 0.0)
+        if isinstance(yaw, bool) or not isinstance(yaw, (int, float)):
+            raise EnvironmentConfigError(path, f"{k}.yaw", f"expected an angle [rad], got {yaw!r}")
+        if yaw != 0:
+            raise EnvironmentConfigError(path, f"{k}.yaw", f"rotated boxes are not supported (got {yaw} rad): surfaces, "
+                                                           "collisions and figures use axis-aligned boxes; give yaw 0 "
+                                                           "or leave it out")
+        fr = it.get("friction", default_friction)
+        if fr is None:
+            fr = default_friction
+        if isinstance(fr, bool) or not isinstance(fr, (int, float)) or not fr > 0:
+            raise EnvironmentConfigError(path, f"{k}.friction", f"expected a positive friction coefficient, got {fr!r}")
+        box = Box(name, center, size, float(fr))
+        for other in boxes:
+            if np.all(np.minimum(box.upper, other.upper) - np.maximum(box.lower, other.lower) > 1e-9):
+                warnings.warn(f"{path}: {k}: box '{name}' overlaps box '{other.name}'", stacklevel=2)
+        boxes.append(box)
+    return boxes
