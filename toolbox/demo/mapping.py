@@ -176,7 +176,8 @@ def side_file_skeleton(path: Path | str) -> tuple[str, dict[str, str], str]:
     bvh = path.suffix.lower() == ".bvh"
     lines = [f"# Side file for {path.name} (written by `climb demo map`; edit, then keep it beside the recording",
              f"# as {path.name.rsplit('.', 1)[0]}.demo.yaml). Keys: docs/demonstrations.md.",
-             f"# Marker mapping suggested from the {conv} convention: toolbox body part -> label in the file."]
+             f"# Marker mapping suggested from the {conv} convention: toolbox body part -> label in the file."
+             if mapping else "# No known marker convention matched: map toolbox body parts to labels by hand."]
     if missing:
         lines.append(f"# Not found (map by hand if the file has them): {', '.join(missing)}")
     lines.append(yaml.safe_dump({"markers": mapping or {}}, sort_keys=False).rstrip())
