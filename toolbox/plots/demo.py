@@ -61,7 +61,8 @@ def plot_stage_snapshots(demo, stages, path_stem, formats=("png", "pdf")):
     floor = origin[2] + demo.obstacle.floor_z
     ob = demo.obstacle
     with plt.rc_context(STYLE):
-        fig, axes = plt.subplots(1, len(stages), figsize=(2.0 * len(stages), 3.0), sharey=True)
+        top = max(1.9, float(np.nanmax([np.nanmax(p[:, 2]) for p in demo.markers.positions.values()])) - floor + 0.1)
+        fig, axes = plt.subplots(1, len(stages), figsize=(2.0 * len(stages), 3.0 * top / 1.9), sharey=True)
         axes = np.atleast_1d(axes)
         for ax, st in zip(axes, stages):
             t_mid = st.t_start + 0.4 * (st.t_end - st.t_start)
@@ -79,12 +80,13 @@ def plot_stage_snapshots(demo, stages, path_stem, formats=("png", "pdf")):
             ax.set_title(f"S{st.index}: t = {t_mid:.1f} s", fontsize=8)
             ax.set_aspect("equal")
             if ob.boxes:
-                ax.set_xlim(origin[0] - 0.8, origin[0] + 0.9)
+                front = origin[0] + ob.boxes[0].front_top[0]
+                ax.set_xlim(front - 0.8, front + 0.9)
             else:  # no obstacle: centre on the demonstrator
                 xs = [p[0] for p in pts.values() if np.isfinite(p[0])]
                 cx = float(np.median(xs)) if xs else 0.0
                 ax.set_xlim(cx - 0.85, cx + 0.85)
-            ax.set_ylim(floor - 0.05, floor + 1.9)
+            ax.set_ylim(floor - 0.05, floor + top)
             ax.set_xlabel("x [m]")
         axes[0].set_ylabel("z [m]")
         fig.suptitle("Demonstration stages (red: contacts of the stage)")
