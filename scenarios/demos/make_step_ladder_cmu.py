@@ -57,7 +57,8 @@ def _rests(p: np.ndarray, t: np.ndarray, speed: float, min_s: float, half: int =
 
 def measure_ladder(markers) -> tuple[float, list[dict], list[dict]]:
     """(toe height above the floor [m], step boxes, hold boxes) from the rests of feet and hands:
-    a foot resting above the floor level stands on a step (one per height level, 0.1 m apart);
+    a foot resting above the floor level stands on a step (one per height level, 0.1 m apart;
+    every step spans the feet's lateral range on all steps, plus 0.15 m each side);
     a hand resting grips a hold (one per hand and height level)."""
     t = markers.times
     feet = []
@@ -75,10 +76,11 @@ def measure_ladder(markers) -> tuple[float, list[dict], list[dict]]:
         else:
             levels.append([f])
     steps = []
+    on_steps = np.array([f for lv in levels for f in lv])
+    y0, y1 = float(on_steps[:, 1].min()) - 0.15, float(on_steps[:, 1].max()) + 0.15  # every step: the feet's span
     for k, lv in enumerate(levels, 1):
         lv = np.array(lv)
         top = float(np.median(lv[:, 2])) - toe
-        y0, y1 = float(lv[:, 1].min()) - 0.15, float(lv[:, 1].max()) + 0.15
         steps.append({"name": f"step{k}", "center": [round(float(np.median(lv[:, 0])), 3), round(0.5 * (y0 + y1), 3),
                                                       round(top - STEP_THICKNESS / 2, 3)],
                       "size": [STEP_DEPTH, round(y1 - y0, 3), STEP_THICKNESS]})

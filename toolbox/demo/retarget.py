@@ -189,7 +189,9 @@ def _base_hint(demo: Demonstration, st: ContactStage, scale: RetargetScale, envi
     pitch = float(np.arctan2(trunk[0], trunk[2]))
     box = environment.boxes[0]
     top = np.array([box.lower[0], box.center[1], box.upper[2]])
-    position = top + scale.apply(hip)
+    demo_boxes = demo.obstacle.boxes
+    anchor = demo_boxes[0].front_top if demo_boxes else np.zeros(3)  # the table's: the obstacle frame origin
+    position = top + scale.apply(hip - anchor)
     if not np.all(np.isfinite(position)):
         return None
     return {"position": position.tolist(), "pitch": pitch}
