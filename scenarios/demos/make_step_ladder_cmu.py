@@ -41,7 +41,9 @@ MARKERS = {
 TAGGING = {"rest_speed": 0.25, "height_tol": 0.04, "min_rest_s": 0.25, "window_s": 0.2, "bridge_s": 0.2,
            "parts": ["l_ankle", "r_ankle", "l_wrist", "r_wrist"]}
 HAND_OFFSET = 0.04  # wrist joint above the top of the rail it grips [m] (assumed)
-STEP_DEPTH, STEP_THICKNESS, HOLD_SIZE = 0.14, 0.03, 0.12  # [m]
+# [m]: a step ladder's treads are about 0.14 m deep; a hold is sized so that COMAN's palm
+# (0.08 x 0.06 m) fits on it once scaled (x 0.59), with the planner's 0.01 m margin
+STEP_DEPTH, STEP_THICKNESS, HOLD_SIZE = 0.14, 0.03, 0.2
 ATTRIBUTION = ("CMU Graphics Lab Motion Capture Database, subject 01, trial 03 'climb step ladder, hang on bar' "
                "(mocap.cs.cmu.edu; the database was created with funding from NSF EIA-0196217); BVH conversion "
                "from the assimp repository, test/models/BVH/01_03.bvh. Excerpt: the first climb.")
@@ -59,7 +61,7 @@ def measure_ladder(markers) -> tuple[float, list[dict], list[dict]]:
     """(toe height above the floor [m], step boxes, hold boxes) from the rests of feet and hands:
     a foot resting above the floor level stands on a step (one per height level, 0.1 m apart;
     every step spans the feet's lateral range on all steps, plus 0.15 m each side);
-    a hand resting grips a hold (one per hand and height level)."""
+    a hand resting grips a hold (one per hand and height level, at the median of its rests)."""
     t = markers.times
     feet = []
     for part in ("l_ankle", "r_ankle"):
@@ -87,11 +89,15 @@ def measure_ladder(markers) -> tuple[float, list[dict], list[dict]]:
     holds = []
     for part, side in (("r_wrist", "r"), ("l_wrist", "l")):
         p = markers.positions[part]
-        found: list[np.ndarray] = []
+        clusters: list[list[np.ndarray]] = []
         for a, b in _rests(p, t, TAGGING["rest_speed"], 0.25):
             h = np.median(p[a:b + 1], axis=0)
-            if not any(abs(h[2] - g[2]) < 0.08 for g in found):
-                found.append(h)
+            near = [c for c in clusters if abs(h[2] - np.median([g[2] for g in c])) < 0.08]
+            if near:
+                near[0].append(h)
+            else:
+                clusters.append([h])
+        found = [np.median(np.array(c), axis=0) for c in clusters]
         for k, h in enumerate(sorted(found, key=lambda h: h[2]), 1):
             holds.append({"name": f"{side}_hold{k}", "center": [round(float(h[0]), 3), round(float(h[1]), 3),
                                                                 round(float(h[2]) - HAND_OFFSET - STEP_THICKNESS / 2, 3)],

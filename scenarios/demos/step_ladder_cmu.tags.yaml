@@ -3,7 +3,7 @@ events:
   part: l_ankle
   kind: make
   surface: floor
-- time: 0.25
+- time: 0.16666666666666666
   part: r_wrist
   kind: make
   surface: r_hold1
@@ -23,10 +23,6 @@ events:
   part: r_wrist
   kind: break
   surface: r_hold1
-- time: 1.5
-  part: l_wrist
-  kind: break
-  surface: l_hold1
 - time: 1.95
   part: l_ankle
   kind: make
@@ -35,14 +31,14 @@ events:
   part: r_ankle
   kind: break
   surface: step1
-- time: 2.2333333333333334
+- time: 2.1666666666666665
+  part: l_wrist
+  kind: break
+  surface: l_hold1
+- time: 2.4
   part: r_wrist
   kind: make
   surface: r_hold2
-- time: 2.7333333333333334
-  part: l_wrist
-  kind: make
-  surface: l_hold2
 - time: 2.8
   part: r_ankle
   kind: make
@@ -51,31 +47,11 @@ events:
   part: l_ankle
   kind: break
   surface: step2
-- time: 3.1333333333333333
+- time: 3.3
   part: l_wrist
-  kind: break
+  kind: make
   surface: l_hold2
-- time: 3.2
-  part: r_wrist
-  kind: break
-  surface: r_hold2
 - time: 3.466666666666667
   part: l_ankle
   kind: make
   surface: step3
-- time: 3.85
-  part: r_wrist
-  kind: make
-  surface: r_hold2
-- time: 4.033333333333333
-  part: l_wrist
-  kind: make
-  surface: l_hold2
-- time: 4.266666666666667
-  part: r_wrist
-  kind: break
-  surface: r_hold2
-- time: 4.283333333333333
-  part: l_wrist
-  kind: break
-  surface: l_hold2
