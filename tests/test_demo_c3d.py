@@ -194,3 +194,14 @@ def test_import_speed_40s_120hz(tmp_path):
     elapsed = time.perf_counter() - t0
     assert demo.markers.times.size == T and len(demo.markers.names) == n
     assert elapsed < 2.0, f"import took {elapsed:.2f} s"
+
+
+def test_docs_table_is_current():
+    """docs/demonstrations.md's table of the shared files has the numbers these tests measure."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "demonstrations.md").read_text()
+    for name, (n_points, n_frames, rate, first) in README.items():
+        row = next((ln for ln in text.splitlines() if ln.startswith(f"| `{name}` |")), None)
+        assert row is not None, name
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert cells[1].split()[0] == str(n_points) and cells[3] == str(n_frames), row
+        assert cells[4] == f"{rate:g} Hz" and cells[5] == f"{first / rate:g} s", row
