@@ -114,3 +114,35 @@ def test_retargeted_to_coman_on_the_scaled_ladder(ladder, robot):
             assert abs(u) <= surf.half_extent[0] + 0.02 and abs(v) <= surf.half_extent[1] + 0.02, (spec.index, c.site)
         hint = spec.meta["base_hint"]["position"]
         assert 0.0 < hint[0] < 0.6 and 0.4 < hint[2] < 1.1, (spec.index, hint)  # the pelvis near the ladder
+
+
+def test_treads_deepened_for_the_robot_sole(ladder, robot):
+    """Scaled by leg length the ladder's treads are 0.083 m deep, less than COMAN's 0.2 m sole;
+    min_depth deepens them and stretches the layout so that nothing overlaps that did not."""
+    from toolbox.demo.retarget import retarget, robot_scale, scaled_boxes
+    from toolbox.environment import Environment
+    from toolbox.errors import DemonstrationError
+
+    scale = robot_scale(ladder, robot)
+    plain = {b.name: b for b in scaled_boxes(ladder, scale, 0.25)}
+    assert plain["step1"].size[0] == pytest.approx(0.14 * scale.sagittal) and plain["step1"].size[0] < 0.2
+    deep = {b.name: b for b in scaled_boxes(ladder, scale, 0.25, min_depth={"step1": 0.26, "step2": 0.26,
+                                                                             "step3": 0.26})}
+    steps = [deep[f"step{k}"] for k in (1, 2, 3)]
+    assert [b.size[0] for b in steps] == pytest.approx([0.26] * 3)
+    assert steps[0].lower[0] == pytest.approx(0.25)
+    for a, b in zip(steps, steps[1:]):  # the original gaps (or overlaps) between treads are kept
+        gap = b.lower[0] - a.upper[0]
+        assert gap == pytest.approx(plain[b.name].lower[0] - plain[a.name].upper[0], abs=1e-9)
+    for k in (1, 2, 3):  # heights and widths unchanged
+        assert deep[f"step{k}"].upper[2] == pytest.approx(plain[f"step{k}"].upper[2])
+    holds = sorted(n for n in deep if "hold" in n)
+    assert all(deep[n].center[0] > plain[n].center[0] for n in holds)  # moved forward with the treads
+    assert all(np.allclose(deep[n].size, plain[n].size) for n in holds)
+    env = Environment(0.0, 0.8, list(deep.values()))
+    for spec in retarget(ladder, extract_stages(ladder), robot, env):
+        for c in spec.contacts:
+            u, v, h = env.surface(c.surface).local(c.reference)
+            assert abs(h) < 0.02 and abs(u) <= env.surface(c.surface).half_extent[0] + 0.02, (spec.index, c.site)
+    with pytest.raises(DemonstrationError, match=r"min_depth.stepp1: no box named 'stepp1'; boxes: step1"):
+        scaled_boxes(ladder, scale, 0.25, min_depth={"stepp1": 0.26})

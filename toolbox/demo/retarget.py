@@ -59,11 +59,53 @@ def scaled_table(demo: Demonstration, scale: RetargetScale, front_x: float, name
 
 
 def scaled_boxes(demo: Demonstration, scale: RetargetScale, front_x: float, friction: float = 0.5,
-                 floor_z: float = 0.0) -> list:
+                 floor_z: float = 0.0, min_depth: dict[str, float] | None = None) -> list:
     """Every box of the demonstration scaled to the robot (names kept): the first box's front
     face at x = ``front_x`` [m] and centred on y = 0, the others placed relative to it by the
-    same scaling, all standing on a floor at ``floor_z`` [m] as they stand on the demonstration's."""
-    return _scaled(demo, scale, front_x, friction, floor_z=floor_z)
+    same scaling, all standing on a floor at ``floor_z`` [m] as they stand on the demonstration's.
+
+    ``min_depth`` {box name: depth [m]} deepens those boxes (treads a robot's sole must fit on:
+    a human's ladder steps scale to treads shorter than COMAN's 0.2 m sole) to at least that
+    depth, keeping their front faces where the layout puts them; the layout is stretched along
+    x so that they do not overlap: the fronts of the deepened boxes move forward by the
+    deepening of the boxes before them, any other box by the same stretch interpolated
+    linearly between those fronts (beyond the last one: that front's shift)."""
+    boxes = _scaled(demo, scale, front_x, friction, floor_z=floor_z)
+    if not min_depth:
+        return boxes
+    from ..environment import Box
+
+    names = [b.name for b in boxes]
+    for name, depth in min_depth.items():
+        if name not in names:
+            raise DemonstrationError(demo.markers.source, f"min_depth.{name}",
+                                     f"no box named '{name}'; boxes: {', '.join(names)}")
+        if not float(depth) > 0:
+            raise DemonstrationError(demo.markers.source, f"min_depth.{name}", f"expected a depth [m] > 0, got {depth!r}")
+    treads = sorted((b for b in boxes if b.name in min_depth), key=lambda b: b.lower[0])
+    knots_s, knots_r, grow = [], [], 0.0
+    for b in treads:
+        knots_s.append(float(b.lower[0]))
+        knots_r.append(float(b.lower[0]) + grow)
+        grow += max(0.0, float(min_depth[b.name]) - float(b.size[0]))
+
+    def stretch(x: float) -> float:
+        if x <= knots_s[0]:
+            return x
+        if x >= knots_s[-1]:
+            return x + knots_r[-1] - knots_s[-1]
+        return float(np.interp(x, knots_s, knots_r))
+
+    out = []
+    for b in boxes:
+        if b.name in min_depth:
+            depth = max(float(b.size[0]), float(min_depth[b.name]))
+            front = knots_r[knots_s.index(float(b.lower[0]))]
+            out.append(Box(b.name, [front + depth / 2, b.center[1], b.center[2]], [depth, b.size[1], b.size[2]],
+                           b.friction))
+        else:
+            out.append(Box(b.name, [stretch(float(b.center[0])), b.center[1], b.center[2]], b.size, b.friction))
+    return out
 
 
 def _scaled(demo, scale, front_x, friction, floor_z=0.0, only_first=False, first_name=None):
