@@ -156,3 +156,15 @@ def test_units_warning_without_side_file(tmp_path):
                                          r"\(the first frame's skeleton is then 20 m tall\)"):
         demo = load_demonstration(_tiny(tmp_path))
     assert demo.markers.names == ["Hips", "Knee", "Knee_End"] and demo.obstacle.boxes == []
+
+
+def test_cmu_units_inferred_without_side_file(tmp_path):
+    shutil = __import__("shutil")
+    cmu = _cmu()
+    shutil.copy(cmu, tmp_path / "cmu.bvh")  # no side file beside the copy
+    from toolbox.demo.io import load_demonstration
+
+    with pytest.warns(UserWarning, match=r"cmu.bvh: .*the joint names are the CMU skeleton's: assuming CMU's "
+                                         r"0.0254 / 0.45 m per unit"):
+        demo = load_demonstration(tmp_path / "cmu.bvh")
+    assert demo.markers.positions["Hips"][0, 2] == pytest.approx(1.005, abs=0.002)  # metres, Y up

@@ -50,7 +50,8 @@ def test_suggest_on_real_files():
     assert conv == "CMU / BVH joints" and len(m) == len(TOOLBOX_MARKERS)
     assert m["l_knee"] == "LeftLeg" and m["r_wrist"] == "RightHand" and m["l_elbow"] == "LeftForeArm"
     side = yaml.safe_load(text)
-    assert side["markers"] == m and side["up_axis"] == "y" and side["units"] == 1.0
+    assert side["markers"] == m and side["up_axis"] == "y"
+    assert side["units"] == pytest.approx(0.0254 / 0.45)  # the CMU skeleton's joint names
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         _, m, conv = side_file_skeleton(qtm)

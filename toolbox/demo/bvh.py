@@ -42,7 +42,17 @@ from ..errors import DemonstrationError
 from .axes import axes_matrix, to_toolbox
 from .model import MarkerData
 
-__all__ = ["BVHJoint", "BVHMotion", "parse_bvh", "bvh_positions", "read_bvh", "write_bvh"]
+__all__ = ["BVHJoint", "BVHMotion", "parse_bvh", "bvh_positions", "read_bvh", "write_bvh", "CMU_UNITS",
+           "looks_like_cmu"]
+
+#: metres per unit of the CMU database's BVH conversions (0.45 units per inch)
+CMU_UNITS = 0.0254 / 0.45
+_CMU_JOINTS = {"LHipJoint", "RHipJoint", "LowerBack", "Neck1", "LFingers", "RFingers"}
+
+
+def looks_like_cmu(names) -> bool:
+    """True for the CMU skeleton's joint names (LHipJoint, LowerBack, Neck1, LFingers, ...)."""
+    return _CMU_JOINTS <= set(names)
 
 _CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
 

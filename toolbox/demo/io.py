@@ -148,7 +148,15 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
     elif fmt == "bvh":
         from .bvh import read_bvh
 
-        markers = read_bvh(path, 1.0 if units is None else units, up or "y", forward)
+        from .bvh import CMU_UNITS, looks_like_cmu, parse_bvh
+
+        if units is None and looks_like_cmu(parse_bvh(path).names):
+            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; the joint "
+                          f"names are the CMU skeleton's: assuming CMU's 0.0254 / 0.45 m per unit", stacklevel=3)
+            units = CMU_UNITS
+            markers = read_bvh(path, units, up or "y", forward)
+        else:
+            markers = read_bvh(path, 1.0 if units is None else units, up or "y", forward)
         if units is None:
             z0 = np.array([p[0, 2] for p in markers.positions.values()])
             warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; assuming "

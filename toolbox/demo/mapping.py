@@ -183,9 +183,13 @@ def side_file_skeleton(path: Path | str) -> tuple[str, dict[str, str], str]:
     lines.append(yaml.safe_dump({"markers": mapping or {}}, sort_keys=False).rstrip())
     lines.append(f"# Labels in the file: {', '.join(labels[:60])}{' ...' if len(labels) > 60 else ''}")
     if bvh:
+        from .bvh import CMU_UNITS, looks_like_cmu
+
+        cmu = looks_like_cmu(labels)
         lines += ["# BVH files state neither units nor axes: metres per file unit (or mm, cm, m, in) and the",
                   "# file's up and forward (climbing direction) axes.",
-                  "units: 1.0", "up_axis: y", "forward_axis: z"]
+                  f"units: {CMU_UNITS:.9f}   # the CMU skeleton's joints: CMU's 0.45 units per inch" if cmu
+                  else "units: 1.0", "up_axis: y", "forward_axis: z"]
     else:
         lines += ["# Axes and units are read from the file; uncomment to override.",
                   "# units: mm", "# up_axis: z", "# forward_axis: x"]
