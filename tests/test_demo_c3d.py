@@ -85,6 +85,11 @@ def test_optotrak_per_point_units_and_missing_up_axis():
     assert len(m.names) == 52  # 54 points, Marker_52 and Marker_53 never visible
     assert any("no POINT:Y_SCREEN); assuming +Z" in s for s in msgs)
     assert 0.05 < np.nanmax(np.abs(m.positions["Marker_1"])) < 2.0  # millimetres became metres
+    # its origin is not on the floor: without a side file the floor is estimated, with a warning
+    demo, msgs = _quiet(load_demonstration, C3D / "ezc3d_optotrak.c3d")
+    low = np.nanpercentile(np.concatenate([p[:, 2] for p in m.positions.values()]), 1)
+    assert demo.obstacle.floor_z == pytest.approx(low) and low < -0.5
+    assert any(f"the floor is taken at z = {low:.3f} m" in s for s in msgs)
 
 
 def test_unit_strings():

@@ -217,7 +217,16 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
         offsets = side.get("marker_offsets") or {}
         if not isinstance(offsets, dict):
             raise DemonstrationError(src, "marker_offsets", f"expected {{body part: height [m]}}, got {offsets!r}")
-        demo = Demonstration(markers, _obstacles(side, src), tags_events,
+        obstacle = _obstacles(side, src)
+        if not any(k in side for k in ("obstacle", "obstacles", "floor_z")):
+            z = np.concatenate([p[:, 2] for p in markers.positions.values()])
+            low = float(np.nanpercentile(z, 1))
+            if low < -0.05:  # the recording's origin is not on the floor
+                obstacle = Obstacle(None, None, None, low)
+                warnings.warn(f"{path}: no floor_z given and markers reach {low:.3f} m below the recording's origin; "
+                              f"the floor is taken at z = {low:.3f} m (the lowest 1% of marker heights). "
+                              "Set floor_z (and up_axis) in the side file", stacklevel=2)
+        demo = Demonstration(markers, obstacle, tags_events,
                              {k: float(v) for k, v in offsets.items()},
                              _number(side, "subject_height", 1.75, src), _number(side, "leg_length", 0.0, src),
                              meta={k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
