@@ -2,7 +2,7 @@
 ladder against the README's numbers and an independent forward kinematics (scipy), bad files."""
 from __future__ import annotations
 
-import warnings
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -159,7 +159,6 @@ def test_units_warning_without_side_file(tmp_path):
 
 
 def test_cmu_units_inferred_without_side_file(tmp_path):
-    shutil = __import__("shutil")
     cmu = _cmu()
     shutil.copy(cmu, tmp_path / "cmu.bvh")  # no side file beside the copy
     from toolbox.demo.io import load_demonstration

@@ -198,7 +198,9 @@ def read_c3d(path: Path | str, up_axis: str | None = None, forward_axis: str | N
     labels = _unique(raw, src)
     scales = np.full(n, length_scale(units, src, "units")) if units is not None else _unit_scales(point, n, src)
     up, forward = _up_forward(point, src, up_axis, forward_axis)
-    R = axes_matrix(up, forward, src)
+    keys = ("up_axis" if up_axis is not None else "POINT:Y_SCREEN",
+            "forward_axis" if forward_axis is not None else "POINT:X_SCREEN")
+    R = axes_matrix(up, forward, src, keys)
     resid = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float).reshape(n, T) if \
         "meta_points" in c["data"] else np.zeros((n, T))
     other_labels = {}
