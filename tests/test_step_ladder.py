@@ -145,3 +145,13 @@ def test_treads_deepened_for_the_robot_sole(ladder, robot):
             assert abs(h) < 0.02 and abs(u) <= env.surface(c.surface).half_extent[0] + 0.02, (spec.index, c.site)
     with pytest.raises(DemonstrationError, match=r"min_depth.stepp1: no box named 'stepp1'; boxes: step1"):
         scaled_boxes(ladder, scale, 0.25, min_depth={"stepp1": 0.26})
+
+
+def test_mcap_keeps_the_ladder_and_the_attribution(ladder, tmp_path):
+    from toolbox.demo.mcap_log import read_demo_mcap, write_demo_mcap
+
+    write_demo_mcap(ladder, tmp_path / "l.mcap", extract_stages(ladder))
+    back = read_demo_mcap(tmp_path / "l.mcap")
+    assert back.obstacle.to_dict() == ladder.obstacle.to_dict() and back.obstacle.marker is None
+    assert [s.contacts for s in extract_stages(back)] == [s.contacts for s in extract_stages(ladder)]
+    assert "mocap.cs.cmu.edu" in back.meta["attribution"]
