@@ -15,6 +15,10 @@ What the reader takes from the file itself:
 - **missing samples**: a residual < 0 (ezc3d gives NaN) is NaN.
 - **never-visible markers** are dropped with a warning (unless listed in ``keep``: then it is an
   error, since the mapping needs them).
+- **broken files**: empty, shorter than a header, a wrong magic byte, unreadable by ezc3d, or
+  truncated (more than one 512-byte block left after the last whole frame: ezc3d trims its own
+  header to what it could read, so this is checked from the file size) raise
+  :class:`DemonstrationError`.
 - **up axis**: ``POINT:Y_SCREEN`` names the axis drawn vertically (its letter is used, not its
   sign: Qualisys writes ``-Z`` for a Z-up lab), with ``POINT:X_SCREEN`` as the forward axis when it
   is perpendicular to it; without Y_SCREEN, Z up is assumed with a warning. ``up_axis`` /
