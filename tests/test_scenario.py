@@ -64,3 +64,28 @@ def test_cli_validate(tmp_path, capsys):
     assert main(["validate", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "s.yaml:1: environment.tabel: unknown key (did you mean 'environment.table'?)" in err
+
+
+def test_environment_boxes_and_their_errors(tmp_path):
+    """environment.boxes replaces the table with any number of boxes; a bad entry names the file,
+    the key and what was expected."""
+    body = f"""name: two_boxes
+robot: {REPO / 'robots' / 'coman'}
+environment:
+  boxes:
+    - {{name: step, center: [0.4, 0.0, 0.05], size: [0.3, 0.8, 0.1]}}
+    - {{name: table, center: [0.8, 0.0, 0.15], size: [0.4, 0.8, 0.3], friction: 0.7}}
+stages:
+  - name: stand
+    contacts:
+      - {{site: l_foot, surface: floor, reference: [0.0, 0.08, 0.0]}}
+      - {{site: r_foot, surface: step, reference: null}}
+"""
+    f = tmp_path / "two.yaml"
+    f.write_text(body)
+    sc = load_scenario(f)
+    assert [b.name for b in sc.environment.boxes] == ["step", "table"]
+    assert sc.environment.box("table").friction == 0.7 and "step.front" in sc.environment.surfaces()
+    f.write_text(body.replace("size: [0.3, 0.8, 0.1]", "size: [0.3, -0.8, 0.1]"))
+    with pytest.raises(ScenarioError, match=r"two.yaml.*environment.boxes\[0\].size"):
+        load_scenario(f)

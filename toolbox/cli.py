@@ -250,8 +250,8 @@ def _cmd_validate(args) -> int:
     from .scenario import load_scenario
 
     sc = load_scenario(args.scenario)
-    print(f"{sc.path}: valid; robot {sc.robot.name}, {len(sc.stages)} stages, "
-          f"table {np.round(sc.environment.box('table').size, 3).tolist()} m, solver {sc.options.solver}")
+    boxes = ", ".join(f"{b.name} {np.round(b.size, 3).tolist()} m" for b in sc.environment.boxes) or "no boxes"
+    print(f"{sc.path}: valid; robot {sc.robot.name}, {len(sc.stages)} stages, {boxes}, solver {sc.options.solver}")
     for st in sc.stages:
         print(f"  {st.name}: " + ", ".join(f"{c.site}@{c.surface}" for c in st.contacts))
     return 0

@@ -36,7 +36,9 @@ SCHEMA: dict[str, Any] = {
     "demonstration": {
         "file": ((str, type(None)), None, "MCAP / Motive CSV / C3D recording"),
         "events": ((str, type(None)), None, "tags YAML overriding the recording's tags"),
-        "meta": ((str, type(None)), None, "side file for CSV/C3D (default <name>.demo.yaml)"),
+        "meta": ((str, type(None)), None, "side file for CSV/C3D/BVH (default <name>.demo.yaml)"),
+        "side": ((dict, type(None)), None, "side-file keys overriding the recording's side file (markers, up_axis, "
+                                          "forward_axis, units, obstacles, ...; docs/demonstrations.md)"),
     },
     "stages": ((list, type(None)), None, "explicit stages instead of a demonstration: "
                                          "[{name, contacts: [{site, surface, reference: [x, y, z] | null}]}]"),
@@ -51,6 +53,9 @@ SCHEMA: dict[str, Any] = {
             "width": (_NUM + (str,), "scaled", "width along y [m] or 'scaled' (without a demonstration 0.8 m)"),
             "friction": (_NUM + (type(None),), None, "friction of the table (default: environment.friction)"),
         },
+        "boxes": ((list, dict, type(None)), None, "several obstacles instead of the table: [{name, center, size, "
+                                                  "friction?}] [m], or {scaled: {front_x, min_depth}} (the "
+                                                  "demonstration's boxes scaled); replaces table"),
     },
     "planner": planner_schema(),  # generated from PlannerOptions (toolbox.plan.options)
     "outputs": {
@@ -194,7 +199,9 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
 
         try:
             demo = load_demonstration(base / dcfg["file"], meta=base / dcfg["meta"] if dcfg["meta"] else None,
-                                      events=base / dcfg["events"] if dcfg["events"] else None)
+                                      events=base / dcfg["events"] if dcfg["events"] else None,
+                                      overrides=dcfg["side"],
+                                      require_side=Path(dcfg["file"]).suffix.lower() != ".mcap")
         except DemonstrationError as exc:
             raise ScenarioError(path, "demonstration.file", str(exc)) from None
         scale = robot_scale(demo, robot)
@@ -214,9 +221,34 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     fr = float(env_cfg["friction"])
     if fr <= 0:
         raise ScenarioError(path, "environment.friction", f"expected a positive friction coefficient, got {fr}")
-    box = Box("table", [float(t["front_x"]) + size[0] / 2, 0.0, float(env_cfg["floor_z"]) + size[2] / 2], size,
-              float(t["friction"]) if t["friction"] is not None else fr)
-    env = Environment(float(env_cfg["floor_z"]), fr, [box])
+    bcfg = env_cfg["boxes"]
+    if isinstance(bcfg, list):
+        from .environment import EnvironmentConfigError, boxes_from_config
+
+        try:
+            boxes = boxes_from_config(bcfg, path, "environment.boxes", fr)
+        except EnvironmentConfigError as exc:
+            raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key) or lines.get("environment.boxes")) from None
+    elif isinstance(bcfg, dict):
+        extra = set(bcfg) - {"scaled"}
+        if extra or not isinstance(bcfg.get("scaled") or {}, dict):
+            raise ScenarioError(path, "environment.boxes", "expected a list of boxes or {scaled: {front_x, min_depth}}",
+                                lines.get("environment.boxes"))
+        if demo is None:
+            raise ScenarioError(path, "environment.boxes.scaled", "needs a demonstration (demonstration.file)",
+                                lines.get("environment.boxes"))
+        from .demo.retarget import scaled_boxes
+
+        sc = bcfg.get("scaled") or {}
+        try:
+            boxes = scaled_boxes(demo, scale, float(sc.get("front_x", t["front_x"])), fr, float(env_cfg["floor_z"]),
+                                 sc.get("min_depth"))
+        except DemonstrationError as exc:
+            raise ScenarioError(path, "environment.boxes.scaled", str(exc)) from None
+    else:
+        boxes = [Box("table", [float(t["front_x"]) + size[0] / 2, 0.0, float(env_cfg["floor_z"]) + size[2] / 2], size,
+                     float(t["friction"]) if t["friction"] is not None else fr)]
+    env = Environment(float(env_cfg["floor_z"]), fr, boxes)
     if demo is not None:
         stages = retarget(demo, extract_stages(demo), robot, env)
     else:

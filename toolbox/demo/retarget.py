@@ -41,7 +41,7 @@ def robot_scale(demo: Demonstration, robot) -> RetargetScale:
     q = pin.neutral(robot.model)
     pin.framesForwardKinematics(robot.model, data, q)
     site = robot.contact_sites[next(s for s in robot.contact_sites if robot.contact_sites[s].kind == "surface"
-                                    and "leg" in robot.contact_sites[s].chain)]
+                                    and robot.group_of_site(s) == "leg")]
     hip = data.oMf[robot.frame_id(site.support_mass)].translation
     sole = data.oMf[robot.frame_id(site.frame)].translation
     robot_leg = float(hip[2] - sole[2])

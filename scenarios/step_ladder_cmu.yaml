@@ -1,18 +1,13 @@
-# DRAFT of scenarios/step_ladder_cmu.yaml (issue 14): the real CMU step-ladder climb retargeted to
-# COMAN. It needs scenario.py to accept `environment.boxes` and `demonstration.side` (see the
-# issue-14 report); until then `climb validate` rejects it, which is why it lives here and not
-# in scenarios/ (tests/test_scenario.py validates every scenarios/*.yaml). Paths are relative
-# to this file; move it to scenarios/ and drop one `../` from each path.
-#
+# The real CMU step-ladder climb (subject 01, trial 03; BVH excerpt in demos/) retargeted to COMAN.
 # The ladder's boxes are the demonstration's (side file: three steps, four hand holds measured
 # from the rests), scaled by COMAN's leg length (s = 0.591: steps 0.16, 0.31, 0.45 m high). The
 # treads are deepened to 0.26 m: scaled, they are 0.083 m deep, shorter than COMAN's 0.2 m sole,
 # and the first stance with a foot on a step is infeasible (measured: stage1
 # Infeasible_Problem_Detected with the plain scaled ladder).
 name: step_ladder_cmu
-robot: ../../robots/coman
+robot: ../robots/coman
 demonstration:
-  file: step_ladder_cmu.bvh          # side file step_ladder_cmu.demo.yaml, tags step_ladder_cmu.tags.yaml
+  file: demos/step_ladder_cmu.bvh          # side file step_ladder_cmu.demo.yaml, tags step_ladder_cmu.tags.yaml
   # side: {markers: {l_ankle: LeftFoot, r_ankle: RightFoot}}   # overrides of side-file keys
 environment:
   floor_z: 0.0
@@ -23,4 +18,4 @@ planner:
   solver: ipopt
   transitions: true
 outputs:
-  directory: ../../out/step_ladder_cmu
+  directory: ../out/step_ladder_cmu
