@@ -16,6 +16,7 @@ import yaml
 from .contacts import ContactSpec, StageSpec
 from .environment import Box, Environment
 from .errors import ToolboxError
+from .motion.settings import MotionSettings
 from .plan.options import OptionError, PlannerOptions, options_from_config, planner_schema
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA", "schema_markdown"]
@@ -58,6 +59,7 @@ SCHEMA: dict[str, Any] = {
                                                   "demonstration's boxes scaled); replaces table"),
     },
     "planner": planner_schema(),  # generated from PlannerOptions (toolbox.plan.options)
+    "motion": planner_schema(MotionSettings),  # generated from MotionSettings (toolbox.motion.problem)
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
         "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
@@ -132,6 +134,7 @@ class Scenario:
     options: PlannerOptions
     demo: Any = None
     packaged: bool = False
+    motion: Any = None  # MotionSettings
 
     @property
     def output_dir(self) -> Path:
@@ -263,12 +266,13 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         from .plan.planner import effective_torque_limits
 
         effective_torque_limits(robot, options)
+        motion = options_from_config(cfg["motion"], MotionSettings)
     except OptionError as exc:
         given = next((k for k in (overrides or {}) if exc.key == k or exc.key.startswith(k + ".") or exc.key.startswith(k + "[")), None)
         if given is not None:  # the value came from an override (a CLI flag, a sweep point), not the file
             raise ScenarioError(path, f"{exc.key} (override {given}={overrides[given]!r})", exc.reason) from None
         raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key)) from None
-    return Scenario(path, cfg, robot, env, stages, options, demo, packaged)
+    return Scenario(path, cfg, robot, env, stages, options, demo, packaged, motion)
 
 
 def _explicit_stages(path, items, robot, env) -> list[StageSpec]:

@@ -15,7 +15,8 @@ import numpy as np
 
 from ..contacts import ContactSpec
 from ..errors import ToolboxError
-from .problem import MotionSettings, SegmentProblem, SegmentResult, _line
+from .problem import SegmentProblem, SegmentResult, _line
+from .settings import MotionSettings
 from .segments import pair_segments
 
 __all__ = ["Motion", "plan_motion", "knot_times", "stance_states"]

@@ -27,36 +27,10 @@ from ..nlp.problem import StageProblem
 from ..nlp.stage import StageStructure, bind_terms, constraint_terms
 from ..nlp.term import StageInputs
 from .segments import SegmentSpec
+from .settings import MotionSettings
 from .terms import Approach, ForceSmoothness, LiftOff, Smoothness
 
-__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem"]
-
-
-@dataclass
-class MotionSettings:
-    """Constants of the motion problems. Speeds: joint speed limit [rad/s] and base speed limit
-    [m/s] used by the time scaling; ``force_rate`` [N/s] the largest change of a contact's
-    normal force; ``max_knot_dt`` [s] the largest knot spacing after time scaling; ``swing_height``
-    [m] the lift-off and approach clearance; ``swing_tol`` [m] the tangential tolerance there."""
-
-    joint_speed: float = 0.5
-    base_speed: float = 0.1
-    force_rate: float = 150.0
-    max_knot_dt: float = 0.1
-    min_knot_dt: float = 0.02
-    swing_height: float = 0.02
-    swing_tol: float = 0.01
-    w_velocity: float = 1.0
-    w_acceleration: float = 10.0
-    w_force_rate: float = 1.0
-    w_posture: float = 0.01
-    w_force: float = 0.001
-    min_knots: int = 4
-    max_knots: int = 60
-    solver: str = "ipopt"
-    max_rounds: int = 3
-    near_rows: float = 0.05      # collision rows kept when nearer than this [m] along the guess
-    max_row_rounds: int = 4
+__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "links_per_knot"]
 
 
 @dataclass
@@ -199,7 +173,7 @@ class SegmentProblem:
         P = self.problem
         t0 = time.perf_counter()
         if self._solver is None:
-            self._solver = make_solver(P, self.settings.solver, {"ipopt.max_iter": 1500})
+            self._solver = make_solver(P, "ipopt", {"ipopt.max_iter": 1500, "ipopt.tol": 1e-6})
             self._terms = P.term_function()
         build_s = time.perf_counter() - t0
         p = self.parameters(_line(qs_guess[0], qs_guess[-1], self.n), lift_point)

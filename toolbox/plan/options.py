@@ -89,8 +89,7 @@ class PlannerOptions:
                            minimum=0.0)
 
     def __post_init__(self):
-        for f in fields(self):
-            _check(f, getattr(self, f.name))
+        check_fields(self, "planner")
         for j, v in self.torque_limits.items():
             if isinstance(v, bool) or not isinstance(v, _NUM) or not v > 0:
                 raise OptionError(f"planner.torque_limits.{j}", v, f"expected a positive torque [N m], got {v!r}")
@@ -102,9 +101,15 @@ class PlannerOptions:
                               _strategies())
 
 
-def _check(f, value) -> None:
+def check_fields(obj, section: str) -> None:
+    """Validate every field of a dataclass declared with :func:`opt` (scenario keys under ``section``)."""
+    for f in fields(obj):
+        _check(f, getattr(obj, f.name), section)
+
+
+def _check(f, value, section: str = "planner") -> None:
     m = f.metadata
-    key = f"planner.{m['key']}"
+    key = f"{section}.{m['key']}"
     types = m["types"]
     if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
         names = "/".join(dict.fromkeys("number" if t in _NUM else t.__name__ for t in types))
@@ -127,19 +132,20 @@ def _choice(key: str, value, allowed: list) -> None:
                           allowed)
 
 
-def option_fields():
-    """The option fields with their metadata, in declaration order."""
-    return [f for f in fields(PlannerOptions)]
+def option_fields(cls=None):
+    """The option fields of ``cls`` (default PlannerOptions) with their metadata, in order."""
+    return [f for f in fields(cls or PlannerOptions)]
 
 
 def _default(f):
     return f.default_factory() if f.default is MISSING else f.default
 
 
-def planner_schema() -> dict:
-    """The scenario schema's ``planner`` section: nested {key: (types, default, doc)}."""
+def planner_schema(cls=None) -> dict:
+    """The scenario schema's section of an options dataclass (default: ``planner``, from
+    PlannerOptions): nested {key: (types, default, doc)}."""
     out: dict = {}
-    for f in option_fields():
+    for f in option_fields(cls):
         m = f.metadata
         node = out
         parts = m["key"].split(".")
@@ -149,18 +155,18 @@ def planner_schema() -> dict:
     return out
 
 
-def options_from_config(planner: dict, **extra) -> PlannerOptions:
-    """PlannerOptions from a validated scenario ``planner`` mapping (nested keys)."""
+def options_from_config(planner: dict, cls=None, **extra):
+    """PlannerOptions (or ``cls``) from a validated scenario section (nested keys)."""
     values = {}
-    for f in option_fields():
+    for f in option_fields(cls):
         node = planner
         for p in f.metadata["key"].split("."):
             node = node[p]
         values[f.name] = node
     values.update(extra)
-    return PlannerOptions(**values)
+    return (cls or PlannerOptions)(**values)
 
 
-def options_to_dict(options: PlannerOptions) -> dict:
+def options_to_dict(options) -> dict:
     """{scenario key: value} (flat, e.g. ``weights.stability``), for plan.json."""
-    return {f.metadata["key"]: getattr(options, f.name) for f in option_fields()}
+    return {f.metadata["key"]: getattr(options, f.name) for f in option_fields(type(options))}

@@ -1,0 +1,48 @@
+"""The motion's options (scenario section ``motion``): one dataclass, validated on construction;
+the scenario schema and docs/scenarios.md are generated from it (like PlannerOptions)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..plan.options import check_fields, opt
+
+__all__ = ["MotionSettings"]
+
+_NUM = (int, float)
+
+
+@dataclass
+class MotionSettings:
+    """The motion's options (scenario section ``motion``), validated on construction. Speeds are
+    the time scaling's limits; the weights those of the segment NLPs' costs."""
+
+    enabled: bool = opt(True, "enabled", "plan the motion between stances (and execute it in climb run)", (bool,))
+    rate_hz: float = opt(50.0, "rate_hz", "sampling rate of plan.json's motion block [Hz] (>= 50)", _NUM, minimum=50.0)
+    joint_speed: float = opt(0.5, "joint_speed", "joint speed limit of the time scaling [rad/s]", _NUM, minimum=1e-3)
+    base_speed: float = opt(0.1, "base_speed", "base speed limit of the time scaling [m/s]", _NUM, minimum=1e-3)
+    force_rate: float = opt(150.0, "force_rate", "largest change of a contact's load [N/s]", _NUM, minimum=1e-3)
+    max_knot_dt: float = opt(0.1, "max_knot_dt", "largest knot spacing after time scaling [s]", _NUM, minimum=1e-3)
+    min_knot_dt: float = opt(0.02, "min_knot_dt", "smallest knot spacing [s]", _NUM, minimum=0.0)
+    swing_height: float = opt(0.02, "swing_height", "lift-off and approach clearance along the surface normal [m]",
+                              _NUM, minimum=0.0)
+    swing_tol: float = opt(0.01, "swing_tol", "tangential tolerance of lift-off and approach [m]", _NUM, minimum=0.0)
+    w_velocity: float = opt(1.0, "weights.velocity", "weight of joint-velocity smoothness", _NUM, minimum=0.0)
+    w_acceleration: float = opt(10.0, "weights.acceleration", "weight of joint-acceleration smoothness", _NUM,
+                                minimum=0.0)
+    w_force_rate: float = opt(1.0, "weights.force_rate", "weight of force-rate smoothness", _NUM, minimum=0.0)
+    w_posture: float = opt(0.01, "weights.posture", "weight of the posture cost (towards the straight line)", _NUM,
+                           minimum=0.0)
+    w_force: float = opt(0.001, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
+    min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
+    max_knots: int = opt(60, "max_knots", "most knots of a segment", (int,), minimum=3)
+    solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt | fatrop", (str,), ("ipopt", "fatrop"))
+    max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
+                          minimum=1)
+    near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
+                           minimum=0.0)
+    max_row_rounds: int = opt(4, "max_row_rounds", "re-solves adding collision rows found violated", (int,), minimum=1)
+
+    def __post_init__(self):
+        check_fields(self, "motion")
+
+
