@@ -10,7 +10,7 @@ import numpy as np
 from .environment import Box, Environment
 from .plan_io import posture_q
 
-__all__ = ["check_posture", "environment_from_plan"]
+__all__ = ["check_posture", "environment_from_plan", "contact_torques", "posture_feedforward"]
 
 
 def environment_from_plan(plan: dict) -> Environment:
@@ -18,6 +18,34 @@ def environment_from_plan(plan: dict) -> Environment:
     fr = float(e.get("friction", 0.5))
     return Environment(float(e.get("floor_z", 0.0)), fr,
                        [Box(b["name"], b["center"], b["size"], float(b.get("friction", fr))) for b in e.get("boxes", [])])
+
+
+def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
+    """Generalised forces tau = g(q) - sum_i J_i(q)^T f_i [N m] (length nv, base rows first) with
+    Pinocchio numerics: g from ``computeGeneralizedGravity``, J_i the translational frame Jacobian
+    (LOCAL_WORLD_ALIGNED) of point frame i, ``points`` an iterable of (frame name, world force [N]).
+
+    The joint rows ``tau[6:]`` are the feed-forward torques that hold q with those contact forces;
+    the base rows ``tau[:6]`` are the unbalanced base wrench (0 when the forces balance gravity)."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    tau = pin.computeGeneralizedGravity(model, data, q).copy()
+    for frame, force in points:
+        J = pin.getFrameJacobian(model, data, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3]
+        tau -= J.T @ np.asarray(force, float)
+    return tau
+
+
+def posture_feedforward(robot, posture: dict) -> np.ndarray:
+    """Joint feed-forward torques [N m] (``robot.joint_names`` order) of a plan.json posture from its
+    planned contact forces: the joint rows of :func:`contact_torques`."""
+    q = posture_q(robot.model, posture)
+    points = [(p["frame"], p["force"]) for c in posture["contacts"] for p in c["points"]]
+    return contact_torques(robot, q, points)[6:]
 
 
 def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:

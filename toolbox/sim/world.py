@@ -1,0 +1,227 @@
+"""The PyBullet world of a plan: floor, boxes and the robot, and a joint-torque interface.
+
+One class is used by the posture hold (:mod:`toolbox.sim.pybullet_check`) and by the motion
+execution (:mod:`toolbox.sim.execute`), so both see the same bodies, friction and time step.
+
+- DIRECT mode (headless), deterministic overlapping pairs, gravity -9.81 m/s^2 along -z.
+- Bullet combines the friction of two touching bodies by multiplying them: the robot's links get
+  friction 1 and each surface the plan's coefficient, so contacts see the planned one.
+- The URDF is loaded with ``URDF_USE_INERTIA_FROM_FILE`` (Bullet would otherwise recompute the
+  inertia tensors from the collision shapes), so its dynamics match the Pinocchio model.
+- The ~50 massless frames without geometry fixed to the links (contact points, sensors, soles) are
+  pruned from the URDF PyBullet loads (:func:`simulation_urdf`): they change nothing physical and
+  made a step ~3x dearer. (PyBullet's own ``URDF_MERGE_FIXED_LINKS`` is not used: it drops the
+  inertial origins of merged links, which moved the CoM by 1.6 cm in a measurement.) Positions of
+  pruned frames come from Pinocchio's kinematics of the simulated configuration (:meth:`World.q`).
+- PyBullet places a base by its *inertial* frame; :meth:`World.set_state` and
+  :meth:`World.base` convert to and from the root link's frame, the toolbox's convention.
+- Joint arrays are in ``robot.joint_names`` order (Pinocchio's velocity order).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..kinematics.floating_base import from_pybullet_base, to_pybullet_base
+
+__all__ = ["World", "collision_link", "surface_body", "simulation_urdf"]
+
+
+def collision_link(robot, frame: str) -> str:
+    """The link whose collision geometry touches for a contact frame (up through fixed joints)."""
+    from ..collision import collision_model
+
+    spheres, boxes = collision_model(robot)
+    with_geometry = {s.link for s in spheres} | {b.link for b in boxes}
+    node = robot._frame_link(frame)
+    while node not in with_geometry and node in robot._parent_of and robot._parent_of[node][2] == "fixed":
+        node = robot._parent_of[node][0]
+    return node
+
+
+def simulation_urdf(robot) -> Path:
+    """The robot's URDF without the links that carry no mass, no geometry and no such descendant
+    (written once per URDF content to the temporary folder; mesh file names made absolute)."""
+    import hashlib
+    import tempfile
+    import xml.etree.ElementTree as ET
+
+    text = Path(robot.urdf_path).read_text()
+    digest = hashlib.sha1((str(robot.urdf_path) + text).encode()).hexdigest()[:16]
+    out = Path(tempfile.gettempdir()) / "toolbox-sim" / f"{Path(robot.urdf_path).stem}-{digest}.urdf"
+    if out.is_file():
+        return out
+    root = ET.fromstring(text)
+    children: dict[str, list[str]] = {}
+    for j in root.findall("joint"):
+        children.setdefault(j.find("parent").get("link"), []).append(j.find("child").get("link"))
+    links = {link.get("name"): link for link in root.findall("link")}
+
+    def empty(name: str) -> bool:
+        link = links[name]
+        mass = link.find("inertial/mass")
+        own = (mass is not None and float(mass.get("value", 0)) > 0) or link.find("collision") is not None \
+            or link.find("visual") is not None
+        return not own and all(empty(c) for c in children.get(name, []))
+
+    parents = {c for cs in children.values() for c in cs}
+    drop = {n for n in links if n in parents and empty(n)}
+    for j in root.findall("joint"):
+        if j.find("child").get("link") in drop:
+            root.remove(j)
+    for n in drop:
+        root.remove(links[n])
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name and "://" not in name and not Path(name).is_absolute():
+            mesh.set("filename", str((Path(robot.urdf_path).parent / name).resolve()))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(ET.tostring(root, encoding="unicode"))
+    tmp.replace(out)
+    return out
+
+
+def surface_body(surface: str) -> str:
+    """The body name of a surface name ("table.top" -> "table", "floor" -> "floor")."""
+    return surface.split(".")[0]
+
+
+class World:
+    """A PyBullet client holding the plan's environment and the robot.
+
+    ``time_step`` [s], ``solver_iterations``: Bullet's constraint solver iterations per step.
+    Use as a context manager, or call :meth:`close`.
+    """
+
+    def __init__(self, robot, environment: dict, time_step: float, solver_iterations: int = 100):
+        import pybullet
+
+        self.pb = pybullet
+        self.robot = robot
+        self.environment = environment
+        self.time_step = float(time_step)
+        self.solver_iterations = int(solver_iterations)
+        self.cid = pybullet.connect(pybullet.DIRECT)
+        self.body_names: dict[int, str] = {}
+        self.reset()
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self.cid is not None:
+            self.pb.disconnect(self.cid)
+            self.cid = None
+
+    # ------------------------------------------------------------------ setup
+    def reset(self) -> None:
+        """Rebuild the world: floor, boxes, robot (joints at 0, default motors)."""
+        pb, cid, env = self.pb, self.cid, self.environment
+        pb.resetSimulation(physicsClientId=cid)
+        pb.setGravity(0, 0, -9.81, physicsClientId=cid)
+        pb.setTimeStep(self.time_step, physicsClientId=cid)
+        pb.setPhysicsEngineParameter(numSolverIterations=self.solver_iterations, deterministicOverlappingPairs=1,
+                                     physicsClientId=cid)
+        fr = float(env.get("friction", 0.5))
+        plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
+        self.floor = pb.createMultiBody(0, plane, basePosition=[0, 0, float(env.get("floor_z", 0.0))],
+                                        physicsClientId=cid)
+        pb.changeDynamics(self.floor, -1, lateralFriction=fr, physicsClientId=cid)
+        self.body_names = {self.floor: "floor"}
+        self.boxes = {}
+        for b in env.get("boxes", []):
+            half = [s / 2 for s in b["size"]]
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.75, 0.55, 0.35, 1],
+                                          physicsClientId=cid)
+            body = pb.createMultiBody(0, shape, visual, basePosition=b["center"], physicsClientId=cid)
+            pb.changeDynamics(body, -1, lateralFriction=float(b.get("friction", fr)), physicsClientId=cid)
+            self.body_names[body] = b["name"]
+            self.boxes[b["name"]] = body
+        self.body = pb.loadURDF(str(simulation_urdf(self.robot)), flags=pb.URDF_USE_INERTIA_FROM_FILE,
+                                physicsClientId=cid)
+        self.link_names = {-1: pb.getBodyInfo(self.body, physicsClientId=cid)[0].decode()}
+        joints = {}
+        for i in range(pb.getNumJoints(self.body, physicsClientId=cid)):
+            info = pb.getJointInfo(self.body, i, physicsClientId=cid)
+            self.link_names[i] = info[12].decode()
+            if info[2] != pb.JOINT_FIXED:
+                joints[info[1].decode()] = i
+            pb.changeDynamics(self.body, i, lateralFriction=1.0, physicsClientId=cid)
+        pb.changeDynamics(self.body, -1, lateralFriction=1.0, physicsClientId=cid)
+        self.link_index = {v: k for k, v in self.link_names.items()}
+        self.joint_names = list(self.robot.joint_names)
+        self.joint_indices = [joints[n] for n in self.joint_names]
+        self.inertial = pb.getDynamicsInfo(self.body, -1, physicsClientId=cid)[3:5]
+        self.torque_mode = False
+
+    def set_state(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        """Place the robot at Pinocchio configuration ``q`` with joint velocities ``v[6:]`` [rad/s]
+        (base at rest)."""
+        pb, cid = self.pb, self.cid
+        pos, quat = to_pybullet_base(q, *self.inertial)
+        pb.resetBasePositionAndOrientation(self.body, pos, quat, physicsClientId=cid)
+        pb.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        qj = np.asarray(q[7:], float)
+        vj = np.zeros_like(qj) if v is None else np.asarray(v[6:], float)
+        for idx, a, w in zip(self.joint_indices, qj, vj):
+            pb.resetJointState(self.body, idx, float(a), float(w), physicsClientId=cid)
+
+    def torque_control(self) -> None:
+        """Switch every joint to torque control: PyBullet's default velocity motors are disabled
+        (VELOCITY_CONTROL with force 0), then :meth:`apply_torques` sets the joint torques."""
+        self.pb.setJointMotorControlArray(self.body, self.joint_indices, self.pb.VELOCITY_CONTROL,
+                                          forces=[0.0] * len(self.joint_indices), physicsClientId=self.cid)
+        self.torque_mode = True
+
+    def apply_torques(self, tau: np.ndarray) -> None:
+        """Joint torques [N m] for the next step, ``robot.joint_names`` order."""
+        self.pb.setJointMotorControlArray(self.body, self.joint_indices, self.pb.TORQUE_CONTROL,
+                                          forces=[float(x) for x in tau], physicsClientId=self.cid)
+
+    def step(self) -> None:
+        self.pb.stepSimulation(physicsClientId=self.cid)
+
+    # ------------------------------------------------------------------ state
+    def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """(joint angles [rad], joint velocities [rad/s]), ``robot.joint_names`` order."""
+        states = self.pb.getJointStates(self.body, self.joint_indices, physicsClientId=self.cid)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def base(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position [m], quaternion xyzw) of the root link (not PyBullet's inertial frame)."""
+        pos, quat = self.pb.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        return from_pybullet_base(pos, quat, *self.inertial)
+
+    def q(self) -> np.ndarray:
+        """Pinocchio configuration of the simulated robot."""
+        pos, quat = self.base()
+        return np.concatenate([pos, quat, self.joint_state()[0]])
+
+    def link_position(self, name: str) -> np.ndarray:
+        """World position [m] of a moving link's frame (the root link: its frame, not the inertial one)."""
+        idx = self.link_index[name]
+        if idx == -1:
+            return np.array(self.base()[0])
+        return np.array(self.pb.getLinkState(self.body, idx, computeForwardKinematics=True,
+                                             physicsClientId=self.cid)[4])
+
+    def contacts(self, max_distance: float = 1e-3) -> dict[tuple[str, str], float]:
+        """{(robot link, body name): total normal force [N]} over the robot's contact points with the
+        floor and the boxes closer than ``max_distance`` [m] (penetration is negative)."""
+        out: dict[tuple[str, str], float] = {}
+        for c in self.pb.getContactPoints(bodyA=self.body, physicsClientId=self.cid):
+            if c[2] in self.body_names and c[8] < max_distance:
+                key = (self.link_names[c[3]], self.body_names[c[2]])
+                out[key] = out.get(key, 0.0) + float(c[9])
+        return out
+
+    def touching(self) -> set[tuple[str, str]]:
+        """(robot link, body name) pairs in contact now."""
+        return set(self.contacts())
