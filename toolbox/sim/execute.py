@@ -1,0 +1,236 @@
+"""Execute plan.json's motion in PyBullet and judge whether it was executed.
+
+The robot starts at the first sample (base pose and joints, at rest) on the plan's floor and
+boxes (:class:`toolbox.sim.world.World`); nothing pins the base or a contact. At every step of
+``time_step`` [s] the joint-space controller (:mod:`toolbox.sim.controller`)
+
+    tau = kp (q_ref - q) + kd (qd_ref - qd) + tau_ff,  clipped to the torque limits,
+
+tracks the references interpolated linearly between the samples (qd_ref: the finite difference
+of the two samples around t, i.e. the derivative of that interpolation; tau_ff interpolated
+linearly); after the last sample the final reference is held ``hold_s`` with qd_ref = 0.
+
+Judged (``executed``): the worst base deviation from the planned base position (whole run) <=
+``max_base_deviation_m``, the final base error <= ``max_final_base_error_m``, every contact of the
+last segment touching at the end, and not fallen. Reported, not judged: per segment realised vs
+planned normal force, torque saturation (demanded before clipping), contacts lost or unplanned.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import asdict, dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from .controller import effective_torque_limits, pd_torque
+from .world import World, collision_link, surface_body
+
+__all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED"]
+
+JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching", "fallen")
+REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, touching fraction)",
+                       "segments[].lost_contacts", "segments[].unplanned_contacts", "segments[].max_torque_ratio",
+                       "segments[].saturated_fraction", "segments[].saturated_joints",
+                       "segments[].max_base_deviation_m (judged through the overall worst)", "trace")
+
+
+@dataclass
+class ExecuteSettings:
+    """Settings of :func:`execute_motion` (times [s], lengths [m])."""
+
+    time_step: float = 1e-3              # <= 1 ms; the default gains are designed for 1 ms
+    hold_s: float = 2.0                  # final reference held after the last sample
+    solver_iterations: int = 100
+    max_base_deviation_m: float = 0.05   # judged: worst |base - planned base| over the run
+    max_final_base_error_m: float = 0.03  # judged: |base - final planned base| at the end
+    final_window_s: float = 0.1          # the last contacts must touch in >= half of this window
+    lost_fraction: float = 0.9           # reported: a planned contact touching in fewer of its steps is "lost"
+    unplanned_min_s: float = 0.02        # reported: unplanned touching shorter than this is ignored
+    fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or upside down
+    trace_rate_hz: float = 50.0          # rate of the executed trace in the result (for plots)
+
+
+def _site_links(robot) -> dict[str, str]:
+    return {name: collision_link(robot, site.frame) for name, site in robot.contact_sites.items()}
+
+
+def _segment_surfaces(plan: dict, seg: dict) -> dict[str, str]:
+    """{site: body} from the postures a segment goes from / to (when they are in the plan)."""
+    by_name = {p["name"]: p for p in plan.get("postures", [])}
+    out: dict[str, str] = {}
+    for key in ("to", "from"):
+        for c in by_name.get(seg.get(key), {}).get("contacts", []):
+            out[c["site"]] = surface_body(c["surface"])
+    return out
+
+
+class _SegmentStats:
+    def __init__(self, seg: dict, sites_planned: dict[str, int], links: dict[str, str], surfaces: dict[str, str],
+                 joint_names: list[str]):
+        self.seg = seg
+        self.contacts = list(seg["contacts"])
+        self.links = {s: links[s] for s in self.contacts}
+        self.bodies = {s: surfaces.get(s) for s in self.contacts}
+        self.columns = {s: sites_planned.get(s) for s in self.contacts}
+        self.allowed = set(self.links.values())
+        self.joint_names = joint_names
+        self.steps = 0
+        self.max_dev = 0.0
+        self.max_ratio = 0.0
+        self.saturated_steps = 0
+        self.saturated = set()
+        self.touch = {s: 0 for s in self.contacts}
+        self.f_real = {s: 0.0 for s in self.contacts}
+        self.f_plan = {s: 0.0 for s in self.contacts}
+        self.unplanned: dict[str, int] = {}
+
+    def add(self, dev: float, ratio: np.ndarray, contacts: dict, planned_normal: np.ndarray | None) -> None:
+        self.steps += 1
+        self.max_dev = max(self.max_dev, dev)
+        r = float(ratio.max())
+        self.max_ratio = max(self.max_ratio, r)
+        if r > 1.0:
+            self.saturated_steps += 1
+            self.saturated.update(self.joint_names[j] for j in np.flatnonzero(ratio > 1.0))
+        for s in self.contacts:
+            link, body = self.links[s], self.bodies[s]
+            f = [v for (lk, b), v in contacts.items() if lk == link and (body is None or b == body)]
+            if f:
+                self.touch[s] += 1
+                self.f_real[s] += sum(f)
+            col = self.columns[s]
+            if planned_normal is not None and col is not None:
+                self.f_plan[s] += float(planned_normal[col])
+        for (lk, b) in contacts:
+            if lk not in self.allowed:
+                key = f"{lk}@{b}"
+                self.unplanned[key] = self.unplanned.get(key, 0) + 1
+
+    def result(self, settings: ExecuteSettings) -> dict:
+        n = max(self.steps, 1)
+        min_steps = settings.unplanned_min_s / settings.time_step
+        contacts = {s: {"planned_normal_N": self.f_plan[s] / n, "realised_normal_N": self.f_real[s] / n,
+                        "touching_fraction": self.touch[s] / n} for s in self.contacts}
+        return {"name": self.seg["name"], "kind": self.seg["kind"], "t0": self.seg["t0"], "t1": self.seg["t1"],
+                "reached": self.steps > 0, "max_base_deviation_m": self.max_dev, "contacts": contacts,
+                "lost_contacts": sorted(s for s, c in contacts.items() if c["touching_fraction"] < settings.lost_fraction),
+                "unplanned_contacts": sorted(k for k, v in self.unplanned.items() if v >= min_steps),
+                "max_torque_ratio": self.max_ratio, "saturated_fraction": self.saturated_steps / n,
+                "saturated_joints": sorted(self.saturated)}
+
+
+def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
+                   on_frame: Optional[Callable[[World, float], None]] = None, frame_rate: float = 25.0,
+                   motion=None) -> dict:
+    """Execute ``plan["motion"]`` in PyBullet; the ``execution`` block of check.json.
+
+    ``on_frame(world, t)`` is called every 1 / ``frame_rate`` s of simulated time (for a video).
+    ``motion``: a :class:`toolbox.motion_io.Motion` to execute instead of reading the plan's block.
+    Raises ToolboxError when the motion block is missing or malformed."""
+    from ..motion_io import read_motion
+
+    settings = settings or ExecuteSettings()
+    if not 0 < settings.time_step <= 1e-3 + 1e-12:
+        from ..errors import ToolboxError
+
+        raise ToolboxError(f"ExecuteSettings.time_step: expected 0 < dt <= 0.001 s, got {settings.time_step!r}")
+    m = motion if motion is not None else read_motion(plan, robot)
+    limits = effective_torque_limits(robot, plan)
+    links = _site_links(robot)
+    columns = {s: i for i, s in enumerate(m.sites)}
+    stats = [_SegmentStats(seg, columns, links, _segment_surfaces(plan, seg), robot.joint_names) for seg in m.segments]
+    last = m.segments[-1]
+    hold_seg = {"name": "final hold", "kind": "hold", "from": last["to"], "to": last["to"], "t0": m.duration,
+                "t1": m.duration + settings.hold_s, "contacts": list(last["contacts"]), "moving": None}
+    hold = _SegmentStats(hold_seg, columns, links, _segment_surfaces(plan, last), robot.joint_names)
+    dt = settings.time_step
+    n_motion = int(np.floor(m.duration / dt + 1e-9))
+    n_total = n_motion + int(round(settings.hold_s / dt))
+    dq = np.diff(m.q[:, 7:], axis=0) / np.diff(m.t)[:, None]
+    frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
+    trace_every = max(1, int(round(1.0 / (settings.trace_rate_hz * dt))))
+    trace = {"t": [], "base_position": [], "planned_base_position": [], "sites": list(links), "normal": [],
+             "touching": []}
+    acc = np.zeros(len(links))
+    touch_acc = np.zeros(len(links))
+    acc_n = 0
+    final_window = max(1, int(round(settings.final_window_s / dt)))
+    final_touch = {s: 0 for s in last["contacts"]}
+    fallen, fell_at, max_dev = False, None, 0.0
+    wall = _time.perf_counter()
+    with World(robot, plan["environment"], dt, settings.solver_iterations) as world:
+        world.set_state(m.q[0], np.concatenate([np.zeros(6), dq[0]]))
+        world.torque_control()
+        step = 0
+        for step in range(n_total + 1):
+            s = step * dt
+            if s < m.duration:
+                k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
+                a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+                q_ref = (1 - a) * m.q[k] + a * m.q[k + 1]
+                qd_ref = dq[k]
+                ff = (1 - a) * m.tau_ff[k] + a * m.tau_ff[k + 1]
+                fn = (1 - a) * m.normal[k] + a * m.normal[k + 1] if m.normal.size else None
+            else:
+                q_ref, qd_ref, ff = m.q[-1], np.zeros(len(robot.joint_names)), m.tau_ff[-1]
+                fn = m.normal[-1] if m.normal.size else None
+            if on_frame is not None and step % frame_every == 0:
+                on_frame(world, s)
+            if step == n_total:
+                break
+            qj, vj = world.joint_state()
+            tau = pd_torque(m.kp, m.kd, q_ref[7:], qd_ref, qj, vj, ff)
+            ratio = np.abs(tau) / limits
+            base, quat = world.base()
+            dev = float(np.linalg.norm(base - q_ref[:3]))
+            max_dev = max(max_dev, dev)
+            contacts = world.contacts()
+            in_motion = s < m.duration
+            for st in stats if in_motion else [hold]:
+                if st.seg["t0"] <= s < st.seg["t1"] or not in_motion:
+                    st.add(dev, ratio, contacts, fn)
+            if step >= n_total - final_window:
+                for site in final_touch:
+                    if any(lk == links[site] for lk, _ in contacts):
+                        final_touch[site] += 1
+            for i, site in enumerate(links):
+                f = sum(v for (lk, _), v in contacts.items() if lk == links[site])
+                acc[i] += f
+                touch_acc[i] += any(lk == links[site] for lk, _ in contacts)
+            acc_n += 1
+            if step % trace_every == 0:
+                trace["t"].append(s)
+                trace["base_position"].append([float(x) for x in base])
+                trace["planned_base_position"].append([float(x) for x in q_ref[:3]])
+                trace["normal"].append([float(x) for x in acc / acc_n])
+                trace["touching"].append([float(x) for x in touch_acc / acc_n])
+                acc[:] = 0.0
+                touch_acc[:] = 0.0
+                acc_n = 0
+            up_z = 1 - 2 * (quat[0] ** 2 + quat[1] ** 2)
+            if base[2] < settings.fallen_height_ratio * q_ref[2] or up_z < 0.0:
+                fallen, fell_at = True, s
+                break
+            world.apply_torques(np.clip(tau, -limits, limits))
+            world.step()
+        base_end = world.base()[0]
+    final_error = float(np.linalg.norm(base_end - m.q[-1, :3]))
+    final_contacts = {s: (c / final_window >= 0.5) and not fallen for s, c in final_touch.items()}
+    reasons = []
+    if fallen:
+        reasons.append(f"fell at t = {fell_at:.2f} s")
+    if max_dev > settings.max_base_deviation_m:
+        reasons.append(f"base deviation {max_dev:.3f} m > {settings.max_base_deviation_m} m")
+    if final_error > settings.max_final_base_error_m:
+        reasons.append(f"final base error {final_error:.3f} m > {settings.max_final_base_error_m} m")
+    off = [s for s, ok in final_contacts.items() if not ok]
+    if off:
+        reasons.append("final contacts not touching: " + ", ".join(off))
+    segments = [st.result(settings) for st in stats] + [hold.result(settings)]
+    return {"executed": not reasons, "reasons": reasons, "max_base_deviation_m": max_dev,
+            "final_base_error_m": final_error, "final_base_position": [float(x) for x in base_end],
+            "final_contacts_touching": final_contacts, "fallen": fallen, "fell_at_s": fell_at,
+            "duration_s": m.duration, "simulated_s": step * dt, "wall_s": _time.perf_counter() - wall,
+            "segments": segments, "judged": list(JUDGED), "reported_not_judged": list(REPORTED_NOT_JUDGED),
+            "settings": asdict(settings), "trace": trace}
