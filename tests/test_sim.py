@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+from toolbox.errors import ToolboxError
 from toolbox.report import check_plan_file, make_figures
 from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
@@ -16,23 +17,62 @@ def checked(default_plan):
     return scenario, plan, paths, out, result, path
 
 
-def test_every_posture_holds_in_pybullet(checked):
+def test_the_honest_hold_judges_every_rule(checked):
+    """Each posture's verdict is exactly its rules; the demanded torque ratio is at least the
+    planned one computed independently with Pinocchio (the hold starts at rest at the posture with
+    tau = tau_ff); loaded contacts are compared with their planned normal force."""
+    from toolbox.statics import check_posture, environment_from_plan
+
     scenario, plan, paths, out, result, path = checked
+    from toolbox.plan_io import read_plan_json
+
+    data = read_plan_json(paths["plan.json"])
+    env = environment_from_plan(data)
+    weight = scenario.robot.total_mass * 9.81
     assert len(result["postures"]) == len(plan.postures)
-    for r in result["postures"]:
-        assert r["passed"], r
-        assert r["base_drift_m"] < 0.02 and r["max_contact_slip_m"] < 0.01
-        assert r["max_torque_ratio"] <= 1.0 + 1e-6  # motors are capped at the limits
-    assert result["passed"] is True
+    for r, post in zip(result["postures"], data["postures"]):
+        statics = check_posture(scenario.robot, env, post)
+        assert r["planned_max_torque_ratio"] == pytest.approx(statics["max_torque_ratio"], rel=1e-6)
+        assert r["max_torque_ratio"] >= statics["max_torque_ratio"] - 1e-9
+        assert bool(r["saturated_joints"]) == (r["max_torque_ratio"] > 1.0)
+        for c in r["contacts"]:
+            assert c["judged"] == (c["planned_normal_N"] >= 0.1 * weight)
+            assert c["ok"] == (not c["judged"] or c["realised_normal_N"] >= 0.1 * c["planned_normal_N"])
+        rules_ok = (r["base_drift_m"] < 0.02 and r["max_contact_slip_m"] < 0.01 and not r["saturated_joints"]
+                    and all(c["ok"] for c in r["contacts"]))
+        assert r["passed"] == rules_ok, r
+    assert result["passed"] == all(r["passed"] for r in result["postures"])
+    stage0 = result["postures"][0]  # two feet: PyBullet's contact forces carry the weight
+    assert sum(c["realised_normal_N"] for c in stage0["contacts"]) == pytest.approx(weight, rel=0.02)
+
+
+def test_a_torque_demanded_beyond_the_limit_fails_the_hold(default_plan):
+    """plan.json's torque_limits override the robot's: RHipSag at 1 N m cannot hold stage0."""
+    from toolbox.plan_io import read_plan_json
+
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    data["postures"] = data["postures"][:1]
+    data["torque_limits"] = {"RHipSag": 1.0}
+    r = check_plan(data, scenario.robot, CheckSettings(duration_s=0.5, replay=False))["postures"][0]
+    assert r["max_torque_ratio"] > 5.0 and r["worst_torque_joint"] == "RHipSag"
+    assert not r["passed"] and "saturated: RHipSag" in r["reasons"]
+    data["torque_limits"] = {"RHipSagg": 1.0}
+    with pytest.raises(ToolboxError, match="torque_limits: unknown joint 'RHipSagg'"):
+        check_plan(data, scenario.robot, CheckSettings(duration_s=0.5, replay=False))
 
 
 def test_check_json_fields(checked):
     *_, result, path = checked
     data = json.loads(path.read_text())
     for r in data["postures"]:
-        assert {"name", "passed", "base_drift_m", "max_contact_slip_m", "missing_contacts",
-                "unexpected_contacts", "max_torque_ratio"} <= set(r)
+        assert {"name", "passed", "reasons", "base_drift_m", "max_contact_slip_m", "missing_contacts",
+                "unexpected_contacts", "max_torque_ratio", "saturated_joints", "contacts"} <= set(r)
+        for c in r["contacts"]:
+            assert {"site", "planned_normal_N", "realised_normal_N", "judged", "ok"} <= set(c)
     assert {"stayed_up", "last_posture_reached", "final_base_position"} <= set(data["replay"])
+    assert data["replay"]["judged"] is False  # the naive replay is reported, not judged
+    assert "execution" not in data  # the default plan has no motion block (yet)
 
 
 def test_check_is_deterministic(default_plan):
@@ -59,6 +99,10 @@ def test_a_bad_posture_fails_the_check(default_plan):
     r = result["postures"][0]
     assert not r["passed"] and r["base_drift_m"] > 0.02
     assert "LSoftHand@table" in r["missing_contacts"]
+    hands = {c["site"]: c for c in r["contacts"] if c["site"] in ("l_hand", "r_hand")}
+    assert all(c["judged"] and not c["ok"] and c["realised_normal_N"] == 0.0 for c in hands.values()), hands
+    unloaded = [x for x in r["reasons"] if x.startswith("unloaded: ")]
+    assert unloaded and "l_hand" in unloaded[0] and "r_hand" in unloaded[0]
 
 
 def test_figures(checked):

@@ -178,7 +178,18 @@ def _cmd_run(args) -> int:
             print(f"wrote {path}")
     for path in res["paths"].get("figures", []):
         print(f"wrote {path}")
-    return 0 if res["plan"].success and res["check"]["passed"] else 1
+    executed = res["check"].get("execution", {}).get("executed", True)
+    return 0 if res["plan"].success and res["check"]["passed"] and executed else 1
+
+
+def _cmd_execute(args) -> int:
+    from .report import execute_plan_file, format_execution
+
+    execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures)
+    print(format_execution(execution))
+    for path in paths:
+        print(f"wrote {path}")
+    return 0 if execution["executed"] else 1
 
 
 def _cmd_check(args) -> int:
@@ -302,6 +313,13 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="check DIR/plan.json in PyBullet: DIR/check.json")
     p.add_argument("plan", help="a plan.json")
     p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("execute", help="execute DIR/plan.json's motion in PyBullet: DIR/check.json's execution "
+                                       "block (exit 1: not executed, 2: bad input)")
+    p.add_argument("plan", help="a plan.json with a motion block")
+    p.add_argument("--video", action="store_true", help="also write DIR/figures/climb.mp4")
+    p.add_argument("--no-figures", action="store_true", help="skip the contact-schedule figure")
+    p.set_defaults(func=_cmd_execute)
 
     p = sub.add_parser("plot", help="(re)draw the figures of an output folder")
     p.add_argument("dir", help="the folder holding plan.json (and convergence.json)")

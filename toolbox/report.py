@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "format_check", "format_run"]
+__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "execute_plan_file",
+           "format_check", "format_execution", "format_run"]
 
 
 def convergence_history(plan, stance_index: int = 1) -> dict:
@@ -52,20 +53,61 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
     return paths
 
 
-def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
-    """PyBullet check of DIR/plan.json; writes DIR/check.json."""
+def _plan_and_robot(plan_path: Path):
     from .plan_io import read_plan_json
     from .robot import Robot
+
+    plan = read_plan_json(plan_path)
+    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
+    return plan, Robot.load(urdf.parent)
+
+
+def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
+    """PyBullet check of DIR/plan.json (posture holds; the motion's execution when plan.json has a
+    motion block; the naive replay, reported, not judged); writes DIR/check.json."""
     from .sim.pybullet_check import check_plan
 
     plan_path = Path(plan_path)
-    plan = read_plan_json(plan_path)
-    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
-    robot = Robot.load(urdf.parent)
+    plan, robot = _plan_and_robot(plan_path)
     result = check_plan(plan, robot, settings, progress)
     path = plan_path.parent / "check.json"
     path.write_text(json.dumps(result, indent=1))
     return result, path
+
+
+def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bool = True) -> tuple[dict, list[Path]]:
+    """Execute DIR/plan.json's motion block in PyBullet; writes the ``execution`` block of
+    DIR/check.json (other blocks kept), the contact-schedule figure and, with ``video``,
+    DIR/figures/climb.mp4. Returns (execution block, paths written). Raises ToolboxError on a
+    missing or malformed motion block."""
+    from .motion_io import read_motion
+    from .sim.execute import execute_motion
+
+    plan_path = Path(plan_path)
+    plan, robot = _plan_and_robot(plan_path)
+    motion = read_motion(plan, robot, plan_path)
+    out = plan_path.parent
+    paths = []
+    if video:
+        from .sim.video import record_execution
+
+        execution, mp4 = record_execution(plan, robot, out / "figures" / "climb.mp4", settings, motion=motion)
+        paths.append(mp4)
+    else:
+        execution = execute_motion(plan, robot, settings, motion=motion)
+    path = out / "check.json"
+    try:
+        check = json.loads(path.read_text()) if path.is_file() else {}
+    except json.JSONDecodeError:
+        check = {}
+    check["execution"] = execution
+    path.write_text(json.dumps(check, indent=1))
+    paths.insert(0, path)
+    if figures:
+        from .plots.motion import plot_contact_schedule
+
+        paths += plot_contact_schedule(plan, execution, out / "figures" / "contact_schedule", ("png",))
+    return execution, paths
 
 
 def format_run(plan, result: dict) -> str:
@@ -81,6 +123,8 @@ def format_run(plan, result: dict) -> str:
                      f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {pb:8s} {ds:>15s}")
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
                  f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
+    if result.get("execution"):
+        lines.append(format_execution(result["execution"]).splitlines()[-1])
     lines += _replay_line(result)
     return "\n".join(lines)
 
@@ -89,17 +133,45 @@ def _replay_line(result: dict) -> list[str]:
     rp = result.get("replay")
     if not rp:
         return []
-    return [f"replay: {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
+    return [f"naive replay (reported, not judged): {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
             f"last posture reached {rp['last_posture_reached']}, base {np.round(rp['final_base_position'], 3).tolist()}"]
 
 
+def _worst_contact(r: dict) -> str:
+    judged = [c for c in r.get("contacts", []) if c["judged"]]
+    if not judged:
+        return "-"
+    c = min(judged, key=lambda c: c["realised_normal_N"] / c["planned_normal_N"])
+    return f"{c['site']} {c['realised_normal_N']:.0f}/{c['planned_normal_N']:.0f}"
+
+
 def format_check(result: dict) -> str:
-    lines = [f"{'posture':18s} {'PyBullet':8s} {'drift [mm]':>10s} {'slip [mm]':>9s} {'tau/max':>7s}  missing / unexpected"]
+    lines = [f"{'posture':18s} {'PyBullet':8s} {'drift [mm]':>10s} {'slip [mm]':>9s} {'tau/max':>7s} "
+             f"{'worst contact [N]':>20s}  why / missing / unexpected"]
     for r in result["postures"]:
         lines.append(f"{r['name']:18s} {'pass' if r['passed'] else 'FAIL':8s} {1e3 * r['base_drift_m']:10.1f} "
-                     f"{1e3 * r['max_contact_slip_m']:9.1f} {r['max_torque_ratio']:7.2f}  "
+                     f"{1e3 * r['max_contact_slip_m']:9.1f} {r['max_torque_ratio']:7.3f} {_worst_contact(r):>20s}  "
+                     f"{'; '.join(r.get('reasons', [])) or '-'} / "
                      f"{','.join(r['missing_contacts']) or '-'} / {','.join(r['unexpected_contacts']) or '-'}")
+    if result.get("execution"):
+        lines.append(format_execution(result["execution"]))
     return "\n".join(lines + _replay_line(result))
+
+
+def format_execution(ex: dict) -> str:
+    """Per segment: worst base deviation, torque ratio, lost / unplanned contacts; then the verdict."""
+    lines = [f"{'segment':28s} {'kind':8s} {'dev [mm]':>8s} {'tau/max':>7s} {'sat %':>6s}  lost / unplanned"]
+    for s in ex["segments"]:
+        if not s["reached"]:
+            lines.append(f"{s['name'][:28]:28s} {s['kind'][:8]:8s} {'not reached':>8s}")
+            continue
+        lines.append(f"{s['name'][:28]:28s} {s['kind'][:8]:8s} {1e3 * s['max_base_deviation_m']:8.1f} "
+                     f"{s['max_torque_ratio']:7.2f} {100 * s['saturated_fraction']:6.1f}  "
+                     f"{','.join(s['lost_contacts']) or '-'} / {','.join(s['unplanned_contacts']) or '-'}")
+    verdict = "EXECUTED" if ex["executed"] else "NOT executed (" + "; ".join(ex["reasons"]) + ")"
+    lines.append(f"execution: {verdict}; worst base deviation {1e3 * ex['max_base_deviation_m']:.1f} mm, "
+                 f"final base error {1e3 * ex['final_base_error_m']:.1f} mm")
+    return "\n".join(lines)
 
 
 def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True, priorities=None, mode=None,

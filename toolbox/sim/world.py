@@ -130,7 +130,9 @@ class World:
                                      physicsClientId=cid)
         fr = float(env.get("friction", 0.5))
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
-        self.floor = pb.createMultiBody(0, plane, basePosition=[0, 0, float(env.get("floor_z", 0.0))],
+        floor_look = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[4, 4, 0.005], visualFramePosition=[0, 0, -0.005],
+                                          rgbaColor=[0.85, 0.85, 0.82, 1], physicsClientId=cid)
+        self.floor = pb.createMultiBody(0, plane, floor_look, basePosition=[0, 0, float(env.get("floor_z", 0.0))],
                                         physicsClientId=cid)
         pb.changeDynamics(self.floor, -1, lateralFriction=fr, physicsClientId=cid)
         self.body_names = {self.floor: "floor"}

@@ -1,0 +1,250 @@
+"""Motion block (toolbox.motion_io) and its execution in PyBullet (toolbox.sim.execute)."""
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from toolbox.errors import ToolboxError
+from toolbox.motion_io import motion_block, read_motion, validate_motion
+from toolbox.plan_io import posture_q, read_plan_json
+from toolbox.sim.execute import ExecuteSettings, execute_motion
+
+SHORT = ExecuteSettings(hold_s=0.5)
+
+
+def stance_motion(plan: dict, robot, name: str = "stage0", seconds: float = 1.0, rate_hz: float = 100.0,
+                  contacts=None, base_offset=None) -> dict:
+    """A motion that holds one posture of the plan: constant samples, its planned forces.
+    ``contacts``: the sites of the (one) segment (default: the posture's); ``base_offset``: added
+    to the base position of the samples, growing linearly from 0 at t = 0 to the value at the end."""
+    post = next(p for p in plan["postures"] if p["name"] == name)
+    q = posture_q(robot.model, post)
+    n = int(round(seconds * rate_hz)) + 1
+    t = np.arange(n) / rate_hz
+    qs = np.tile(q, (n, 1))
+    if base_offset is not None:
+        qs[:, :3] += np.outer(t / t[-1], base_offset)
+    forces, normals = {}, {}
+    for c in post["contacts"]:
+        frames = robot.contact_site(c["site"]).force_frames
+        by_frame = {p["frame"]: p["force"] for p in c["points"]}
+        forces[c["site"]] = np.tile(np.array([by_frame[f] for f in frames]), (n, 1, 1))
+        normals[c["site"]] = c["normal"]
+    sites = [c["site"] for c in post["contacts"]] if contacts is None else contacts
+    seg = {"name": f"hold {name}", "kind": "hold", "from": name, "to": name, "t0": 0.0, "t1": float(t[-1]),
+           "contacts": sites, "moving": None}
+    return motion_block(robot, t, qs, [seg], forces, normals=normals, rate_hz=rate_hz)
+
+
+@pytest.fixture(scope="module")
+def plan(default_plan):
+    scenario, _, paths, out = default_plan
+    return read_plan_json(paths["plan.json"])
+
+
+@pytest.fixture(scope="module")
+def stance(plan, robot):
+    return dict(plan, motion=stance_motion(plan, robot))
+
+
+# ------------------------------------------------------------------ the block
+
+
+def test_tau_ff_is_gravity_minus_contact_jacobians(stance, robot):
+    """motion_block's tau_ff against an independent Pinocchio computation: RNEA at rest minus
+    J^T f with Jacobians computed frame by frame; and the planned forces balance the base."""
+    import pinocchio as pin
+
+    m = read_motion(stance, robot)
+    model, data = robot.model, robot.model.createData()
+    q = m.q[0]
+    tau = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv)).copy()
+    for (site, frame), f in zip(m.points, m.vectors[0]):
+        J = pin.computeFrameJacobian(model, data, q, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3]
+        tau -= J.T @ f
+    assert np.allclose(m.tau_ff[0], tau[6:], atol=1e-9)
+    assert np.linalg.norm(tau[:6]) < 1e-3 * robot.total_mass * 9.81  # statically balanced posture
+    weight = robot.total_mass * 9.81
+    assert m.normal[0].sum() == pytest.approx(weight, rel=1e-3)
+
+
+def test_motion_block_fields(stance, robot):
+    m = stance["motion"]
+    assert set(m) == {"rate_hz", "joint_names", "t", "base_position", "base_quaternion", "joints", "tau_ff",
+                      "segments", "controller", "forces"}
+    assert m["joint_names"] == robot.joint_names and m["rate_hz"] >= 50
+    assert set(m["segments"][0]) == {"name", "kind", "from", "to", "t0", "t1", "contacts", "moving"}
+    assert set(m["forces"]) == {"sites", "normal", "points", "vectors"}
+    assert np.asarray(m["forces"]["normal"]).shape == (len(m["t"]), len(m["forces"]["sites"]))
+    json.dumps(m)  # plain JSON
+    validate_motion(stance, "plan.json", robot)
+
+
+def _broken(stance, edit):
+    bad = copy.deepcopy(stance)
+    edit(bad["motion"])
+    return bad
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda m: m.pop("tau_ff"), "motion.tau_ff: missing"),
+    (lambda m: m["joints"].pop(), "motion.joints: 100 samples, but t has 101"),
+    (lambda m: m["base_position"].append([0, 0, 0]), "motion.base_position: 102 samples, but t has 101"),
+    (lambda m: m["t"].__setitem__(5, m["t"][4]), "motion.t: not strictly increasing at sample 5"),
+    (lambda m: m.__setitem__("t", [x + 0.1 for x in m["t"]]), "motion.t: t[0] must be 0, got 0.1"),
+    (lambda m: m.__setitem__("tau_ff", [row[:-1] for row in m["tau_ff"]]),
+     "motion.tau_ff: expected 29 columns per sample"),
+    (lambda m: m.__setitem__("base_quaternion", [row[:3] for row in m["base_quaternion"]]),
+     "motion.base_quaternion: expected 4 columns per sample"),
+    (lambda m: m.__setitem__("rate_hz", 20), "motion.rate_hz: expected >= 50 Hz, got 20"),
+    (lambda m: m["joint_names"].__setitem__(0, "LHipSagg"), "motion.joint_names: unknown joint 'LHipSagg'"),
+    (lambda m: m["segments"][0].__setitem__("contacts", ["l_foot", "tail"]), "unknown contact site 'tail'"),
+    (lambda m: m["segments"][0].pop("moving"), "motion.segments[0].moving: missing"),
+    (lambda m: m["controller"].__setitem__("kp", {"LHipSag": 1.0}), "motion.controller.kp: no gain for joint"),
+    (lambda m: m["forces"]["normal"].pop(), "motion.forces.normal: 100 samples, but t has 101"),
+])
+def test_bad_motion_blocks_name_the_field(stance, robot, edit, message):
+    with pytest.raises(ToolboxError) as exc:
+        validate_motion(_broken(stance, edit), "DIR/plan.json", robot)
+    text = str(exc.value)
+    assert message in text and text.startswith("DIR/plan.json: motion") and "\n" not in text
+
+
+def test_missing_motion_block(plan, robot):
+    with pytest.raises(ToolboxError, match=r"^x/plan.json: motion: missing"):
+        validate_motion({k: v for k, v in plan.items() if k != "motion"}, "x/plan.json", robot)
+    with pytest.raises(ToolboxError, match="motion: missing"):
+        execute_motion({k: v for k, v in plan.items() if k != "motion"}, robot)
+
+
+def test_joint_columns_may_come_in_any_order(stance, robot):
+    m = copy.deepcopy(stance)
+    mo = m["motion"]
+    perm = list(reversed(range(len(mo["joint_names"]))))
+    mo["joint_names"] = [mo["joint_names"][i] for i in perm]
+    mo["joints"] = [[row[i] for i in perm] for row in mo["joints"]]
+    mo["tau_ff"] = [[row[i] for i in perm] for row in mo["tau_ff"]]
+    a, b = read_motion(stance, robot), read_motion(m, robot)
+    assert np.array_equal(a.q, b.q) and np.array_equal(a.tau_ff, b.tau_ff)
+
+
+# ------------------------------------------------------------------ execution
+
+
+@pytest.fixture(scope="module")
+def held(stance, robot):
+    return execute_motion(stance, robot, SHORT)
+
+
+def test_a_held_stance_executes(held, robot):
+    ex = held
+    assert ex["executed"], ex["reasons"]
+    assert ex["max_base_deviation_m"] < 0.005 and ex["final_base_error_m"] < 0.005
+    assert ex["final_contacts_touching"] == {"l_foot": True, "r_foot": True}
+    assert [s["kind"] for s in ex["segments"]] == ["hold", "hold"]  # the segment, then the final hold
+    seg = ex["segments"][0]
+    assert seg["lost_contacts"] == [] and seg["unplanned_contacts"] == [] and seg["max_torque_ratio"] < 1.0
+    # physics: the feet carry the weight (independent of the plan), each about its planned share
+    weight = robot.total_mass * 9.81
+    real = [c["realised_normal_N"] for c in seg["contacts"].values()]
+    assert sum(real) == pytest.approx(weight, rel=0.02)
+    for c in seg["contacts"].values():
+        assert c["realised_normal_N"] == pytest.approx(c["planned_normal_N"], rel=0.10)
+        assert c["touching_fraction"] > 0.99
+    assert ex["simulated_s"] == pytest.approx(1.5, abs=2e-3)
+    assert len(ex["trace"]["t"]) == pytest.approx(1.5 * 50, abs=2)
+
+
+def test_without_feed_forward_and_low_gains_it_is_not_executed(stance, robot):
+    bad = copy.deepcopy(stance)
+    bad["motion"]["tau_ff"] = np.zeros_like(np.asarray(bad["motion"]["tau_ff"])).tolist()
+    bad["motion"]["controller"] = {"kp": 5.0, "kd": 0.5}
+    ex = execute_motion(bad, robot, SHORT)
+    assert not ex["executed"]
+    assert ex["max_base_deviation_m"] > 0.05
+    assert any("base deviation" in r or "fell" in r for r in ex["reasons"])
+
+
+def test_a_base_the_robot_cannot_follow_is_not_executed(plan, robot):
+    """The planned base slides 10 cm forward while the feet and joints stay: the robot stays up,
+    the deviation and final-error verdicts fail."""
+    far = dict(plan, motion=stance_motion(plan, robot, base_offset=[0.10, 0.0, 0.0]))
+    ex = execute_motion(far, robot, SHORT)
+    assert not ex["executed"] and not ex["fallen"]
+    assert ex["max_base_deviation_m"] > 0.05 and ex["final_base_error_m"] > 0.09
+    assert any("final base error" in r for r in ex["reasons"])
+
+
+def test_final_contacts_must_touch(plan, robot):
+    """A last segment that claims the left hand on the table while standing: not executed, and
+    the reported lost contact is the hand."""
+    claim = dict(plan, motion=stance_motion(plan, robot, contacts=["l_foot", "r_foot", "l_hand"]))
+    ex = execute_motion(claim, robot, SHORT)
+    assert ex["max_base_deviation_m"] < 0.005
+    assert not ex["executed"] and ex["final_contacts_touching"]["l_hand"] is False
+    assert ex["segments"][0]["lost_contacts"] == ["l_hand"]
+    assert any("l_hand" in r for r in ex["reasons"])
+
+
+def test_saturation_is_demanded_before_clipping(stance, robot):
+    """A plan with a 1 N m limit on RHipSag (about 6 N m needed): the ratio exceeds 1."""
+    low = dict(stance, torque_limits={"RHipSag": 1.0})
+    ex = execute_motion(low, robot, ExecuteSettings(hold_s=0.2))
+    seg = ex["segments"][0]
+    assert seg["max_torque_ratio"] > 5.0 and "RHipSag" in seg["saturated_joints"] and seg["saturated_fraction"] > 0.9
+
+
+def test_time_step_above_1ms_is_refused(stance, robot):
+    with pytest.raises(ToolboxError, match="time_step"):
+        execute_motion(stance, robot, ExecuteSettings(time_step=0.002))
+
+
+def test_cli_execute(stance, tmp_path, capsys, default_plan):
+    from toolbox.cli import main
+
+    _, _, paths, _ = default_plan
+    base = json.loads(paths["plan.json"].read_text())
+    (tmp_path / "plan.json").write_text(json.dumps(base))
+    assert main(["execute", str(tmp_path / "plan.json")]) == 2
+    assert "plan.json: motion: missing" in capsys.readouterr().err
+    good = dict(base, motion=stance["motion"])
+    good["robot"] = dict(base["robot"], urdf=str((paths["plan.json"].parent / base["robot"]["urdf"]).resolve()))
+    (tmp_path / "plan.json").write_text(json.dumps(good))
+    (tmp_path / "check.json").write_text(json.dumps({"postures": [], "passed": True}))
+    assert main(["execute", str(tmp_path / "plan.json")]) == 0
+    out = capsys.readouterr().out
+    assert "execution: EXECUTED" in out
+    check = json.loads((tmp_path / "check.json").read_text())
+    assert check["execution"]["executed"] is True and "postures" in check  # other blocks kept
+    assert (tmp_path / "figures" / "contact_schedule.png").stat().st_size > 10_000
+    bad = copy.deepcopy(good)
+    bad["motion"]["tau_ff"] = np.zeros_like(np.asarray(bad["motion"]["tau_ff"])).tolist()
+    bad["motion"]["controller"] = {"kp": 5.0, "kd": 0.5}
+    (tmp_path / "plan.json").write_text(json.dumps(bad))
+    assert main(["execute", str(tmp_path / "plan.json"), "--no-figures"]) == 1
+    assert "NOT executed" in capsys.readouterr().out
+
+
+def test_video(stance, robot, tmp_path):
+    import imageio.v2 as imageio
+
+    from toolbox.sim.video import record_execution
+
+    short = copy.deepcopy(stance)
+    m = short["motion"]
+    for key in ("t", "base_position", "base_quaternion", "joints", "tau_ff"):
+        m[key] = m[key][:41]
+    m["forces"]["normal"], m["forces"]["vectors"] = m["forces"]["normal"][:41], m["forces"]["vectors"][:41]
+    m["segments"][0]["t1"] = m["t"][-1]
+    ex, path = record_execution(short, robot, tmp_path / "climb.mp4", ExecuteSettings(hold_s=0.2), fps=25,
+                                width=320, height=180)
+    frames = list(imageio.get_reader(str(path)).iter_data())  # len() of an ffmpeg reader is inf
+    assert len(frames) == ex["video"]["frames"] == 16  # 0.6 s of simulated time at 25 fps, real time
+    img = frames[-1].astype(int)
+    assert img.shape == (176, 320, 3)  # rounded down to H.264 macro blocks
+    table = (img[:, :, 0] > img[:, :, 2] + 40)  # the brown table
+    robot_px = (img[:, :, 2] > img[:, :, 0] + 60)  # the blue robot
+    assert table.sum() > 200 and robot_px.sum() > 200
