@@ -248,3 +248,25 @@ def test_video(stance, robot, tmp_path):
     table = (img[:, :, 0] > img[:, :, 2] + 40)  # the brown table
     robot_px = (img[:, :, 2] > img[:, :, 0] + 60)  # the blue robot
     assert table.sum() > 200 and robot_px.sum() > 200
+
+
+def test_plan_mcap_carries_the_motion(stance, robot, tmp_path):
+    """After the posture slideshow (1 s per posture), /tf at every motion sample in real time and the
+    planned forces as arrows whose lengths are 2 mm per N."""
+    from toolbox.mcap_json import iter_json_messages
+    from toolbox.plan_io import write_plan_mcap
+
+    path = write_plan_mcap(stance, robot, tmp_path)
+    n_links = len(robot.urdf.robot.links)
+    n_post, n = len(stance["postures"]), len(stance["motion"]["t"])
+    tf = list(iter_json_messages(path, ["/tf"]))
+    assert len(tf) == (n_post + n) * n_links
+    forces = list(iter_json_messages(path, ["/motion/forces"]))
+    assert len(forces) == n
+    times = [m["entities"][0]["timestamp"] for _, _, m in forces]
+    assert times[0] == {"sec": n_post, "nsec": 0} and times[-1]["sec"] == n_post + 1  # 1 s of motion
+    arrows = forces[0][2]["entities"][0]["arrows"]
+    total = sum(a["shaft_length"] for a in arrows) / 0.002  # [N], all forces vertical-ish
+    assert total == pytest.approx(robot.total_mass * 9.81, rel=0.02)
+    segs = list(iter_json_messages(path, ["/motion/segment"]))
+    assert len(segs) == n and segs[0][2]["name"] == "hold stage0"

@@ -132,13 +132,7 @@ def write_plan_mcap(plan_dict: dict, robot, out_dir: Path | str, seconds_per_pos
             t = i * seconds_per_posture
             q = posture_q(model, post)
             pin.framesForwardKinematics(model, data, q)
-            for link in links:
-                M = data.oMf[robot.frame_id(link)]
-                qx = pin.Quaternion(M.rotation)
-                w.write("/tf", "foxglove.FrameTransform", t, {
-                    "timestamp": time_dict(t), "parent_frame_id": "world", "child_frame_id": link,
-                    "translation": dict(zip("xyz", _f(M.translation))),
-                    "rotation": {"x": float(qx.x), "y": float(qx.y), "z": float(qx.z), "w": float(qx.w)}})
+            _write_tf(w, robot, data, links, t)
             ident = {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
             sph = []
             for s in spheres:
@@ -149,22 +143,73 @@ def write_plan_mcap(plan_dict: dict, robot, out_dir: Path | str, seconds_per_pos
             cubes = [{"pose": {"position": dict(zip("xyz", b["center"])), "orientation": ident},
                       "size": dict(zip("xyz", b["size"])), "color": {"r": 0.8, "g": 0.6, "b": 0.4, "a": 0.6}}
                      for b in plan_dict["environment"]["boxes"]]
-            arrows = []
-            for c in post["contacts"]:
-                for p in c["points"]:
-                    f = np.asarray(p["force"])
-                    n = np.linalg.norm(f)
-                    if n < 1e-6:
-                        continue
-                    # foxglove arrows point along +x of their pose: rotate +x onto f
-                    qa = pin.Quaternion.FromTwoVectors(np.array([1.0, 0.0, 0.0]), f / n)
-                    arrows.append({"pose": {"position": dict(zip("xyz", p["position"])),
-                                            "orientation": {"x": qa.x, "y": qa.y, "z": qa.z, "w": qa.w}},
-                                   "shaft_length": float(0.002 * n), "shaft_diameter": 0.005,
-                                   "head_length": 0.01, "head_diameter": 0.01, "color": {"r": 1, "g": 0, "b": 0, "a": 1}})
+            arrows = _arrows([(p["position"], p["force"]) for c in post["contacts"] for p in c["points"]])
             w.write("/scene", "foxglove.SceneUpdate", t, {"deletions": [], "entities": [{
                 "timestamp": time_dict(t), "frame_id": "world", "id": "robot", "lifetime": {"sec": 0, "nsec": 0},
                 "frame_locked": False, "metadata": [{"key": "posture", "value": post["name"]}],
                 "spheres": sph, "cubes": cubes, "arrows": arrows}]})
             w.write("/plan/posture", "toolbox.Posture", t, post, {"title": "toolbox.Posture", "type": "object"})
+        if plan_dict.get("motion") is not None:
+            _write_motion(w, plan_dict, robot, links, len(plan_dict["postures"]) * seconds_per_posture)
     return path
+
+
+def _write_tf(w, robot, data, links, t: float) -> None:
+    """``/tf``: world -> every link at log time t [s] (data: Pinocchio frames placed)."""
+    import pinocchio as pin
+
+    from .mcap_json import time_dict
+
+    for link in links:
+        M = data.oMf[robot.frame_id(link)]
+        qx = pin.Quaternion(M.rotation)
+        w.write("/tf", "foxglove.FrameTransform", t, {
+            "timestamp": time_dict(t), "parent_frame_id": "world", "child_frame_id": link,
+            "translation": dict(zip("xyz", _f(M.translation))),
+            "rotation": {"x": float(qx.x), "y": float(qx.y), "z": float(qx.z), "w": float(qx.w)}})
+
+
+def _arrows(points_forces, scale: float = 0.002) -> list:
+    """Foxglove arrows (scale [m/N]) for (position, force) pairs; forces under 1e-6 N are skipped."""
+    import pinocchio as pin
+
+    arrows = []
+    for position, force in points_forces:
+        f = np.asarray(force, float)
+        n = np.linalg.norm(f)
+        if n < 1e-6:
+            continue
+        # foxglove arrows point along +x of their pose: rotate +x onto f
+        qa = pin.Quaternion.FromTwoVectors(np.array([1.0, 0.0, 0.0]), f / n)
+        arrows.append({"pose": {"position": dict(zip("xyz", _f(position))),
+                                "orientation": {"x": qa.x, "y": qa.y, "z": qa.z, "w": qa.w}},
+                       "shaft_length": float(scale * n), "shaft_diameter": 0.005,
+                       "head_length": 0.01, "head_diameter": 0.01, "color": {"r": 1, "g": 0, "b": 0, "a": 1}})
+    return arrows
+
+
+def _write_motion(w, plan_dict: dict, robot, links, t0: float) -> None:
+    """The motion block at real time from log time t0 [s]: ``/tf`` per sample, ``/motion/forces``
+    (foxglove.SceneUpdate, planned contact forces as arrows, 2 mm per N; needs ``forces.vectors``)
+    and ``/motion/segment`` (the segment of each sample)."""
+    import pinocchio as pin
+
+    from .mcap_json import time_dict
+    from .motion_io import read_motion
+
+    m = read_motion(plan_dict, robot)
+    model = robot.model
+    data = model.createData()
+    segs = m.segments
+    for k, tk in enumerate(m.t):
+        t = t0 + float(tk)
+        pin.framesForwardKinematics(model, data, m.q[k])
+        _write_tf(w, robot, data, links, t)
+        if m.vectors is not None:
+            pf = [(data.oMf[robot.frame_id(frame)].translation, m.vectors[k, i]) for i, (_, frame) in enumerate(m.points)]
+            w.write("/motion/forces", "foxglove.SceneUpdate", t, {"deletions": [], "entities": [{
+                "timestamp": time_dict(t), "frame_id": "world", "id": "forces", "lifetime": {"sec": 0, "nsec": 0},
+                "frame_locked": False, "metadata": [], "arrows": _arrows(pf)}]})
+        seg = next((s for s in segs if s["t0"] <= tk < s["t1"]), segs[-1])
+        w.write("/motion/segment", "toolbox.MotionSegment", t, {"t": float(tk), **seg},
+                {"title": "toolbox.MotionSegment", "type": "object"})

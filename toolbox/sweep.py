@@ -99,12 +99,15 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
             check, _ = check_plan_file(paths["plan.json"])
             rec["check_passed"] = bool(check["passed"])
             rec["postures_passed"] = int(sum(r["passed"] for r in check["postures"]))
+            if "execution" in check:  # a planned motion: climbed means executed in PyBullet
+                rec["executed"] = bool(check["execution"]["executed"])
         read_plan_json(paths["plan.json"])
     except Exception as exc:  # recorded, never fatal to the sweep
         rec["error"] = f"{type(exc).__name__}: {exc}"
         rec["traceback"] = traceback.format_exc(limit=3)
     rec["plan_time_s"] = time.perf_counter() - t0
-    rec["climbed"] = bool(rec["status"] == "complete" and rec["check_passed"] is not False)
+    rec["climbed"] = bool(rec["status"] == "complete" and rec["check_passed"] is not False
+                          and rec.get("executed") is not False)
     (pdir / "result.json").write_text(json.dumps(rec))
     return rec
 
