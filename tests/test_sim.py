@@ -121,3 +121,28 @@ def test_cli_check_and_plot(checked, capsys):
     assert "snapshots.png" in capsys.readouterr().out
     assert main(["check", str(out / "missing.json")]) == 2
     assert "plan file not found" in capsys.readouterr().err
+
+
+def test_default_gains_do_not_chatter_at_1ms(default_plan):
+    """At 1 ms the light arm-yaw joints chatter under kd = 3 N m s/rad (explicit damping with
+    kd dt / I > 2); the default gains cap kd by the joint's inertia and hold still."""
+    import numpy as np
+
+    from toolbox.plan_io import read_plan_json
+    from toolbox.sim.controller import default_gains, effective_torque_limits, gain_arrays
+    from toolbox.sim.pybullet_check import hold_posture
+    from toolbox.sim.world import World
+
+    scenario, plan, paths, out = default_plan
+    robot = scenario.robot
+    data = read_plan_json(paths["plan.json"])
+    post = data["postures"][0]
+    settings = CheckSettings(duration_s=1.0)
+    limits = effective_torque_limits(robot, data)
+    kp, kd = gain_arrays(default_gains(robot), robot.joint_names)
+    with World(robot, data["environment"], 1e-3) as world:
+        calm = hold_posture(world, robot, post, kp, kd, limits, settings)
+        shaky = hold_posture(world, robot, post, np.full_like(kp, 300.0), np.full_like(kd, 3.0), limits, settings)
+    assert calm["max_joint_speed_rms"] < 0.05 and calm["passed"]
+    assert shaky["max_joint_speed_rms"] > 5.0
+    assert shaky["max_joint_speed_rms_joint"] in {"LShYaw", "RShYaw", "LForearmPlate", "RForearmPlate"}

@@ -62,7 +62,11 @@ def _controller(robot, plan: dict) -> tuple[np.ndarray, np.ndarray, str]:
 
 
 def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: CheckSettings) -> dict:
-    """Hold one posture in ``world``; its check.json entry (see the module docstring)."""
+    """Hold one posture in ``world``; its check.json entry (see the module docstring).
+
+    Reported, not judged: ``max_torque_ratio_last_window`` (over the last ``window_s``),
+    ``planned_max_torque_ratio`` (|tau_ff| / tau_max, the Pinocchio statics), the largest joint
+    speed rms over the last window [rad/s] (chattering shows here), missing / unexpected contacts."""
     import pinocchio as pin
 
     model = robot.model
@@ -80,6 +84,7 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     p0 = world.base()[0]
     ratio, ratio_window, saturated_steps = np.zeros(len(limits)), 0.0, 0
     forces: dict[tuple[str, str], float] = {}
+    speed2 = np.zeros(len(limits))
     for k in range(steps):
         qj, vj = world.joint_state()
         tau = pd_torque(kp, kd, q[7:], 0.0, qj, vj, ff)
@@ -88,6 +93,7 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
         saturated_steps += bool(np.any(r > 1.0))
         if k >= steps - window:
             ratio_window = max(ratio_window, float(r.max()))
+            speed2 += vj ** 2 / window
             for key, f in world.contacts().items():
                 forces[key] = forces.get(key, 0.0) + f / window
         world.apply_torques(np.clip(tau, -limits, limits))
@@ -126,6 +132,8 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
             "saturated_joints": saturated, "saturated_fraction": saturated_steps / steps,
             "max_torque_ratio_last_window": ratio_window,
             "planned_max_torque_ratio": float(np.max(np.abs(ff) / limits)),
+            "max_joint_speed_rms": float(np.sqrt(speed2.max())),
+            "max_joint_speed_rms_joint": robot.joint_names[int(np.argmax(speed2))],
             "contacts": contacts,
             "missing_contacts": sorted(f"{a}@{b}" for a, b in planned_pairs - touching),
             "unexpected_contacts": sorted(f"{a}@{b}" for a, b in touching - planned_pairs)}
