@@ -146,3 +146,34 @@ def test_default_gains_do_not_chatter_at_1ms(default_plan):
     assert calm["max_joint_speed_rms"] < 0.05 and calm["passed"]
     assert shaky["max_joint_speed_rms"] > 5.0
     assert shaky["max_joint_speed_rms_joint"] in {"LShYaw", "RShYaw", "LForearmPlate", "RForearmPlate"}
+
+
+def test_simulated_robot_matches_pinocchio(robot, rng):
+    """The pruned URDF PyBullet loads: same mass, CoM and link frames as the Pinocchio model, and
+    World.q() reads back the configuration it was given (base link frame, not the inertial one)."""
+    import numpy as np
+    import pinocchio as pin
+    import pybullet as pb
+
+    from toolbox.sim.world import World
+
+    model, data = robot.model, robot.model.createData()
+    env = {"floor_z": -5.0, "friction": 0.5, "boxes": []}
+    with World(robot, env, 1e-3) as world:
+        assert len(world.link_names) < 40  # massless frames pruned
+        for _ in range(3):
+            q = robot.random_configuration(rng)
+            world.set_state(q)
+            assert np.allclose(world.q()[:3], q[:3], atol=1e-9) and np.allclose(world.q()[7:], q[7:], atol=1e-9)
+            assert abs(abs(np.dot(world.q()[3:7], q[3:7] / np.linalg.norm(q[3:7]))) - 1) < 1e-9
+            pin.framesForwardKinematics(model, data, q)
+            for name in world.link_names.values():
+                assert np.allclose(world.link_position(name), data.oMf[robot.frame_id(name)].translation, atol=1e-6)
+            mass, com = 0.0, np.zeros(3)
+            for i in world.link_names:
+                m = pb.getDynamicsInfo(world.body, i, physicsClientId=world.cid)[0]
+                x = (pb.getBasePositionAndOrientation(world.body, physicsClientId=world.cid)[0] if i == -1 else
+                     pb.getLinkState(world.body, i, physicsClientId=world.cid)[0])
+                mass, com = mass + m, com + m * np.asarray(x)
+            assert mass == pytest.approx(robot.total_mass, rel=1e-9)
+            assert np.allclose(com / mass, pin.centerOfMass(model, data, q), atol=1e-6)
