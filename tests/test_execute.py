@@ -202,7 +202,7 @@ def test_time_step_above_1ms_is_refused(stance, robot):
         execute_motion(stance, robot, ExecuteSettings(time_step=0.002))
 
 
-def test_cli_execute(stance, tmp_path, capsys, default_plan):
+def test_cli_execute(stance, robot, tmp_path, capsys, default_plan):
     from toolbox.cli import main
 
     _, _, paths, _ = default_plan
@@ -220,6 +220,9 @@ def test_cli_execute(stance, tmp_path, capsys, default_plan):
     check = json.loads((tmp_path / "check.json").read_text())
     assert check["execution"]["executed"] is True and "postures" in check  # other blocks kept
     assert (tmp_path / "figures" / "contact_schedule.png").stat().st_size > 10_000
+    from toolbox.report import make_figures
+
+    assert "contact_schedule" in {p.stem for p in make_figures(tmp_path, robot, ("png",))}  # climb plot redraws it
     bad = copy.deepcopy(good)
     bad["motion"]["tau_ff"] = np.zeros_like(np.asarray(bad["motion"]["tau_ff"])).tolist()
     bad["motion"]["controller"] = {"kp": 5.0, "kd": 0.5}

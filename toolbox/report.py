@@ -34,7 +34,8 @@ def convergence_history(plan, stance_index: int = 1) -> dict:
 
 
 def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
-    """Every figure that DIR's files allow (plan.json, convergence.json)."""
+    """Every figure that DIR's files allow (plan.json, convergence.json; the contact schedule when
+    plan.json has a motion block, with its execution when check.json has one)."""
     from .plan_io import read_plan_json
     from .plots.plan import plot_com_support, plot_convergence, plot_forces_torques, plot_snapshots, plot_tracking
 
@@ -50,6 +51,15 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
     conv = out_dir / "convergence.json"
     if conv.is_file():
         paths += plot_convergence(json.loads(conv.read_text()), fig / "convergence", formats)
+    if plan.get("motion") is not None:
+        from .plots.motion import plot_contact_schedule
+
+        check = out_dir / "check.json"
+        try:
+            execution = json.loads(check.read_text()).get("execution") if check.is_file() else None
+        except json.JSONDecodeError:
+            execution = None
+        paths += plot_contact_schedule(plan, execution, fig / "contact_schedule", formats)
     return paths
 
 
@@ -179,9 +189,17 @@ def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figure
     """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
     from .run import plan_scenario
 
+    from .plan_io import read_plan_json
+    from .sim.pybullet_check import CheckSettings
+
     scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress, priorities=priorities, mode=mode)
     out = paths["plan.json"].parent
-    result, check_path = check_plan_file(paths["plan.json"], progress=check_progress)
+    film = figures and read_plan_json(paths["plan.json"]).get("motion") is not None
+    # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
+    result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
+    if film:
+        result["execution"], written = execute_plan_file(paths["plan.json"], video=True, figures=False)
+        paths["climb.mp4"] = written[-1]
     paths["check.json"] = check_path
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(plan)
