@@ -31,7 +31,7 @@ class Camera:
     def for_plan(cls, plan: dict, q0, **kw) -> "Camera":
         """Framing the robot's first base position and every box."""
         xs = [float(q0[0])] + [b["center"][0] for b in plan["environment"].get("boxes", [])]
-        zs = [0.35] + [0.5 * b["center"][2] + 0.2 for b in plan["environment"].get("boxes", [])]
+        zs = [0.45] + [0.5 * b["center"][2] + 0.3 for b in plan["environment"].get("boxes", [])]
         span = max(xs) - min(xs)
         return cls([0.5 * (min(xs) + max(xs)), float(q0[1]), max(zs)], distance=max(1.5, 1.3 + 1.5 * span), **kw)
 
