@@ -206,7 +206,8 @@ def _write_motion(w, plan_dict: dict, robot, links, t0: float) -> None:
         pin.framesForwardKinematics(model, data, m.q[k])
         _write_tf(w, robot, data, links, t)
         if m.vectors is not None:
-            pf = [(data.oMf[robot.frame_id(frame)].translation, m.vectors[k, i]) for i, (_, frame) in enumerate(m.points)]
+            pf = [(data.oMf[robot.frame_id(frame)].translation, m.vectors[k, i])
+                  for i, (_, frame) in enumerate(m.points)]
             w.write("/motion/forces", "foxglove.SceneUpdate", t, {"deletions": [], "entities": [{
                 "timestamp": time_dict(t), "frame_id": "world", "id": "forces", "lifetime": {"sec": 0, "nsec": 0},
                 "frame_locked": False, "metadata": [], "arrows": _arrows(pf)}]})

@@ -143,7 +143,8 @@ def _replay_line(result: dict) -> list[str]:
     rp = result.get("replay")
     if not rp:
         return []
-    return [f"naive replay (reported, not judged): {'stayed up' if rp['stayed_up'] else 'fell during ' + str(rp['fell_during'])}; "
+    state = "stayed up" if rp["stayed_up"] else f"fell during {rp['fell_during']}"
+    return [f"naive replay (reported, not judged): {state}; "
             f"last posture reached {rp['last_posture_reached']}, base {np.round(rp['final_base_position'], 3).tolist()}"]
 
 

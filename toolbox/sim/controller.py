@@ -60,7 +60,8 @@ def gain_arrays(controller: dict, joint_names, where: str = "motion.controller")
         elif isinstance(v, (int, float)) and not isinstance(v, bool):
             arr = np.full(len(joint_names), float(v))
         else:
-            raise ToolboxError(f"{where}.{key}: expected a number or a {{joint: number}} mapping, got {type(v).__name__}")
+            raise ToolboxError(f"{where}.{key}: expected a number or a {{joint: number}} mapping, "
+                               f"got {type(v).__name__}")
         if not np.all(np.isfinite(arr)) or np.any(arr < 0):
             raise ToolboxError(f"{where}.{key}: gains must be finite and >= 0")
         out.append(arr)

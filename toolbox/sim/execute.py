@@ -114,7 +114,8 @@ class _SegmentStats:
                         "touching_fraction": self.touch[s] / n} for s in self.contacts}
         return {"name": self.seg["name"], "kind": self.seg["kind"], "t0": self.seg["t0"], "t1": self.seg["t1"],
                 "reached": self.steps > 0, "max_base_deviation_m": self.max_dev, "contacts": contacts,
-                "lost_contacts": sorted(s for s, c in contacts.items() if c["touching_fraction"] < settings.lost_fraction),
+                "lost_contacts": sorted(s for s, c in contacts.items()
+                                        if c["touching_fraction"] < settings.lost_fraction),
                 "unplanned_contacts": sorted(k for k, v in self.unplanned.items() if v >= min_steps),
                 "max_torque_ratio": self.max_ratio, "saturated_fraction": self.saturated_steps / n,
                 "saturated_joints": sorted(self.saturated)}
