@@ -273,3 +273,28 @@ def test_plan_mcap_carries_the_motion(stance, robot, tmp_path):
     assert total == pytest.approx(robot.total_mass * 9.81, rel=0.02)
     segs = list(iter_json_messages(path, ["/motion/segment"]))
     assert len(segs) == n and segs[0][2]["name"] == "hold stage0"
+
+
+def test_moving_references_are_tracked(plan, robot):
+    """The naive interpolation of the first two postures (both on two feet): the references move
+    (joints and base), the robot follows within 1 cm; it is executed."""
+    from toolbox.sim.replay import interpolated_motion
+
+    two = dict(plan, postures=plan["postures"][:2])
+    two["motion"] = interpolated_motion(two, robot, seconds_per_transition=1.0)
+    m = read_motion(two, robot)
+    assert np.max(np.abs(np.diff(m.q[:, 7:], axis=0))) > 0  # not a constant motion
+    ex = execute_motion(two, robot, SHORT)
+    assert ex["executed"], ex["reasons"]
+    assert ex["max_base_deviation_m"] < 0.01
+    assert ex["segments"][0]["name"] == f"{plan['postures'][0]['name']}->{plan['postures'][1]['name']}"
+
+
+def test_check_plan_executes_a_motion_block(stance, robot):
+    from toolbox.sim.pybullet_check import CheckSettings, check_plan
+
+    one = dict(stance, postures=stance["postures"][:1])
+    result = check_plan(one, robot, CheckSettings(duration_s=0.5, replay=False))
+    assert result["execution"]["executed"] is True and "replay" not in result
+    assert result["settings"]["controller"] == "motion.controller"  # the hold uses the motion's gains
+    assert "execution" not in check_plan({**one, "motion": None}, robot, CheckSettings(duration_s=0.2, replay=False))
