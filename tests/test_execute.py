@@ -163,9 +163,9 @@ def test_without_feed_forward_and_low_gains_it_is_not_executed(stance, robot):
     bad["motion"]["tau_ff"] = np.zeros_like(np.asarray(bad["motion"]["tau_ff"])).tolist()
     bad["motion"]["controller"] = {"kp": 5.0, "kd": 0.5}
     ex = execute_motion(bad, robot, SHORT)
-    assert not ex["executed"]
-    assert ex["max_base_deviation_m"] > 0.05
-    assert any("base deviation" in r or "fell" in r for r in ex["reasons"])
+    assert not ex["executed"] and ex["fallen"]  # the knees give way: COMAN collapses
+    assert ex["max_base_deviation_m"] > 0.05 and ex["simulated_s"] < 1.5  # the run stops at the fall
+    assert ex["reasons"][0].startswith("fell at t = ")
 
 
 def test_a_base_the_robot_cannot_follow_is_not_executed(plan, robot):
