@@ -10,17 +10,22 @@ __all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_fi
            "format_check", "format_execution", "format_run"]
 
 
-def convergence_history(plan, stance_index: int = 1) -> dict:
+def convergence_history(plan, stance_index: int = 1, builder=None) -> dict:
     """Stability cost and worst violation per iteration of one stance (default: stage 1) for the
-    exact-Hessian and L-BFGS solvers, from the same start and parameters as in the plan."""
+    exact-Hessian and L-BFGS solvers, from the start and parameters stored with the posture in
+    ``plan`` (a plan.json path or its dict): the problem the planner solved, rebuilt from the file."""
+    from .plan.rebuild import rebuild_stage
+    from .plan_io import read_plan_json
     from .solve_history import solve_with_history
 
-    idx = [i for i, p in enumerate(plan.postures) if p.kind == "stance"]
-    i = idx[min(stance_index, len(idx) - 1)]
-    post = plan.postures[i]
-    built, p, x0 = plan.problem_of(i)
+    if not isinstance(plan, dict):
+        plan = read_plan_json(plan)
+    stances = [p["name"] for p in plan["postures"] if p["kind"] == "stance"]
+    name = stances[min(stance_index, len(stances) - 1)]
+    rb = rebuild_stage(plan, name, builder)
+    built, p, x0 = rb.built, rb.p, rb.x0
     fn = built.problem.term_function()
-    out = {"stage": post.name, "solvers": {}}
+    out = {"stage": name, "solvers": {}}
     for solver in ("ipopt", "ipopt-lbfgs"):
         xs, stats = solve_with_history(built, p, x0, solver)
         stab, viol = [], []
@@ -120,18 +125,24 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     return execution, paths
 
 
-def format_run(plan, result: dict) -> str:
-    """One table per posture: planning status, iterations, ms, stability cost, PyBullet verdict."""
+def format_run(plan, result: dict, statics: list | None = None) -> str:
+    """One table per posture: planning status, iterations, ms, stability cost, the winning
+    initialisation strategy, the independent statics verdict, PyBullet verdict."""
     verdict = {r["name"]: r for r in result["postures"]}
+    stat = {r["name"]: r for r in statics or []}
     lines = [f"{'posture':18s} {'kind':10s} {'planned':8s} {'iter':>5s} {'ms':>8s} {'stability [m]':>13s} "
-             f"{'PyBullet':8s} {'drift/slip [mm]':>15s}"]
+             f"{'start':17s} {'statics':7s} {'PyBullet':8s} {'drift/slip [mm]':>15s}"]
     for p in plan.postures:
-        s, v = p.solution, verdict.get(p.name)
+        s, v, st = p.solution, verdict.get(p.name), stat.get(p.name)
         pb = ("pass" if v["passed"] else "FAIL") if v else "-"
         ds = f"{1e3 * v['base_drift_m']:.1f}/{1e3 * v['max_contact_slip_m']:.1f}" if v else "-"
+        used = next((a.strategy for a in p.attempts if a.used), "-")
+        sv = ("pass" if st["passed"] else "FAIL") if st else "-"
         lines.append(f"{p.name:18s} {p.kind:10s} {'yes' if s.success else 'NO':8s} {s.iterations:5d} "
-                     f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {pb:8s} {ds:>15s}")
+                     f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {used[:17]:17s} {sv:7s} {pb:8s} {ds:>15s}")
+    bad_statics = [r["name"] for r in statics or [] if not r["passed"]]
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
+                 (f"; statics FAILED at {', '.join(bad_statics)}" if bad_statics else "; statics passed") +
                  f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
     if result.get("execution"):
         lines.append(format_execution(result["execution"]).splitlines()[-1])
@@ -185,17 +196,20 @@ def format_execution(ex: dict) -> str:
     return "\n".join(lines)
 
 
-def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figures=True, priorities=None, mode=None,
+def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
                  check_progress=None):
     """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
     from .run import plan_scenario
 
     from .plan_io import read_plan_json
     from .sim.pybullet_check import CheckSettings
+    from .statics import check_plan_statics
 
-    scenario, plan, paths = plan_scenario(scenario_path, out_dir, solver, progress, priorities=priorities, mode=mode)
+    scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
     out = paths["plan.json"].parent
-    film = figures and read_plan_json(paths["plan.json"]).get("motion") is not None
+    data = read_plan_json(paths["plan.json"])
+    statics = check_plan_statics(data, scenario.robot)
+    film = figures and data.get("motion") is not None
     # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
     result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
     if film:
@@ -203,9 +217,11 @@ def run_scenario(scenario_path, out_dir=None, solver=None, progress=None, figure
         paths["climb.mp4"] = written[-1]
     paths["check.json"] = check_path
     if plan.postures and plan.success and scenario.options.mode == "nlp":
-        conv = convergence_history(plan)
+        conv = convergence_history(paths["plan.json"])
         (out / "convergence.json").write_text(json.dumps(conv))
         paths["convergence.json"] = out / "convergence.json"
     if figures:
         paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
-    return {"scenario": scenario, "plan": plan, "check": result, "paths": paths}
+    return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
+            "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
+                           and result.get("execution", {}).get("executed", True))}
