@@ -16,13 +16,16 @@ __version__ = "0.2.0"
 
 __all__ = ["__version__", "load_scenario", "plan_scenario", "run_scenario", "plan_stages", "PlannerOptions",
            "read_plan_json", "check_plan_statics", "StaticsTolerance", "check_plan_file", "rebuild_stage",
-           "stage_for_embedding", "export_stage", "packaged_scenarios", "Robot", "ToolboxError"]
+           "stage_for_embedding", "export_stage", "packaged_scenarios", "Robot", "ToolboxError",
+           "motion_block", "validate_motion", "read_motion", "execute_motion", "execute_plan_file", "default_gains"]
 
 _WHERE = {"load_scenario": "scenario", "plan_scenario": "run", "run_scenario": "report", "plan_stages": "plan",
           "PlannerOptions": "plan.options", "read_plan_json": "plan_io", "check_plan_statics": "statics",
           "StaticsTolerance": "statics", "check_plan_file": "report", "rebuild_stage": "plan.rebuild",
           "stage_for_embedding": "export", "export_stage": "export", "packaged_scenarios": "data", "Robot": "robot",
-          "ToolboxError": "errors"}
+          "ToolboxError": "errors", "motion_block": "motion_io", "validate_motion": "motion_io",
+          "read_motion": "motion_io", "execute_motion": "sim.execute", "execute_plan_file": "report",
+          "default_gains": "sim.controller"}
 
 
 def __getattr__(name):
