@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+from toolbox.errors import ToolboxError
 from toolbox.report import check_plan_file, make_figures
 from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
@@ -16,23 +17,62 @@ def checked(default_plan):
     return scenario, plan, paths, out, result, path
 
 
-def test_every_posture_holds_in_pybullet(checked):
+def test_the_honest_hold_judges_every_rule(checked):
+    """Each posture's verdict is exactly its rules; the demanded torque ratio is at least the
+    planned one computed independently with Pinocchio (the hold starts at rest at the posture with
+    tau = tau_ff); loaded contacts are compared with their planned normal force."""
+    from toolbox.statics import check_posture, environment_from_plan
+
     scenario, plan, paths, out, result, path = checked
+    from toolbox.plan_io import read_plan_json
+
+    data = read_plan_json(paths["plan.json"])
+    env = environment_from_plan(data)
+    weight = scenario.robot.total_mass * 9.81
     assert len(result["postures"]) == len(plan.postures)
-    for r in result["postures"]:
-        assert r["passed"], r
-        assert r["base_drift_m"] < 0.02 and r["max_contact_slip_m"] < 0.01
-        assert r["max_torque_ratio"] <= 1.0 + 1e-6  # motors are capped at the limits
-    assert result["passed"] is True
+    for r, post in zip(result["postures"], data["postures"]):
+        statics = check_posture(scenario.robot, env, post)
+        assert r["planned_max_torque_ratio"] == pytest.approx(statics["max_torque_ratio"], rel=1e-6)
+        assert r["max_torque_ratio"] >= statics["max_torque_ratio"] - 1e-9
+        assert bool(r["saturated_joints"]) == (r["max_torque_ratio"] > 1.0)
+        for c in r["contacts"]:
+            assert c["judged"] == (c["planned_normal_N"] >= 0.1 * weight)
+            assert c["ok"] == (not c["judged"] or c["realised_normal_N"] >= 0.1 * c["planned_normal_N"])
+        rules_ok = (r["base_drift_m"] < 0.02 and r["max_contact_slip_m"] < 0.01 and not r["saturated_joints"]
+                    and all(c["ok"] for c in r["contacts"]))
+        assert r["passed"] == rules_ok, r
+    assert result["passed"] == all(r["passed"] for r in result["postures"])
+    stage0 = result["postures"][0]  # two feet: PyBullet's contact forces carry the weight
+    assert sum(c["realised_normal_N"] for c in stage0["contacts"]) == pytest.approx(weight, rel=0.02)
+
+
+def test_a_torque_demanded_beyond_the_limit_fails_the_hold(default_plan):
+    """plan.json's torque_limits override the robot's: RHipSag at 1 N m cannot hold stage0."""
+    from toolbox.plan_io import read_plan_json
+
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    data["postures"] = data["postures"][:1]
+    data["torque_limits"] = {"RHipSag": 1.0}
+    r = check_plan(data, scenario.robot, CheckSettings(duration_s=0.5, replay=False))["postures"][0]
+    assert r["max_torque_ratio"] > 5.0 and r["worst_torque_joint"] == "RHipSag"
+    assert not r["passed"] and "saturated: RHipSag" in r["reasons"]
+    data["torque_limits"] = {"RHipSagg": 1.0}
+    with pytest.raises(ToolboxError, match="torque_limits: unknown joint 'RHipSagg'"):
+        check_plan(data, scenario.robot, CheckSettings(duration_s=0.5, replay=False))
 
 
 def test_check_json_fields(checked):
     *_, result, path = checked
     data = json.loads(path.read_text())
     for r in data["postures"]:
-        assert {"name", "passed", "base_drift_m", "max_contact_slip_m", "missing_contacts",
-                "unexpected_contacts", "max_torque_ratio"} <= set(r)
+        assert {"name", "passed", "reasons", "base_drift_m", "max_contact_slip_m", "missing_contacts",
+                "unexpected_contacts", "max_torque_ratio", "saturated_joints", "contacts"} <= set(r)
+        for c in r["contacts"]:
+            assert {"site", "planned_normal_N", "realised_normal_N", "judged", "ok"} <= set(c)
     assert {"stayed_up", "last_posture_reached", "final_base_position"} <= set(data["replay"])
+    assert data["replay"]["judged"] is False  # the naive replay is reported, not judged
+    assert "execution" not in data  # the default plan has no motion block (yet)
 
 
 def test_check_is_deterministic(default_plan):
@@ -59,6 +99,10 @@ def test_a_bad_posture_fails_the_check(default_plan):
     r = result["postures"][0]
     assert not r["passed"] and r["base_drift_m"] > 0.02
     assert "LSoftHand@table" in r["missing_contacts"]
+    hands = {c["site"]: c for c in r["contacts"] if c["site"] in ("l_hand", "r_hand")}
+    assert all(c["judged"] and not c["ok"] and c["realised_normal_N"] == 0.0 for c in hands.values()), hands
+    unloaded = [x for x in r["reasons"] if x.startswith("unloaded: ")]
+    assert unloaded and "l_hand" in unloaded[0] and "r_hand" in unloaded[0]
 
 
 def test_figures(checked):
@@ -77,3 +121,59 @@ def test_cli_check_and_plot(checked, capsys):
     assert "snapshots.png" in capsys.readouterr().out
     assert main(["check", str(out / "missing.json")]) == 2
     assert "plan file not found" in capsys.readouterr().err
+
+
+def test_default_gains_do_not_chatter_at_1ms(default_plan):
+    """At 1 ms the light arm-yaw joints chatter under kd = 3 N m s/rad (explicit damping with
+    kd dt / I > 2); the default gains cap kd by the joint's inertia and hold still."""
+    import numpy as np
+
+    from toolbox.plan_io import read_plan_json
+    from toolbox.sim.controller import default_gains, effective_torque_limits, gain_arrays
+    from toolbox.sim.pybullet_check import hold_posture
+    from toolbox.sim.world import World
+
+    scenario, plan, paths, out = default_plan
+    robot = scenario.robot
+    data = read_plan_json(paths["plan.json"])
+    post = data["postures"][0]
+    settings = CheckSettings(duration_s=1.0)
+    limits = effective_torque_limits(robot, data)
+    kp, kd = gain_arrays(default_gains(robot), robot.joint_names)
+    with World(robot, data["environment"], 1e-3) as world:
+        calm = hold_posture(world, robot, post, kp, kd, limits, settings)
+        shaky = hold_posture(world, robot, post, np.full_like(kp, 300.0), np.full_like(kd, 3.0), limits, settings)
+    assert calm["max_joint_speed_rms"] < 0.05 and calm["passed"]
+    assert shaky["max_joint_speed_rms"] > 5.0
+    assert shaky["max_joint_speed_rms_joint"] in {"LShYaw", "RShYaw", "LForearmPlate", "RForearmPlate"}
+
+
+def test_simulated_robot_matches_pinocchio(robot, rng):
+    """The pruned URDF PyBullet loads: same mass, CoM and link frames as the Pinocchio model, and
+    World.q() reads back the configuration it was given (base link frame, not the inertial one)."""
+    import numpy as np
+    import pinocchio as pin
+    import pybullet as pb
+
+    from toolbox.sim.world import World
+
+    model, data = robot.model, robot.model.createData()
+    env = {"floor_z": -5.0, "friction": 0.5, "boxes": []}
+    with World(robot, env, 1e-3) as world:
+        assert len(world.link_names) < 40  # massless frames pruned
+        for _ in range(3):
+            q = robot.random_configuration(rng)
+            world.set_state(q)
+            assert np.allclose(world.q()[:3], q[:3], atol=1e-9) and np.allclose(world.q()[7:], q[7:], atol=1e-9)
+            assert abs(abs(np.dot(world.q()[3:7], q[3:7] / np.linalg.norm(q[3:7]))) - 1) < 1e-9
+            pin.framesForwardKinematics(model, data, q)
+            for name in world.link_names.values():
+                assert np.allclose(world.link_position(name), data.oMf[robot.frame_id(name)].translation, atol=1e-6)
+            mass, com = 0.0, np.zeros(3)
+            for i in world.link_names:
+                m = pb.getDynamicsInfo(world.body, i, physicsClientId=world.cid)[0]
+                x = (pb.getBasePositionAndOrientation(world.body, physicsClientId=world.cid)[0] if i == -1 else
+                     pb.getLinkState(world.body, i, physicsClientId=world.cid)[0])
+                mass, com = mass + m, com + m * np.asarray(x)
+            assert mass == pytest.approx(robot.total_mass, rel=1e-9)
+            assert np.allclose(com / mass, pin.centerOfMass(model, data, q), atol=1e-6)

@@ -12,7 +12,8 @@ import numpy as np
 from .environment import Box, Environment
 from .plan_io import posture_q
 
-__all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics"]
+__all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
+           "contact_torques", "posture_feedforward"]
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,34 @@ def cop_margins(robot, posture: dict, min_load: float = 0.01) -> dict[str, float
         lo, hi = uv.min(axis=0), uv.max(axis=0)
         out[c["site"]] = float(min(cop[0] - lo[0], hi[0] - cop[0], cop[1] - lo[1], hi[1] - cop[1]))
     return out
+
+
+def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
+    """Generalised forces tau = g(q) - sum_i J_i(q)^T f_i [N m] (length nv, base rows first) with
+    Pinocchio numerics: g from ``computeGeneralizedGravity``, J_i the translational frame Jacobian
+    (LOCAL_WORLD_ALIGNED) of point frame i, ``points`` an iterable of (frame name, world force [N]).
+
+    The joint rows ``tau[6:]`` are the feed-forward torques that hold q with those contact forces;
+    the base rows ``tau[:6]`` are the unbalanced base wrench (0 when the forces balance gravity)."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    tau = pin.computeGeneralizedGravity(model, data, q).copy()
+    for frame, force in points:
+        J = pin.getFrameJacobian(model, data, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3]
+        tau -= J.T @ np.asarray(force, float)
+    return tau
+
+
+def posture_feedforward(robot, posture: dict) -> np.ndarray:
+    """Joint feed-forward torques [N m] (``robot.joint_names`` order) of a plan.json posture from its
+    planned contact forces: the joint rows of :func:`contact_torques`."""
+    q = posture_q(robot.model, posture)
+    points = [(p["frame"], p["force"]) for c in posture["contacts"] for p in c["points"]]
+    return contact_torques(robot, q, points)[6:]
 
 
 def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:
