@@ -86,12 +86,14 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             "postures": postures}
 
 
-def write_plan_json(plan, out_dir: Path | str) -> Path:
+def write_plan_json(plan, out_dir: Path | str, extra: dict | None = None) -> Path:
+    """DIR/plan.json (written to a temporary file first, so a reader never sees half a file);
+    ``extra``: top-level blocks added (the ``motion`` and ``motion_plan`` blocks)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "plan.json"
     tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(plan_to_dict(plan, out_dir), indent=1))
+    tmp.write_text(json.dumps({**plan_to_dict(plan, out_dir), **(extra or {})}, indent=1))
     tmp.replace(path)
     return path
 

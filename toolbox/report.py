@@ -222,6 +222,9 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["convergence.json"] = out / "convergence.json"
     if figures:
         paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
+    motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
+    wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
+    executed = result.get("execution", {}).get("executed", not wanted)
     return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
             "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
-                           and result.get("execution", {}).get("executed", True))}
+                           and motion_ok and executed)}

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["plan_scenario", "format_summary"]
+from .plan.options import options_to_dict
+
+__all__ = ["plan_scenario", "plan_scenario_motion", "format_summary"]
 
 
 def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | None = None):
@@ -29,10 +31,63 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
         if progress:
             progress(post)
 
-    plan = plan_stages(scenario.robot, kin, scenario.environment, scenario.stages, scenario.options, on_posture)
+    from .plan import Planner
+
+    planner = Planner(scenario.robot, kin, scenario.environment, scenario.options)
+    plan = plan_stages(scenario.robot, kin, scenario.environment, scenario.stages, scenario.options, on_posture,
+                       planner=planner)
     paths = {"plan.json": write_plan_json(plan, out)}
+    motion = None
+    if scenario.motion.enabled and plan.success and scenario.options.mode == "nlp":
+        motion = plan_scenario_motion(scenario, planner, paths["plan.json"], motion_progress)
+        write_plan_json(plan, out, motion)
     paths["plan.mcap"] = write_plan_mcap(plan_to_dict(plan, out), scenario.robot, out)
+    plan.motion_plan = (motion or {}).get("motion_plan")
     return scenario, plan, paths
+
+
+def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
+    """The motion between the stances of DIR/plan.json: {"motion": block (absent if a segment
+    failed), "motion_plan": per-segment solve records, failure, planning time}."""
+    from .motion.planner import plan_motion
+    from .motion.sampling import sample_motion
+    from .motion_io import motion_block
+    from .plan_io import read_plan_json
+
+    data = read_plan_json(plan_json)
+    settings = scenario.motion
+    motion = plan_motion(data, scenario.robot, planner.builder, scenario.environment, scenario.options, settings,
+                         progress)
+    record = {"success": motion.success, "failure": motion.failure, "plan_s": motion.plan_s,
+              "duration_s": motion.duration, "settings": options_to_dict(settings),
+              "segments": [{"name": r.spec.name, "kind": r.spec.kind, "success": r.success, "status": r.status,
+                            "knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
+                            "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
+                            "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
+                            "contacts": [[c.site, c.surface] for c in r.spec.contacts],
+                            "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
+                                      "forces": [{"site": site, "frame": frame, "force": v.tolist()}
+                                                 for (site, frame), v in r.forces.items()]}}
+                           for k, (r, times) in enumerate(zip(motion.segments, motion.times + [[]] * len(motion.segments)))]}
+    out = {"motion_plan": record}
+    if motion.success:
+        s = sample_motion(motion, scenario.robot, settings.rate_hz)
+        surfaces = scenario.environment.surfaces()
+        normals = {}
+        for r in motion.segments:
+            for c in r.spec.contacts:
+                normals.setdefault(c.site, surfaces[c.surface].normal.tolist())
+        out["motion"] = motion_block(scenario.robot, s["t"], s["q"], s["segments"], s["forces"], normals,
+                                     rate_hz=settings.rate_hz)
+    return out
+
+
+def motion_progress(result) -> None:
+    import sys
+
+    r = result
+    print(f"  motion {r.spec.name:40s} {'ok' if r.success else 'FAILED'} ({r.knots} knots, {r.iterations} it, "
+          f"{r.time_s + r.build_s:.1f} s)", file=sys.stderr, flush=True)
 
 
 def format_summary(plan) -> str:

@@ -13,7 +13,7 @@ from .environment import Box, Environment
 from .plan_io import posture_q
 
 __all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
-           "contact_torques", "posture_feedforward"]
+           "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics"]
 
 
 @dataclass(frozen=True)
@@ -175,3 +175,36 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
     }
+
+
+def motion_knot_postures(plan: dict, robot) -> list[dict]:
+    """Every knot of every segment of plan.json's ``motion_plan`` as a posture dict (base,
+    joints, contacts with their points' planned forces), for :func:`check_posture`."""
+    from .kinematics.floating_base import joint_dict
+
+    out = []
+    for seg in (plan.get("motion_plan") or {}).get("segments", []):
+        knots = seg["knots"]
+        for k, q in enumerate(knots["q"]):
+            q = np.asarray(q, float)
+            contacts = []
+            for site, surface in seg["contacts"]:
+                pts = [{"frame": f["frame"], "force": f["force"][k]} for f in knots["forces"] if f["site"] == site]
+                contacts.append({"site": site, "surface": surface, "points": pts})
+            out.append({"name": f"{seg['name']}@k{k}", "base": {"position": q[:3].tolist(),
+                                                                "quaternion": (q[3:7] / np.linalg.norm(q[3:7])).tolist()},
+                        "joints": joint_dict(robot.model, q), "contacts": contacts})
+    return out
+
+
+def check_motion_statics(plan: dict, robot, tolerance: StaticsTolerance | None = None) -> list[dict]:
+    """The independent statics check at every knot of the motion (same rule as the postures, the
+    plan's effective torque limits): [{name, passed, failures, metrics}]."""
+    tolerance = tolerance or StaticsTolerance()
+    env = environment_from_plan(plan)
+    out = []
+    for post in motion_knot_postures(plan, robot):
+        m = check_posture(robot, env, post, plan.get("torque_limits"))
+        bad = tolerance.failures(m)
+        out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
+    return out

@@ -155,7 +155,7 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
                 break
             if dt.max() > settings.max_knot_dt + 1e-9:
                 motion.failure = (f"segment '{spec.name}': knot spacing {dt.max():.3f} s > {settings.max_knot_dt} s "
-                                  f"with {n} knots (the most allowed)")
+                                  f"with {result.knots} knots after {result.rounds} round(s)")
             motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
             t_now = float(motion.times[-1][-1])
             q_prev = result.q[-1].copy()

@@ -91,14 +91,22 @@ class SegmentProblem:
             self.knots.append(knot)
             self.knot_terms.append(terms)
         self.coupling = [Smoothness(), ForceSmoothness()]
+        m = self.clearance_knot
         if spec.lift is not None and self.n >= 3:
-            self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], 1))
+            self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m))
         if spec.arrive is not None and self.n >= 3:
-            self.coupling.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], self.n - 2))
+            self.coupling.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], self.n - 1 - m))
         for t in self.coupling:
             t.build(self.knots)
         self.points = self.knots[0].points
         self._solver = None
+
+    @property
+    def clearance_knot(self) -> int:
+        """The knot (from either end) where a leaving contact must be lifted / an arriving one
+        still be above its target: 15 % into the segment, at least the second knot, so the lift
+        is spread over several intervals when the segment has many."""
+        return int(max(1, min(round(0.15 * (self.n - 1)), (self.n - 1) // 2 - 1 if self.n > 4 else 1)))
 
     def links_per_knot(self) -> list[dict]:
         """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
@@ -113,7 +121,8 @@ class SegmentProblem:
         values = {}
         for k, terms in enumerate(self.knot_terms):
             inputs = StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
-                                 margin=self.options.margin, stability_margin=self.options.stability_margin)
+                                 margin=self.options.margin, stability_margin=self.options.stability_margin,
+                                 torque_margin=self.options.torque_margin)
             values.update(bind_terms(terms, inputs, f"@k{k}"))
         surfaces = self.env.surfaces()
         cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,

@@ -231,7 +231,8 @@ class StaticEquilibrium(ConstraintTerm):
 
 
 class TorqueLimits(ConstraintTerm):
-    """|tau_j| <= tau_max_j [N m] for every actuated joint (the effective limits)."""
+    """|tau_j| <= (1 - torque_margin) tau_max_j [N m] for every actuated joint: the effective
+    limits less the planner's torque margin (the share kept for the controller's corrections)."""
 
     name = "torque_limits"
 
@@ -243,7 +244,7 @@ class TorqueLimits(ConstraintTerm):
         return [self.tau_max]
 
     def bind(self, inputs):
-        return {"tau_max": [inputs.torque_limits[j] for j in self.joint_names]}
+        return {"tau_max": [inputs.torque_limits[j] * (1.0 - inputs.torque_margin) for j in self.joint_names]}
 
     def constraint(self, knot):
         return knot.tau[6:] / knot.param(self.tau_max), -1.0, 1.0

@@ -50,7 +50,8 @@ class StageInputs:
     per contact site (the soft weights 1 / 0.1); ``margin`` [m]: force points kept inside surface
     bounds; ``torque_limits`` [N m] per joint (the effective ones); ``priority``: the
     lexicographic bound ``{"group", "bound"}`` or None; ``stability_margin`` [m]: centre of pressure
-    of each surface contact kept this far inside its corners."""
+    of each surface contact kept this far inside its corners; ``torque_margin``: the share of
+    every torque limit the planner leaves unused."""
 
     robot: Any
     environment: Any
@@ -64,6 +65,7 @@ class StageInputs:
     margin: float = 0.01
     priority: dict | None = None
     stability_margin: float = 0.0
+    torque_margin: float = 0.0
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()
@@ -75,6 +77,13 @@ class StageInputs:
         from ..errors import ToolboxError
 
         raise ToolboxError(f"stage inputs: no contact '{site}'; contacts: {', '.join(c.site for c in self.contacts)}")
+
+
+def declare(term, knot) -> None:
+    """Every parameter a term declares exists in the problem, even if its expression turns out
+    empty (a collision term with no rows selected), so binding never names an unknown one."""
+    for spec in term.parameters():
+        knot.param(spec)
 
 
 class Term:
@@ -109,6 +118,7 @@ class CostTerm(Term):
         return 1.0
 
     def build(self, knot: "Knot") -> None:
+        declare(self, knot)
         knot.add_cost(self.name, knot.cached(self.name, lambda: self.expression(knot)), self.weight(knot), self.doc)
 
 
@@ -122,6 +132,7 @@ class ConstraintTerm(Term):
         raise NotImplementedError
 
     def build(self, knot: "Knot") -> None:
+        declare(self, knot)
         out = self.constraint(knot)
         g, lower, upper = out[:3]
         labels = out[3] if len(out) > 3 else None

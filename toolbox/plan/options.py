@@ -76,15 +76,19 @@ class PlannerOptions:
     collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
     self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
     phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
-    attempts: list = opt(["warm", "demonstrator_base", "collision_free", "margin_free"], "attempts",
+    attempts: list = opt(["warm", "margin_free", "demonstrator_base", "collision_free"], "attempts",
                          "initialisation strategies tried in order until a solve succeeds: warm (from the posture "
-                         "before), demonstrator_base (base placed as the demonstrator's), collision_free (a solve "
-                         "without collision terms first), margin_free (a solve without the stability margin first)",
+                         "before), margin_free (a solve without the stability margin first), demonstrator_base "
+                         "(base placed as the demonstrator's), collision_free (a solve without collision terms first)",
                          (list,), each=_strategies)
-    stability_margin: float = opt(0.0, "stability_margin",
+    stability_margin: float = opt(0.01, "stability_margin",
                                   "centre of pressure of every loaded surface contact (soles, palms) kept this far "
                                   "inside its corners, in every posture and motion knot [m]; 0 turns the term off",
                                   _NUM, minimum=0.0)
+    torque_margin: float = opt(0.1, "torque_margin",
+                               "share of every torque limit the planner leaves unused (postures and motion knots "
+                               "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
+                               minimum=0.0)
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
 
@@ -96,6 +100,8 @@ class PlannerOptions:
         for k, v in self.phases.items():
             if isinstance(k, bool) or not isinstance(k, int) or k < 0 or v not in (1, 2):
                 raise OptionError(f"planner.phases.{k}", v, f"expected a stage index >= 0 -> 1 or 2, got {k!r}: {v!r}")
+        if self.torque_margin >= 1.0:
+            raise OptionError("planner.torque_margin", self.torque_margin, f"expected a share below 1, got {self.torque_margin!r}")
         if not self.attempts:
             raise OptionError("planner.attempts", self.attempts, "give at least one initialisation strategy",
                               _strategies())

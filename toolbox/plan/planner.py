@@ -90,7 +90,7 @@ class Planner:
         return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
-                           o.margin, priority, o.stability_margin)
+                           o.margin, priority, o.stability_margin, o.torque_margin)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
         return built.bind(self.inputs(contacts, held_from, q_ref, **kw))

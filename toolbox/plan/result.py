@@ -82,6 +82,7 @@ class Plan:
     failure: str = ""
     options: PlannerOptions = field(default_factory=PlannerOptions)
     torque_limits: dict = field(default_factory=dict)  # the effective limits [N m] (robot.yaml + scenario)
+    motion_plan: dict | None = None  # the motion planner's record (plan.json "motion_plan"), when planned
 
     @property
     def success(self) -> bool:

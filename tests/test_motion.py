@@ -1,0 +1,97 @@
+"""Motion between stances: the segments of a stance pair, and a short motion (stand -> weight on
+the left foot, right foot lifted) planned, checked at every knot with Pinocchio numerics and
+executed in PyBullet."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from toolbox.contacts import ContactSpec
+from toolbox.motion.segments import pair_segments
+from toolbox.plan_io import read_plan_json
+
+from conftest import REPO
+
+
+def _c(*pairs):
+    return tuple(ContactSpec(s, f) for s, f in pairs)
+
+
+def test_segments_of_the_default_pairs(robot):
+    feet = _c(("l_foot", "floor"), ("r_foot", "floor"))
+    hands = _c(("l_hand", "table"), ("r_hand", "table"))
+    segs = pair_segments(robot, "s0", feet, "s1", feet + hands)
+    assert [s.name for s in segs] == ["s0->s1/swing:l_hand", "s0->s1/place:l_hand", "s0->s1/swing:r_hand",
+                                      "s0->s1/place:r_hand"]
+    assert segs[0].sites == ("l_foot", "r_foot") and segs[0].arrive == ("l_hand", "table") and segs[0].end is None
+    assert segs[1].load == ("l_hand",) and segs[-1].end == "s1"
+    # a foot leaving the floor while its knee goes onto the table: one limb move, after a shift
+    before = _c(("l_elbow", "table"), ("l_hand", "table"), ("l_foot", "floor"), ("r_foot", "floor"))
+    after = _c(("l_elbow", "table"), ("l_hand", "table"), ("l_knee", "table"), ("r_foot", "floor"))
+    segs = pair_segments(robot, "a", before, "b", after)
+    assert [s.kind for s in segs] == ["shift", "swing", "place"]
+    assert segs[0].unload == ("l_foot",) and segs[1].lift == ("l_foot", "floor") and segs[1].arrive == ("l_knee", "table")
+    assert "l_foot" not in segs[1].sites and segs[2].sites[-1] == "l_knee" and segs[2].end == "b"
+    # a contact that only breaks: shift, then a swing ending in the next stance
+    segs = pair_segments(robot, "a", after, "b", after[1:])
+    assert [s.kind for s in segs] == ["shift", "swing"] and segs[1].end == "b" and segs[1].arrive is None
+
+
+@pytest.fixture(scope="module")
+def shifted(tmp_path_factory):
+    import warnings
+
+    from toolbox.run import plan_scenario
+
+    out = tmp_path_factory.mktemp("shift_weight")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
+    return scenario, plan, read_plan_json(paths["plan.json"]), paths
+
+
+def test_motion_block_is_valid_and_time_scaled(shifted):
+    from toolbox.motion_io import validate_motion
+
+    scenario, plan, data, paths = shifted
+    assert plan.success and data["motion_plan"]["success"], data["motion_plan"]["failure"]
+    validate_motion(data, robot=scenario.robot)
+    m = data["motion"]
+    t = np.asarray(m["t"])
+    assert t[0] == 0 and np.all(np.diff(t) > 0) and m["rate_hz"] >= 50
+    assert [s["kind"] for s in m["segments"]] == ["shift", "swing"]
+    # knot spacing and joint speeds from the file, independently of the planner's own numbers
+    for seg in data["motion_plan"]["segments"]:
+        kt = np.asarray(seg["knots"]["t"])
+        assert np.diff(kt).max() <= 0.1 + 1e-9, seg["name"]
+        q = np.asarray(seg["knots"]["q"])
+        speed = np.abs(np.diff(q[:, 7:], axis=0)) / np.diff(kt)[:, None]
+        assert speed.max() <= 0.5 + 1e-6, seg["name"]
+    joints = np.asarray(m["joints"])
+    assert (np.abs(np.diff(joints, axis=0)) / np.diff(t)[:, None]).max() <= 0.5 + 1e-6
+    # the shift unloads the right foot: its planned normal force goes to zero
+    sites = m["forces"]["sites"]
+    normal = np.asarray(m["forces"]["normal"])
+    r = sites.index("r_foot")
+    t_shift_end = m["segments"][0]["t1"]
+    assert normal[0, r] > 100 and abs(normal[np.searchsorted(t, t_shift_end) - 1, r]) < 5.0
+
+
+def test_statics_hold_at_every_knot(shifted):
+    """Every knot of every segment, checked with Pinocchio numerics and the plan's forces."""
+    from toolbox.statics import check_motion_statics
+
+    scenario, plan, data, paths = shifted
+    results = check_motion_statics(data, scenario.robot)
+    assert len(results) == sum(len(s["knots"]["q"]) for s in data["motion_plan"]["segments"]) > 10
+    bad = [(r["name"], r["failures"]) for r in results if not r["passed"]]
+    assert not bad, bad[:3]
+
+
+def test_short_motion_executes_in_pybullet(shifted):
+    from toolbox.sim.execute import execute_motion
+
+    scenario, plan, data, paths = shifted
+    ex = execute_motion(data, scenario.robot)
+    assert ex["executed"], ex
+    assert ex["max_base_deviation_m"] <= 0.05 and ex["final_base_error_m"] <= 0.03
