@@ -5,8 +5,9 @@ Scaling (documented in docs/demonstrations.md): sagittal coordinates (x forward,
 posture; hip to floor for the demonstrator), the lateral coordinate y by the ratio of hip
 half-widths (so that feet and hands keep the robot's own stance width). Each reference is taken
 relative to the surface it touches (table top or floor), scaled, and placed on the robot's
-surface of the same name; the robot's obstacle frame is the top front edge centre of the
-scenario's table (a box named like the demonstration's obstacle surface).
+surface of the same name, measured from that box's top front edge centre (the first box's for
+the floor) in both worlds, so a scenario may place several boxes (the steps of a ladder) with
+names matching the demonstration's obstacles.
 
 Markers map to contact sites through robot.yaml's ``demonstration_markers``.
 """
@@ -20,7 +21,7 @@ from ..contacts import ContactSpec, StageSpec
 from ..errors import DemonstrationError, RobotConfigError
 from .model import ContactStage, Demonstration
 
-__all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table"]
+__all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table", "scaled_boxes"]
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ def robot_scale(demo: Demonstration, robot) -> RetargetScale:
     q = pin.neutral(robot.model)
     pin.framesForwardKinematics(robot.model, data, q)
     site = robot.contact_sites[next(s for s in robot.contact_sites if robot.contact_sites[s].kind == "surface"
-                                    and "leg" in robot.contact_sites[s].chain)]
+                                    and robot.group_of_site(s) == "leg")]
     hip = data.oMf[robot.frame_id(site.support_mass)].translation
     sole = data.oMf[robot.frame_id(site.frame)].translation
     robot_leg = float(hip[2] - sole[2])
@@ -52,12 +53,78 @@ def robot_scale(demo: Demonstration, robot) -> RetargetScale:
 
 
 def scaled_table(demo: Demonstration, scale: RetargetScale, front_x: float, name: str = "table", friction: float = 0.5):
-    """The demonstration's obstacle scaled to the robot, its front face at x = ``front_x`` [m]."""
+    """The demonstration's (first) obstacle box scaled to the robot, its front face at
+    x = ``front_x`` [m], on a floor at z = 0."""
+    return _scaled(demo, scale, front_x, friction, only_first=True, first_name=name)[0]
+
+
+def scaled_boxes(demo: Demonstration, scale: RetargetScale, front_x: float, friction: float = 0.5,
+                 floor_z: float = 0.0, min_depth: dict[str, float] | None = None) -> list:
+    """Every box of the demonstration scaled to the robot (names kept): the first box's front
+    face at x = ``front_x`` [m] and centred on y = 0, the others placed relative to it by the
+    same scaling, all standing on a floor at ``floor_z`` [m] as they stand on the demonstration's.
+
+    ``min_depth`` {box name: depth [m]} deepens those boxes (treads a robot's sole must fit on:
+    a human's ladder steps scale to treads shorter than COMAN's 0.2 m sole) to at least that
+    depth, keeping their front faces where the layout puts them; the layout is stretched along
+    x so that they do not overlap: the fronts of the deepened boxes move forward by the
+    deepening of the boxes before them, any other box by the same stretch interpolated
+    linearly between those fronts (beyond the last one: that front's shift)."""
+    boxes = _scaled(demo, scale, front_x, friction, floor_z=floor_z)
+    if not min_depth:
+        return boxes
     from ..environment import Box
 
-    ob = demo.obstacle
-    size = scale.apply(ob.size)
-    return Box(name, np.array([front_x + size[0] / 2, 0.0, size[2] / 2]), size, friction)
+    names = [b.name for b in boxes]
+    for name, depth in min_depth.items():
+        if name not in names:
+            raise DemonstrationError(demo.markers.source, f"min_depth.{name}",
+                                     f"no box named '{name}'; boxes: {', '.join(names)}")
+        if not float(depth) > 0:
+            raise DemonstrationError(demo.markers.source, f"min_depth.{name}", f"expected a depth [m] > 0, got {depth!r}")
+    treads = sorted((b for b in boxes if b.name in min_depth), key=lambda b: b.lower[0])
+    knots_s, knots_r, grow = [], [], 0.0
+    for b in treads:
+        knots_s.append(float(b.lower[0]))
+        knots_r.append(float(b.lower[0]) + grow)
+        grow += max(0.0, float(min_depth[b.name]) - float(b.size[0]))
+
+    def stretch(x: float) -> float:
+        if x <= knots_s[0]:
+            return x
+        if x >= knots_s[-1]:
+            return x + knots_r[-1] - knots_s[-1]
+        return float(np.interp(x, knots_s, knots_r))
+
+    out = []
+    for b in boxes:
+        if b.name in min_depth:
+            depth = max(float(b.size[0]), float(min_depth[b.name]))
+            front = knots_r[knots_s.index(float(b.lower[0]))]
+            out.append(Box(b.name, [front + depth / 2, b.center[1], b.center[2]], [depth, b.size[1], b.size[2]],
+                           b.friction))
+        else:
+            out.append(Box(b.name, [stretch(float(b.center[0])), b.center[1], b.center[2]], b.size, b.friction))
+    return out
+
+
+def _scaled(demo, scale, front_x, friction, floor_z=0.0, only_first=False, first_name=None):
+    from ..environment import Box
+
+    boxes = demo.obstacle.boxes
+    if not boxes:
+        raise DemonstrationError(demo.markers.source, "obstacles",
+                                 "the demonstration has no obstacle box to scale: give 'obstacles' (or 'obstacle') "
+                                 "in its side file")
+    anchor = boxes[0].front_top.copy()
+    anchor[2] = demo.obstacle.floor_z
+    out = []
+    for i, b in enumerate(boxes[:1] if only_first else boxes):
+        size = scale.apply(b.size)
+        d = scale.apply(b.offset - anchor)
+        out.append(Box(first_name if (i == 0 and first_name) else b.name,
+                       np.array([front_x + d[0], d[1], floor_z + d[2]]), size, friction))
+    return out
 
 
 def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment,
@@ -82,7 +149,7 @@ def retarget(demo: Demonstration, stages: list[ContactStage], robot, environment
             if surface not in surfaces:
                 raise DemonstrationError(demo.markers.source, f"stage {st.index} contact '{part}'",
                                          f"surface '{surface}' is not one of {', '.join(surfaces)}")
-            rel = st.references[part] - np.array([0.0, 0.0, surfaces[surface][0]])
+            rel = st.references[part] - _demo_anchor(demo, surface, surfaces)
             robot_surface = environment.surface(surface)
             origin = _robot_obstacle_origin(environment, surface)
             ref = origin + scale.apply(rel)
@@ -164,10 +231,23 @@ def _base_hint(demo: Demonstration, st: ContactStage, scale: RetargetScale, envi
     pitch = float(np.arctan2(trunk[0], trunk[2]))
     box = environment.boxes[0]
     top = np.array([box.lower[0], box.center[1], box.upper[2]])
-    position = top + scale.apply(hip)
+    demo_boxes = demo.obstacle.boxes
+    anchor = demo_boxes[0].front_top if demo_boxes else np.zeros(3)  # the table's: the obstacle frame origin
+    position = top + scale.apply(hip - anchor)
     if not np.all(np.isfinite(position)):
         return None
     return {"position": position.tolist(), "pitch": pitch}
+
+
+def _demo_anchor(demo: Demonstration, surface: str, surfaces) -> np.ndarray:
+    """Where a reference on ``surface`` is measured from, demonstration's obstacle frame: the
+    top front edge centre (x, y) of that box (of the first box for the floor; the frame's
+    origin without boxes) at the surface's height. Its counterpart in the robot's world is
+    :func:`_robot_obstacle_origin`."""
+    boxes = {b.name: b for b in demo.obstacle.boxes}
+    box = boxes.get(surface) or (demo.obstacle.boxes[0] if demo.obstacle.boxes else None)
+    xy = box.front_top[:2] if box is not None else np.zeros(2)
+    return np.array([xy[0], xy[1], surfaces[surface][0]])
 
 
 def _nearest_surface(ref, surfaces) -> str:
@@ -175,6 +255,9 @@ def _nearest_surface(ref, surfaces) -> str:
 
 
 def _robot_obstacle_origin(environment, surface: str) -> np.ndarray:
-    """Top front edge centre of the table in the robot's world (the floor uses the same x, y)."""
+    """Top front edge centre of the box ``surface`` in the robot's world (the floor uses the
+    first box's x, y; the world origin without boxes)."""
+    if surface == "floor" and not environment.boxes:
+        return np.array([0.0, 0.0, environment.floor_z])
     box = environment.box(surface if surface != "floor" else environment.boxes[0].name)
     return np.array([box.lower[0], box.center[1], box.upper[2]])
