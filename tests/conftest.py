@@ -33,7 +33,8 @@ def rng():
 
 @pytest.fixture(scope="session")
 def default_plan(tmp_path_factory):
-    """The default scenario planned once per session: (scenario, plan, paths, out_dir)."""
+    """The default scenario's postures planned once per session (the motion off: the whole climb
+    runs in CI through the README's command): (scenario, plan, paths, out_dir)."""
     import warnings
 
     from toolbox.run import plan_scenario
@@ -41,5 +42,15 @@ def default_plan(tmp_path_factory):
     out = tmp_path_factory.mktemp("default_plan")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out)
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out,
+                                              overrides={"motion.enabled": False})
     return scenario, plan, paths, out
+
+
+def scenario_copy(tmp_path, name: str, extra: str = "") -> Path:
+    """A packaged scenario copied to ``tmp_path`` with absolute paths (and ``extra`` YAML appended)."""
+    text = (REPO / "scenarios" / f"{name}.yaml").read_text()
+    text = text.replace("../robots/", str(REPO / "robots") + "/").replace("demos/", str(REPO / "scenarios" / "demos") + "/")
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text + extra)
+    return path

@@ -50,6 +50,14 @@ def test_every_posture_statically_feasible_by_pinocchio(planned):
 
     m = check_posture(scenario.robot, environment_from_plan(data), lifted, data["torque_limits"])
     assert StaticsTolerance().failures(m) and "contact_distance_m" in StaticsTolerance().failures(m)[0]
+    # a point pulling on its surface with 1 N is no contact force; 3 uN (the NLP's precision) is none
+    import copy
+
+    pulled = copy.deepcopy(data["postures"][0])
+    pulled["contacts"][0]["points"][0]["force"] = [0.0, 0.0, -1.0]
+    assert check_posture(scenario.robot, environment_from_plan(data), pulled)["friction_ratio"] == float("inf")
+    pulled["contacts"][0]["points"][0]["force"] = [0.0, 0.0, -3e-6]
+    assert check_posture(scenario.robot, environment_from_plan(data), pulled)["friction_ratio"] <= 1.0
 
 
 def test_plan_json_format(planned):

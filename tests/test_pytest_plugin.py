@@ -3,8 +3,11 @@ from conftest import REPO
 
 
 def test_climb_check_fixture_passes_a_good_scenario(climb_check):
+    """The whole check of a small scenario: postures, the motion (stand -> both hands on the
+    table), statics at every knot, the PyBullet holds and the execution."""
     result = climb_check(REPO / "scenarios" / "hands_on_table.yaml")
     assert result["plan"].success and result["check"]["passed"]
+    assert result["plan"].motion_plan["success"] and result["check"]["execution"]["executed"]
 
 
 def test_check_scenario_reports_a_failing_one(tmp_path):

@@ -34,7 +34,7 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 def test_attempts_and_start_points_are_recorded(default_plan):
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    assert data["planner"]["attempts"] == ["warm", "margin_free", "demonstrator_base", "collision_free"]
+    assert data["planner"]["attempts"] == ["warm", "demonstrator_base", "margin_free", "collision_free"]
     for post, live in zip(data["postures"], plan.postures):
         att = post["attempts"]
         assert att and sum(a["used"] for a in att) == 1, post["name"]
@@ -67,9 +67,17 @@ def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
     assert not any(r["passed"] for r in check_plan_statics(data, scenario.robot))
 
 
-def test_default_plan_matches_the_reference(default_plan):
-    """tests/data/reference_plan.json: the default plan before the term-object redesign."""
-    scenario, plan, paths, out = default_plan
+def test_default_plan_matches_the_reference(tmp_path):
+    """tests/data/reference_plan.json: the default plan before the term-object redesign, with the
+    options of then (no stability or torque margin)."""
+    import warnings
+
+    from toolbox.run import plan_scenario
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path, overrides={
+            "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "motion.enabled": False})
     ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]
     data = read_plan_json(paths["plan.json"])["postures"]
     assert [p["name"] for p in data] == [p["name"] for p in ref]

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 import threading
 import time
 
@@ -12,7 +13,16 @@ from toolbox.sweep import collect_results, grid_points, parse_grid, point_id, ru
 
 from conftest import REPO
 
-SCENARIO = REPO / "scenarios" / "hands_on_table.yaml"
+def _motion_off() -> Path:
+    """hands_on_table with the motion off (the sweep machinery is under test, not the motion)."""
+    import tempfile
+
+    from conftest import scenario_copy
+
+    return scenario_copy(Path(tempfile.mkdtemp(prefix="sweep_scenario_")), "hands_on_table", "motion: {enabled: false}\n")
+
+
+SCENARIO = _motion_off()
 GRID = ["environment.table.height=0.25:0.30:0.05", "environment.friction=0.4,0.8"]
 
 

@@ -20,7 +20,7 @@ ENV = Environment(0.0, 0.6, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
 CONTACTS = (ContactSpec("l_foot", "floor", np.array([0.0, 0.1, 0.0])), ContactSpec("r_knee", "floor", np.array([0.05, -0.1, 0.0])),
             ContactSpec("l_hand", "table", np.array([0.45, 0.2, 0.3])), ContactSpec("r_elbow", "table", None))
 STRUCTURE = StageStructure((("l_foot", True), ("r_knee", False), ("l_hand", False), ("r_elbow", False)),
-                           ("floor", "floor", "table", "table"), ("table",))
+                           ("floor", "floor", "table", "table"), ("table",), cop_margin=True)
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def setup(robot):
                                                                      "force": 0.01}, limits,
                          held={"l_foot": (np.array([0.01, 0.09, 0.0]), np.array([1.0, 0.05]))},
                          site_weights={"l_foot": 1.0, "r_knee": 1.0, "l_hand": 1.0, "r_elbow": 1.0},
-                         priority={"group": "arms", "bound": 0.01})
+                         priority={"group": "arms", "bound": 0.01}, stability_margin=0.02, torque_margin=0.1)
     p = built.bind(inputs)
     fn = built.problem.term_function()
     q = robot.random_configuration(rng, 0.3)
@@ -103,7 +103,15 @@ def _expected(robot, builder, inputs, term, q, F, points):
         tau = pin.computeGeneralizedGravity(model, dd, q).copy()
         for (site, frame), v in force.items():
             tau -= pin.getFrameJacobian(model, dd, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3].T @ v
-        return tau[:6] / W if isinstance(term, C.StaticEquilibrium) else tau[6:] / 50.0
+        return tau[:6] / W if isinstance(term, C.StaticEquilibrium) else tau[6:] / (50.0 * 0.9)
+    if isinstance(term, C.CopMargin):
+        s, M = surf(term.site.name), d.oMf[robot.frame_id(term.site.frame)]
+        uv = np.array([M.actInv(d.oMf[robot.frame_id(f)]).translation[:2] for f in term.site.force_frames])
+        fn = np.array([s.normal @ force[(term.site.name, f)] for f in term.site.force_frames])
+        lo, hi = uv.min(axis=0), uv.max(axis=0)
+        m = np.minimum(inputs.stability_margin, 0.45 * (hi - lo))
+        return np.array([fn @ (uv[:, 0] - lo[0] - m[0]), fn @ (hi[0] - m[0] - uv[:, 0]),
+                         fn @ (uv[:, 1] - lo[1] - m[1]), fn @ (hi[1] - m[1] - uv[:, 1])]) / W
     if isinstance(term, C.FloorCollision):
         geo = term.geo
         rows = [(pos(s.link) + rot(s.link) @ s.center)[2] - (s.radius - (geo.contact_slack if s.link in term.contact_links else 0))
@@ -142,7 +150,7 @@ def test_every_term_value_against_pinocchio(robot, setup):
         got = _value(built, fn, x, p, term.name)
         np.testing.assert_allclose(got, np.asarray(want, float), rtol=1e-9, atol=1e-10, err_msg=term.name)
         checked.add(type(term).__name__)
-    assert checked >= {"QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
+    assert checked >= {"CopMargin", "QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
                        "StaticEquilibrium", "TorqueLimits", "FloorCollision", "SelfCollision", "Stability", "Tracking",
                        "Posture", "ForceRegularisation", "Priority"}
 
@@ -290,3 +298,16 @@ def test_terms_instantiate_per_knot_with_suffixed_names(robot, setup):
     assert "q_ref@k0" in P.parameters and "q_ref@k1" in P.parameters and "q_ref" not in P.parameters
     assert "contact.l_hand.normal" in P.parameters and "contact.l_hand.normal@k1" not in P.parameters
     assert P.nx == 2 * builder.get(STRUCTURE).problem.nx
+
+
+def test_cop_margin_inside_and_near_the_edge(robot, setup):
+    """The sole loaded evenly (CoP at its centre) keeps a 2 cm margin; all the load on the two toe
+    corners (CoP on the toe edge) violates it."""
+    builder, built, inputs, p, fn, x, q, F = setup
+    P = built.problem
+    feet = [i for i, (s, _) in enumerate(built.force_points) if s == "l_foot"]
+    f = np.zeros((len(built.force_points), 3))
+    f[feet, 2] = 0.1
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() == 0.0
+    f[feet, 2] = [0.2, 0.2, 0.0, 0.0]  # upper_left, upper_right: the toe corners (x = +0.13 m)
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() > 0.0

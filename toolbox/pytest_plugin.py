@@ -20,19 +20,24 @@ import pytest
 __all__ = ["climb_check", "check_scenario"]
 
 
-def check_scenario(path, out_dir, pybullet: bool = True) -> dict:
-    """Plan + independent checks; raises AssertionError with a report on any failure."""
+def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = None) -> dict:
+    """Plan + independent checks; raises AssertionError with a report on any failure: a stage that
+    does not plan, a posture or a motion knot that fails the Pinocchio statics check, a motion that
+    does not plan, and (``pybullet``) a posture that does not hold or a motion that does not
+    execute. ``motion``: False skips the motion (None: as the scenario says)."""
     from .plan_io import read_plan_json
     from .report import check_plan_file, format_check
     from .run import format_summary, plan_scenario
-    from .statics import check_plan_statics
+    from .statics import check_motion_statics, check_plan_statics
 
-    scenario, plan, paths = plan_scenario(path, out_dir)
+    scenario, plan, paths = plan_scenario(path, out_dir, overrides={"motion.enabled": False} if motion is False else None)
     problems = []
     if not plan.success:
         problems.append(f"planning: {plan.failure}")
+    if plan.motion_plan is not None and not plan.motion_plan["success"]:
+        problems.append(f"motion: {plan.motion_plan['failure']}")
     data = read_plan_json(paths["plan.json"])
-    for r in check_plan_statics(data, scenario.robot):
+    for r in check_plan_statics(data, scenario.robot) + check_motion_statics(data, scenario.robot):
         if not r["passed"]:
             problems.append(f"statics: {r['name']}: " + ", ".join(r["failures"]))
     result = {"scenario": scenario, "plan": plan, "paths": paths}
@@ -42,6 +47,10 @@ def check_scenario(path, out_dir, pybullet: bool = True) -> dict:
         for r in check["postures"]:
             if not r["passed"]:
                 problems.append(f"PyBullet: {r['name']}: drift {r['base_drift_m']:.3f} m, slip {r['max_contact_slip_m']:.3f} m")
+        ex = check.get("execution")
+        if ex is not None and not ex["executed"]:
+            problems.append(f"PyBullet: the motion does not execute (worst base deviation {ex['max_base_deviation_m']:.3f} m, "
+                            f"final base error {ex['final_base_error_m']:.3f} m, fallen {ex['fallen']})")
     if problems:
         report = format_summary(plan) + ("\n" + format_check(result["check"]) if "check" in result else "")
         raise AssertionError(f"scenario {path} failed:\n  " + "\n  ".join(problems) + "\n" + report)
@@ -50,8 +59,8 @@ def check_scenario(path, out_dir, pybullet: bool = True) -> dict:
 
 @pytest.fixture
 def climb_check(tmp_path):
-    def run(path, pybullet: bool = True) -> dict:
-        return check_scenario(Path(path), tmp_path / Path(path).stem, pybullet)
+    def run(path, pybullet: bool = True, motion: bool | None = None) -> dict:
+        return check_scenario(Path(path), tmp_path / Path(path).stem, pybullet, motion)
 
     return run
 

@@ -116,10 +116,14 @@ def posture_feedforward(robot, posture: dict) -> np.ndarray:
     return contact_torques(robot, q, points)[6:]
 
 
+ZERO_FORCE_N = 1e-4  # [N] a contact force this small is no force (the NLP solves its scaled rows to 1e-8 x M g = 3e-6 N)
+
+
 def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:
     """Metrics of one posture: contact distance to its surface [m], force and moment balance
-    residual / body weight, worst friction-cone ratio |f_t| / (mu f_n), joint limit excess [rad],
-    worst |tau| / tau_max, deepest robot frame inside a box [m]."""
+    residual / body weight, worst friction-cone ratio |f_t| / (mu f_n) (a point force below
+    ``ZERO_FORCE_N`` counts as none), joint limit excess [rad], worst |tau| / tau_max, deepest
+    robot frame inside a box [m]."""
     import pinocchio as pin
 
     model = robot.model
@@ -145,7 +149,8 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
             outside_bounds = max(outside_bounds, abs(u) - s.half_extent[0], abs(v) - s.half_extent[1])
             fn = f @ s.normal
             ft = np.linalg.norm(f - fn * s.normal)
-            cone = max(cone, np.inf if fn < -1e-9 else (ft / (s.friction * fn) if fn > 1e-9 else (0.0 if ft < 1e-9 else np.inf)))
+            if np.linalg.norm(f) > ZERO_FORCE_N:
+                cone = max(cone, np.inf if fn <= 0 else ft / (s.friction * fn))
             force_sum += f
             moment += np.cross(x - com, f)
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
