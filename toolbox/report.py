@@ -144,6 +144,12 @@ def format_run(plan, result: dict, statics: list | None = None) -> str:
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
                  (f"; statics FAILED at {', '.join(bad_statics)}" if bad_statics else "; statics passed") +
                  f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
+    mp = plan.motion_plan
+    if mp is not None:
+        segs = mp["segments"]
+        lines.append(f"motion {'planned' if mp['success'] else 'FAILED'}: {sum(s['success'] for s in segs)}/{len(segs)} "
+                     f"segments, {sum(s['n_knots'] for s in segs)} knots, {mp['duration_s']:.1f} s of motion, planned in "
+                     f"{mp['plan_s']:.1f} s" + (f"; {mp['failure']}" if mp["failure"] else ""))
     if result.get("execution"):
         lines.append(format_execution(result["execution"]).splitlines()[-1])
     lines += _replay_line(result)

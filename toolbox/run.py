@@ -61,7 +61,7 @@ def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
     record = {"success": motion.success, "failure": motion.failure, "plan_s": motion.plan_s,
               "duration_s": motion.duration, "settings": options_to_dict(settings),
               "segments": [{"name": r.spec.name, "kind": r.spec.kind, "success": r.success, "status": r.status,
-                            "knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
+                            "n_knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
                             "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
                             "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
                             "contacts": [[c.site, c.surface] for c in r.spec.contacts],

@@ -84,8 +84,8 @@ class SegmentProblem:
             terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
             if spec.arrive is not None and k == self.n - 1:
                 site = robot.contact_site(spec.arrive[0])
-                terms += [C.OnSurface(site), C.Held(site)] + ([C.HeldYaw(site), C.Flat(site), C.Upright(site)]
-                                                               if site.kind == "surface" else [])
+                terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)] + (
+                    [C.HeldYaw(site), C.Flat(site), C.Upright(site)] if site.kind == "surface" else [])
             for t in terms:
                 t.build(knot)
             self.knots.append(knot)

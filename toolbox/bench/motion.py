@@ -1,0 +1,53 @@
+"""`climb bench`'s motion keys: planning the motion between a scenario's stances (every segment)
+and executing it in PyBullet, timed (``motion.plan_s``, ``motion.execute_s``)."""
+from __future__ import annotations
+
+import tempfile
+import time
+import warnings
+
+__all__ = ["bench_motion"]
+
+
+def bench_motion(scenario: str = "table_climb") -> dict:
+    """Plan the scenario's stances, then time the motion planning (all segments) and its execution
+    in PyBullet. Returns {scenario, segments, knots, success, failure, plan_s, execute_s, executed,
+    duration_s, per_segment}."""
+    from ..kinematics import SymbolicKinematics
+    from ..plan import Planner, plan_stages
+    from ..plan_io import read_plan_json, write_plan_json
+    from ..run import plan_scenario_motion
+    from ..scenario import load_scenario
+    from ..sim.execute import execute_motion
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = load_scenario(scenario)
+    kin = SymbolicKinematics(sc.robot.model)
+    planner = Planner(sc.robot, kin, sc.environment, sc.options)
+    plan = plan_stages(sc.robot, kin, sc.environment, sc.stages, sc.options, planner=planner)
+    out = {"scenario": str(scenario), "stances_complete": plan.success}
+    if not plan.success:
+        out["failure"] = plan.failure
+        return out
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_plan_json(plan, tmp)
+        t0 = time.perf_counter()
+        blocks = plan_scenario_motion(sc, planner, path)
+        plan_s = time.perf_counter() - t0
+        mp = blocks["motion_plan"]
+        out.update({"success": mp["success"], "failure": mp["failure"], "plan_s": plan_s,
+                    "segments": len(mp["segments"]), "knots": sum(s["n_knots"] for s in mp["segments"]),
+                    "duration_s": mp["duration_s"],
+                    "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
+                                    for s in mp["segments"]]})
+        if mp["success"]:
+            write_plan_json(plan, tmp, blocks)
+            data = read_plan_json(path)
+            t0 = time.perf_counter()
+            ex = execute_motion(data, sc.robot)
+            out["execute_s"] = time.perf_counter() - t0
+            out["executed"] = bool(ex["executed"])
+            out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
+            out["final_base_error_m"] = float(ex["final_base_error_m"])
+    return out
