@@ -51,7 +51,8 @@ def test_small_sweep_on_two_workers(swept):
     assert len(results) == len(calls) == 4
     assert sorted(r["id"] for r in results) == sorted(point_id(p) for p in grid_points([parse_grid(g) for g in GRID]))
     for r in results:
-        assert r["status"] == "complete" and r["climbed"] and r["check_passed"], r
+        # the postures hold; with the motion off nothing was executed, so nothing counts as climbed
+        assert r["status"] == "complete" and r["postures_hold"] and r["check_passed"] and not r["climbed"], r
         assert (out / "points" / r["id"] / "plan.json").is_file() and (out / "points" / r["id"] / "check.json").is_file()
     rows = list(csv.DictReader(open(out / "results.csv")))
     assert len(rows) == 4 and {"environment.table.height", "environment.friction", "climbed"} <= set(rows[0])

@@ -106,8 +106,10 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
         rec["error"] = f"{type(exc).__name__}: {exc}"
         rec["traceback"] = traceback.format_exc(limit=3)
     rec["plan_time_s"] = time.perf_counter() - t0
-    rec["climbed"] = bool(rec["status"] == "complete" and rec["check_passed"] is not False
-                          and rec.get("executed") is not False)
+    # postures_hold: the stances and transitions plan and hold in PyBullet; climbed: besides, the
+    # motion between them was planned and executed in PyBullet (no motion: not climbed)
+    rec["postures_hold"] = bool(rec["status"] == "complete" and rec.get("check_passed") is True)
+    rec["climbed"] = bool(rec["postures_hold"] and rec.get("executed") is True)
     (pdir / "result.json").write_text(json.dumps(rec))
     return rec
 
@@ -176,7 +178,7 @@ def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = 
 
 def write_results(results: list[dict], out: Path) -> list[Path]:
     keys = sorted({k for r in results for k in r["params"]})
-    cols = keys + ["status", "climbed", "check_passed", "postures_passed", "postures", "stages_completed",
+    cols = keys + ["status", "climbed", "postures_hold", "check_passed", "postures_passed", "postures", "stages_completed",
                    "max_stability_cost", "solve_time_s", "plan_time_s", "error"]
     path = out / "results.csv"
     with open(path, "w", newline="") as fh:
@@ -185,7 +187,7 @@ def write_results(results: list[dict], out: Path) -> list[Path]:
         for r in results:
             costs = r.get("stability_costs") or [np.nan]
             row = [r["params"].get(k) for k in keys] + [
-                r["status"], r["climbed"], r["check_passed"], r["postures_passed"], r["postures"],
+                r["status"], r["climbed"], r.get("postures_hold"), r["check_passed"], r["postures_passed"], r["postures"],
                 int(sum(r.get("stages_ok", []))), float(np.nanmax(costs)), r.get("solve_time_s", np.nan),
                 r["plan_time_s"], r.get("error", "")]
             w.writerow(row)
@@ -237,7 +239,7 @@ def plot_sweep(results: list[dict], out_dir, formats=("png", "pdf")) -> list[Pat
             ax.set_xticks(range(len(xs)), [str(v) for v in xs], rotation=45)
             ax.set_yticks([])
         ax.set_xlabel(x)
-        ax.set_title("climbed (green: every posture planned and held in PyBullet)")
+        ax.set_title("climbed (green: every posture held and the motion executed in PyBullet)")
         paths += save(fig, out / "success_map", formats)
         plt.close(fig)
         fig, (a, b) = plt.subplots(1, 2, figsize=(9, 3.2))
