@@ -7,8 +7,6 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-import numpy as np
-
 from .errors import ToolboxError
 
 __all__ = ["main", "build_parser"]
@@ -250,6 +248,8 @@ def _cmd_validate(args) -> int:
     from .scenario import load_scenario
 
     sc = load_scenario(args.scenario)
+    import numpy as np
+
     boxes = ", ".join(f"{b.name} {np.round(b.size, 3).tolist()} m" for b in sc.environment.boxes) or "no boxes"
     print(f"{sc.path}: valid; robot {sc.robot.name}, {len(sc.stages)} stages, {boxes}, solver {sc.options.solver}")
     for st in sc.stages:
@@ -268,7 +268,7 @@ def _cmd_sweep(args) -> int:
               file=sys.stderr, flush=True)
 
     results = run_sweep(args.scenario, args.grid, args.out, args.scheduler, args.workers, not args.no_pybullet,
-                        progress)
+                        progress, threads=args.threads)
     keys = sorted({k for r in results for k in r["params"]})
     print("  ".join(f"{k:>24s}" for k in keys) + f"  {'climbed':>8s}  {'stances ok':>10s}  error")
     for r in results:
@@ -291,6 +291,9 @@ def _cmd_export(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="climb", description="Humanoid obstacle climbing from human demonstrations.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("--threads", type=int, default=None, metavar="N",
+                        help="BLAS/OpenMP threads of this process and of sweep workers (default: $CLIMB_THREADS, "
+                             "else 1: the stage NLPs are too small for a second thread to help)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -418,9 +421,29 @@ def planner_overrides(args) -> dict:
     return {k: v for k, v in vars(args).items() if k.startswith("planner.") and v is not None}
 
 
+def _threads_argument(argv: Sequence[str]) -> Optional[str]:
+    """The value of a global ``--threads N`` / ``--threads=N`` (before the subcommand), or None."""
+    for i, a in enumerate(argv):
+        if a == "--threads" and i + 1 < len(argv):
+            return argv[i + 1]
+        if a.startswith("--threads="):
+            return a.split("=", 1)[1]
+        if not a.startswith("-"):
+            break  # the subcommand: global options come before it
+    return None
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     import warnings
 
+    from .threads import limit_threads
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:  # before the parser is built: building it loads numpy and casadi
+        limit_threads(_threads_argument(argv))
+    except ToolboxError as exc:
+        print(f"climb: error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = warnings.formatwarning

@@ -121,10 +121,15 @@ def collect_results(out_dir) -> list[dict]:
 
 
 def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = None, workers: int | None = None,
-              pybullet: bool = True, progress=None, client=None) -> list[dict]:
+              pybullet: bool = True, progress=None, client=None, threads: int | None = None) -> list[dict]:
     """Run every grid point not already in DIR on a Dask cluster: the given ``client``, the
-    scheduler at ``scheduler`` (tcp://HOST:PORT), or a LocalCluster of ``workers`` processes."""
+    scheduler at ``scheduler`` (tcp://HOST:PORT), or a LocalCluster of ``workers`` processes, each
+    with ``threads`` BLAS/OpenMP threads (default ``$CLIMB_THREADS``, else 1; see
+    :mod:`toolbox.threads`). Workers of an external scheduler keep the environment they were
+    started with (start them with ``OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1``)."""
     import os
+
+    from .threads import thread_count, thread_environment
 
     from .scenario import load_scenario
 
@@ -144,7 +149,8 @@ def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = 
             client = own = Client(scheduler)
         else:
             n = workers or max(1, min(len(todo), os.cpu_count() or 1))
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   env=thread_environment(thread_count(threads)))
             client = own = Client(cluster)
     try:
         if todo:
