@@ -280,8 +280,8 @@ class CollisionGeometry:
 @dataclass
 class RowSelection:
     """Which rows a collision term keeps: sphere indices and (box index, corner index) pairs of the
-    geometry (None in a term: all rows). Used by motion segments, which keep the rows near
-    contact and check every row after the solve."""
+    geometry (None in a term: all rows). Used by motion segments and the planner's postures, which
+    keep the rows near contact and check every row after the solve."""
 
     spheres: set
     corners: set
@@ -350,6 +350,7 @@ class BoxCollision(ConstraintTerm):
 
     def constraint(self, knot):
         geo = self.geo
+        knot.param(self.center), knot.param(self.half)  # declared even when no row is kept (same layout)
         g, labels = [], []
         for i, s in enumerate(geo.spheres):
             if self.rows is not None and i not in self.rows.spheres:

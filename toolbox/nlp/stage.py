@@ -51,13 +51,54 @@ from .knot import Knot
 from .problem import StageProblem
 from .term import StageInputs, Term
 
-__all__ = ["StageStructure", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links",
+__all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links",
            "corner_coordinates", "bind_terms"]
+
+
+RowsKey = tuple  # (("floor", spheres, corners), (<box>, spheres, corners), ..., ("self", pairs)), sorted
+
+
+def rows_key(selection: dict | None) -> RowsKey | None:
+    """The hashable, canonical form of a collision-row selection ({"floor" | box: RowSelection,
+    "self": set of sphere pairs}, as :class:`toolbox.motion.rows.CollisionRows` gives it)."""
+    if selection is None:
+        return None
+    out = []
+    for body in sorted(selection):
+        sel = selection[body]
+        if body == "self":
+            out.append(("self", tuple(sorted((int(i), int(j)) for i, j in sel))))
+        else:
+            out.append((body, tuple(sorted(int(i) for i in sel.spheres)),
+                        tuple(sorted((int(b), int(k)) for b, k in sel.corners))))
+    return tuple(out)
+
+
+def rows_selection(key: RowsKey | None) -> dict | None:
+    """The selection of a :func:`rows_key` (the inverse)."""
+    if key is None:
+        return None
+    out: dict = {}
+    for item in key:
+        if item[0] == "self":
+            out["self"] = set(item[1])
+        else:
+            out[item[0]] = C.RowSelection(set(item[1]), set(item[2]))
+    return out
+
+
+def rows_count(key: RowsKey | None) -> int | None:
+    """Collision rows a selection keeps (None: all)."""
+    if key is None:
+        return None
+    return sum(len(item[1]) if item[0] == "self" else len(item[1]) + len(item[2]) for item in key)
 
 
 @dataclass(frozen=True)
 class StageStructure:
-    """What decides the NLP's graph: the contacts (site, held), the surface each is on, the boxes.
+    """What decides the NLP's graph: the contacts (site, held), the surface each is on, the boxes,
+    which term groups are on, and the collision rows kept (``rows``: a :func:`rows_key`; None keeps
+    every row; the planner keeps those near contact and checks all of them after the solve).
 
     Surface geometry, references, previous positions, weights and limits are parameters."""
 
@@ -68,25 +109,47 @@ class StageStructure:
     collision: bool = True
     statics: bool = True   # False: kinematics only (no forces, equilibrium, friction, torques)
     cop_margin: bool = False  # the centre-of-pressure margin term on surface contacts
+    rows: RowsKey | None = None  # collision rows kept (None: all)
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["contacts"] = [[s, bool(h)] for s, h in self.contacts]
         d["surfaces"], d["boxes"] = list(self.surfaces), list(self.boxes)
+        d["rows"] = None if self.rows is None else {
+            item[0]: ([list(p) for p in item[1]] if item[0] == "self"
+                      else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]]})
+            for item in self.rows}
         return d
 
     @classmethod
     def from_dict(cls, d: dict) -> "StageStructure":
         try:
+            rows = d.get("rows")
+            if rows is not None:
+                sel = {body: ({tuple(p) for p in v} if body == "self"
+                              else C.RowSelection(set(v["spheres"]), {tuple(c) for c in v["corners"]}))
+                       for body, v in rows.items()}
+                rows = rows_key(sel)
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
-                       bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)))
-        except (KeyError, TypeError, ValueError) as exc:
+                       bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
+                       rows)
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
         return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin)
+
+    def with_rows(self, selection: dict | None) -> "StageStructure":
+        """The same stage keeping only the collision rows of ``selection`` (None: all)."""
+        from dataclasses import replace
+
+        return replace(self, rows=rows_key(selection))
+
+    def row_selection(self) -> dict | None:
+        """The collision rows kept, as {"floor" | box: RowSelection, "self": pairs} (None: all)."""
+        return rows_selection(self.rows)
 
 
 @dataclass
@@ -154,8 +217,9 @@ def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
     """The constraint terms of one knot with structure ``st``, in the order they enter the NLP.
     ``extra_contact_links``: surface body -> links that may touch it besides the contacts' own
     (a limb arriving at or leaving a surface in a motion segment); ``rows``: the collision rows
-    kept ({"floor" | box: RowSelection, "self": set of sphere pairs}; None: all)."""
-    rows = rows or {}
+    kept ({"floor" | box: RowSelection, "self": set of sphere pairs}; None: the structure's
+    ``rows``, all rows if it has none)."""
+    rows = rows if rows is not None else (st.row_selection() or {})
     sites = [robot.contact_site(s) for s, _ in st.contacts]
     terms: list[Term] = [C.QuaternionNorm()]
     for (name, held), site in zip(st.contacts, sites):

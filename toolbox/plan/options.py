@@ -85,6 +85,15 @@ class PlannerOptions:
                                   "centre of pressure of every loaded surface contact (soles, palms) kept this far "
                                   "inside its corners, in every posture and motion knot [m]; 0 turns the term off",
                                   _NUM, minimum=0.0)
+    collision_rows: str = opt("all", "collision_rows",
+                              "collision rows in a posture's NLP: all, or near (only those nearer than "
+                              "collision_rows_near at the start point; every row is checked after the solve, the "
+                              "violated ones added and the posture solved again: 3-4x faster, but Ipopt's path "
+                              "differs and some postures reach another local minimum, docs/performance.md)",
+                              (str,), ("all", "near"), cli="--collision-rows")
+    collision_rows_near: float = opt(0.05, "collision_rows_near",
+                                     "distance below which a collision row is kept at the start point [m]", _NUM,
+                                     minimum=0.0)
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
 

@@ -59,6 +59,21 @@ def lexicographic(solve, high: str, rel_tol: float = 1e-3, abs_tol: float = 1e-6
     return first, second
 
 
+def _worst_row(values: dict) -> float:
+    """The largest violation (max(0, -value)) over every collision row of
+    :meth:`CollisionRows.values` (NaN rows, left out by the terms, ignored)."""
+    worst = 0.0
+    for body, v in values.items():
+        if body == "gap":
+            continue
+        for arr in (v if isinstance(v, tuple) else (v,)):
+            arr = np.asarray(arr, float)
+            arr = arr[np.isfinite(arr)]
+            if arr.size:
+                worst = max(worst, float(np.max(-arr, initial=0.0)))
+    return worst
+
+
 class Planner:
     def __init__(self, robot, kin, environment: Environment, options: PlannerOptions | None = None):
         self.robot, self.kin, self.env = robot, kin, environment
@@ -150,19 +165,81 @@ class Planner:
                            for a in first.attempts] + second.attempts
         return second
 
+    def _rows_fn(self):
+        """The numeric collision rows (toolbox.motion.rows.CollisionRows), built on first use."""
+        if getattr(self, "_collision_rows", None) is None:
+            from ..motion.rows import CollisionRows
+
+            self._collision_rows = CollisionRows(self.builder)
+        return self._collision_rows
+
+    def _selects_rows(self, st: StageStructure) -> bool:
+        return self.options.collision_rows == "near" and (st.collision or st.self_collision)
+
+    def near_rows(self, st: StageStructure, q) -> StageStructure:
+        """``st`` keeping the collision rows nearer than ``collision_rows_near`` [m] at ``q`` (all
+        rows with ``collision_rows: all`` or a stage without collision terms)."""
+        if not self._selects_rows(st):
+            return st
+        from ..nlp.stage import contact_links
+
+        rows = self._rows_fn().select([np.asarray(q, float)], self.env, [contact_links(self.robot, st)],
+                                      self.options.collision_rows_near)
+        return st.with_rows(rows)
+
+    def _solve_rows(self, st: StageStructure, x0, name, parameters_of, tolerance: float = 1e-6,
+                    max_rounds: int = 6):
+        """Solve the stage keeping the collision rows near contact at x0; check every row at the
+        solution, add the violated ones and solve again from x0, until none is violated. Returns
+        (solution, built, p, rounds); the solution's ``meta`` holds the rows kept and the worst
+        violation over every collision row [same units as the rows]."""
+        built = self.builder.get(self.near_rows(st, x0[:self.robot.model.nq]))
+        rounds, t, it = 0, 0.0, 0
+        while True:
+            p = parameters_of(built)
+            sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance)
+            rounds += 1
+            t, it = t + sol.time_s, it + sol.iterations
+            if built.structure.rows is None:
+                break
+            from ..motion.rows import CollisionRows
+            from ..nlp.stage import contact_links, rows_count
+
+            rf = self._rows_fn()
+            links = contact_links(self.robot, built.structure)
+            kept = built.structure.row_selection()
+            bad = rf.violated([sol.q], self.env, [links], tolerance)
+            new = CollisionRows.count(CollisionRows.merge(kept, bad)) - CollisionRows.count(kept)
+            worst = _worst_row(rf.values(sol.q, self.env, links))
+            sol.meta.update({"collision_rows": rows_count(built.structure.rows), "row_rounds": rounds,
+                             "collision_rows_worst": worst})
+            if new == 0 or not sol.success or rounds >= max_rounds:
+                if new and sol.success:  # rows still violated after max_rounds: not a solution
+                    sol.success = False
+                    sol.status = f"collision rows violated after {rounds} rounds"
+                break
+            built = self.builder.get(built.structure.with_rows(CollisionRows.merge(kept, bad)))
+        sol.time_s, sol.iterations = t, it
+        return sol, built, p, rounds
+
     def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
                group_weights=None, priority=None) -> Posture:
         """Solve through the options' initialisation strategies (in order, until one succeeds);
-        keep the best solution (a success, or the smallest violation); record every attempt."""
+        keep the best solution (a success, or the smallest violation); record every attempt.
+        Each solve keeps the collision rows near its start point (:meth:`_solve_rows`)."""
         held = set(held_state)
-        built = self.builder.get(self.structure(contacts, held))
+        base = self.structure(contacts, held)
+        built = self.builder.get(self.near_rows(base, q_start))
         kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
-        p = self.parameters(built, contacts, held_state, q_ref, **kw)
-        ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), hint, name,
-                             lambda other: self.parameters(other, contacts, held_state, q_ref, **kw))
+
+        def parameters_of(other):
+            return self.parameters(other, contacts, held_state, q_ref, **kw)
+
+        p = parameters_of(built)
+        ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), hint, name, parameters_of)
         attempts: list[Attempt] = []
         best: StageSolution | None = None
-        best_x0, best_i = None, -1
+        best_x0, best_i, best_built, best_p = None, -1, built, p
         total_t, total_it = 0.0, 0
         for strategy in self.options.attempts:
             if best is not None and best.success:
@@ -174,20 +251,23 @@ class Planner:
                 total_t += start.time_s
                 total_it += start.iterations
                 continue
-            sol = solve_stage(built, p, start.x0, self.options.solver, name=name)
+            sol, used, p_used, rounds = self._solve_rows(base, start.x0, name, parameters_of)
+            note = start.note
+            if rounds > 1:
+                note = (note + "; " if note else "") + f"{rounds} collision-row rounds"
             attempts.append(Attempt(strategy, True, sol.status, sol.success, sol.iterations + start.iterations,
-                                    sol.time_s + start.time_s, sol.max_violation, note=start.note))
+                                    sol.time_s + start.time_s, sol.max_violation, note=note))
             total_t += sol.time_s + start.time_s
             total_it += sol.iterations + start.iterations
             if best is None or sol.success or sol.max_violation < best.max_violation:
-                best, best_x0, best_i = sol, start.x0, len(attempts) - 1
+                best, best_x0, best_i, best_built, best_p = sol, start.x0, len(attempts) - 1, used, p_used
         if best is None:
             raise ToolboxError(f"{kind} '{name}': no initialisation strategy applies "
                                f"({'; '.join(f'{a.strategy}: {a.note}' for a in attempts)})")
         attempts[best_i].used = True
         best.time_s, best.iterations = total_t, total_it
         post = Posture(name, kind, stage_index, tuple(contacts), best, attempts=attempts,
-                       problem=self.record(built, p, best_x0, self.options.solver))
+                       problem=self.record(best_built, best_p, best_x0, self.options.solver))
         return post
 
     def forces_for(self, post: Posture, held_state) -> StageSolution:
