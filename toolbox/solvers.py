@@ -5,19 +5,33 @@
 | ``ipopt`` | Ipopt (MUMPS) with the exact Hessian of the Lagrangian (default) |
 | ``ipopt-lbfgs`` | Ipopt with a limited-memory (L-BFGS) Hessian approximation, as in the paper |
 | ``sqpmethod`` | CasADi's SQP method (BFGS Hessian) with OSQP for the QPs |
+
+With ``jit=True`` the NLP's functions (objective, constraints and their derivatives, as the
+solver asks for them) are generated as C, compiled once into a shared library under
+``cache_dir("jit")`` (``$CLIMB_CACHE`` to move it; never the working directory) and loaded from
+there by every later process: the file name is a hash of the serialised NLP graph, the solver's
+options, the compiler flags and the CasADi version, so a graph that changed (new code, another
+structure) gets a new library and a stale one is never used.
 """
 from __future__ import annotations
 
+import hashlib
+import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Callable
 
 import casadi as ca
 import numpy as np
 
-from .errors import BackendNotFoundError
+from .errors import BackendNotFoundError, ToolboxError
 
-__all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage"]
+__all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage",
+           "JitError", "JIT_FLAGS", "jit_library", "jit_key"]
+
+#: Compiler flags of the JIT libraries (-O1: 14 ms vs 17 ms with -O0 on stage 0, compile 14 s vs 2.5 s).
+JIT_FLAGS = ("-O1",)
 
 _IPOPT_COMMON = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
                  "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000, "ipopt.linear_solver": "mumps",
@@ -48,10 +62,68 @@ def solver_options(name: str) -> tuple[str, dict]:
     return SOLVERS[name]()
 
 
-def make_solver(problem, name: str = "ipopt", extra: dict | None = None) -> ca.Function:
+class JitError(ToolboxError):
+    """The JIT library could not be built (``path``: the file; ``reason``: the compiler's message)."""
+
+    def __init__(self, path, reason: str):
+        self.path, self.reason = Path(path), reason
+        super().__init__(f"JIT library {self.path}: {reason}")
+
+
+def jit_key(problem, plugin: str, opts: dict, flags=JIT_FLAGS) -> str:
+    """The cache key of a problem's compiled library: a SHA-256 of the serialised NLP graph
+    (x, p -> f, g), the solver plugin and options, the compiler flags and the CasADi version."""
+    nlp = ca.Function("nlp", [problem.x, problem.p], [problem.f, problem.g], ["x", "p"], ["f", "g"])
+    h = hashlib.sha256(nlp.serialize().encode())
+    h.update(repr((plugin, sorted((k, repr(v)) for k, v in opts.items()), tuple(flags), ca.__version__)).encode())
+    return h.hexdigest()[:24]
+
+
+def jit_library(problem, name: str = "ipopt", extra: dict | None = None, flags=JIT_FLAGS) -> Path:
+    """The compiled library of the solver's NLP functions, built on a cache miss (generated C,
+    compiled by ``$CC`` or ``gcc``, moved into place atomically)."""
+    import subprocess
+    import tempfile
+
+    from .cache import cache_dir, in_directory
+
     plugin, opts = solver_options(name)
     opts = {**opts, **(extra or {})}
-    return ca.nlpsol(f"{problem.name}_{name.replace('-', '_')}", plugin, problem.nlp_dict(), opts)
+    key = jit_key(problem, plugin, opts, flags)
+    root = cache_dir("jit")
+    lib = root / f"nlp_{key}.so"
+    if lib.is_file():
+        return lib
+    solver = ca.nlpsol(f"{problem.name}_{name.replace('-', '_')}", plugin, problem.nlp_dict(), opts)
+    compiler = os.environ.get("CC", "gcc")
+    with tempfile.TemporaryDirectory(dir=root) as tmp, in_directory(Path(tmp)):
+        solver.generate_dependencies(f"nlp_{key}.c")
+        cmd = [compiler, "-shared", "-fPIC", *flags, f"nlp_{key}.c", "-o", f"nlp_{key}.so", "-lm"]
+        try:
+            run = subprocess.run(cmd, capture_output=True, text=True)
+        except OSError as exc:
+            raise JitError(lib, f"compiler '{compiler}' not found ({exc}); set CC or turn planner.jit off") from None
+        if run.returncode != 0:
+            raise JitError(lib, f"{' '.join(cmd)} failed: {run.stderr.strip()[:400]}")
+        os.replace(f"nlp_{key}.so", lib)
+    return lib
+
+
+def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False) -> ca.Function:
+    """The casadi nlpsol of a problem for backend ``name`` (extra options merged); with ``jit``
+    its functions come from the compiled library of :func:`jit_library` (built if missing; a
+    library that fails to load is rebuilt)."""
+    plugin, opts = solver_options(name)
+    opts = {**opts, **(extra or {})}
+    label = f"{problem.name}_{name.replace('-', '_')}"
+    if not jit:
+        return ca.nlpsol(label, plugin, problem.nlp_dict(), opts)
+    lib = jit_library(problem, name, extra)
+    try:
+        return ca.nlpsol(label, plugin, str(lib), opts)
+    except RuntimeError:  # a damaged file: build it again
+        lib.unlink(missing_ok=True)
+        return ca.nlpsol(label, plugin, str(jit_library(problem, name, extra)), opts)
 
 
 @dataclass
@@ -84,11 +156,12 @@ class StageSolution:
 
 
 def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", name: str = "stage",
-                tolerance: float = 1e-6, extra: dict | None = None) -> StageSolution:
-    """Solve a built stage (cached solver per backend and options) from ``x0`` with parameters ``p``."""
-    key = f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "")
+                tolerance: float = 1e-6, extra: dict | None = None, jit: bool = False) -> StageSolution:
+    """Solve a built stage (cached solver per backend, options and ``jit``) from ``x0`` with
+    parameters ``p``."""
+    key = f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "") + (":jit" if jit else "")
     if key not in built.functions:
-        built.functions[key] = make_solver(built.problem, solver, extra)
+        built.functions[key] = make_solver(built.problem, solver, extra, jit)
     if "terms" not in built.functions:
         built.functions["terms"] = built.problem.term_function()
     S = built.functions[key]

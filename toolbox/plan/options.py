@@ -94,6 +94,10 @@ class PlannerOptions:
     collision_rows_near: float = opt(0.05, "collision_rows_near",
                                      "distance below which a collision row is kept at the start point [m]", _NUM,
                                      minimum=0.0)
+    jit: bool = opt(False, "jit",
+                    "compile each posture NLP's functions to C once and load them from the cache directory "
+                    "($CLIMB_CACHE, else ~/.cache/climb-toolbox) in later runs: the same iterates, 3x faster "
+                    "function evaluations; the first run on a machine compiles (about 14 s per NLP)", (bool,))
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
 

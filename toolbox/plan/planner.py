@@ -197,7 +197,7 @@ class Planner:
         rounds, t, it = 0, 0.0, 0
         while True:
             p = parameters_of(built)
-            sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance)
+            sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance, jit=self.options.jit)
             rounds += 1
             t, it = t + sol.time_s, it + sol.iterations
             if built.structure.rows is None:

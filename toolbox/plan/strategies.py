@@ -86,7 +86,8 @@ def collision_free(ctx: AttemptContext):
 
     relaxed = ctx.planner.builder.get(st.relaxed())
     pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name)
+                      ctx.planner.options.solver, name=ctx.name,
+                      jit=ctx.planner.options.jit)
     if not pre.success:
         return Skip(f"the pre-solve without collision terms failed ({pre.status}, {pre.iterations} it)", pre.time_s,
                     pre.iterations)
@@ -104,7 +105,8 @@ def margin_free(ctx: AttemptContext):
 
     relaxed = ctx.planner.builder.get(replace(st, cop_margin=False))
     pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name)
+                      ctx.planner.options.solver, name=ctx.name,
+                      jit=ctx.planner.options.jit)
     if not pre.success:
         return Skip(f"the pre-solve without the stability margin failed ({pre.status}, {pre.iterations} it)",
                     pre.time_s, pre.iterations)
