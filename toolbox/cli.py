@@ -53,6 +53,13 @@ def _cmd_bench(args) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
+    if args.markdown:
+        if args.what != "planner":
+            raise ToolboxError("climb bench --markdown: only the planner benchmark writes docs/performance.md")
+        from .bench.docs import write_docs
+
+        for path in write_docs(result, args.markdown):
+            print(f"wrote {path}")
     return 0
 
 
@@ -396,6 +403,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", default="transcribed", help="kinematics backend")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--json", help="also write the results as JSON to this file")
+    p.add_argument("--markdown", metavar="PERFORMANCE_MD",
+                   help="rewrite the generated tables of this file (docs/performance.md) and the exact-vs-L-BFGS "
+                        "sentence of the method.md beside it from this run")
     p.set_defaults(func=_cmd_bench)
     return parser
 

@@ -62,8 +62,8 @@ def limit_threads(value=None, environ: MutableMapping[str, str] | None = None) -
 
     An explicit count (``value`` or ``$CLIMB_THREADS``) overrides whatever the variables say;
     without one, a variable the user already set is kept and the others are set to 1. Returns the
-    variables as set. Has no effect on a library already loaded in this process (a warning says
-    which), so call it first."""
+    variables as set. Has no effect on a library already loaded in this process (for an explicit
+    count a warning says which), so call it first."""
     environ = os.environ if environ is None else environ
     explicit = value is not None or bool(environ.get("CLIMB_THREADS"))
     n = thread_count(value, environ)
@@ -71,7 +71,7 @@ def limit_threads(value=None, environ: MutableMapping[str, str] | None = None) -
     for k, v in thread_environment(n).items():
         if (explicit or not environ.get(k)) and environ.get(k) != v:
             environ[k], changed = v, True
-    if environ is os.environ and changed:
+    if environ is os.environ and changed and explicit:
         loaded = [m for m in ("numpy", "casadi") if m in sys.modules]
         if loaded:
             import warnings

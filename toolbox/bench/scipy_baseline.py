@@ -1,106 +1,103 @@
-"""A side-by-side baseline: a stance NLP written with Pinocchio numerics and solved by
-``scipy.optimize.minimize(method="SLSQP")`` with finite-difference derivatives, the way one
-would write it by hand. Same variables (q, forces / weight), same costs and the same constraints
-as the toolbox's stage NLP built without collision terms, so the two can be compared at equal
-constraint tolerance."""
+"""Side-by-side baselines: ``scipy.optimize.minimize(method="SLSQP")`` on a posture's own stage NLP.
+
+The same problem as the toolbox solves (the posture's rebuilt NLP: same variables, costs, every
+constraint row including the collision rows, variable bounds and parameters) from the same start
+point (rebuild_stage's x0), judged by the same feasibility measure (the largest violation over
+every row and bound of the problem, <= 1e-6). Two forms:
+
+- ``exact``: the objective's gradient and the constraint Jacobians from CasADi (the derivatives
+  the toolbox's Ipopt gets);
+- ``fd``: the same objective and constraint values, derivatives by scipy's finite differences
+  (the way one writes it without an AD tool).
+
+Building the CasADi functions and importing scipy happen in the constructor (module import),
+outside the timed :meth:`SlsqpStage.solve`.
+"""
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
+
+import casadi as ca
 import numpy as np
+from scipy.optimize import minimize  # imported here, never inside a timed call
 
-__all__ = ["ScipyStance"]
+__all__ = ["SlsqpStage", "SlsqpResult", "FEASIBILITY_TOL"]
+
+#: A solve counts as solved when the solver reports success and no row or bound is violated by more.
+FEASIBILITY_TOL = 1e-6
 
 
-class ScipyStance:
-    def __init__(self, robot, planner, contacts, q_ref, weights):
-        import pinocchio as pin
+@dataclass
+class SlsqpResult:
+    """One SLSQP solve: wall time [s] of the ``minimize`` call, its iterations, objective, the
+    largest violation over every row and bound, and ``success`` (scipy's flag and feasible)."""
 
-        self.pin = pin
-        self.robot, self.model = robot, robot.model
-        self.data = self.model.createData()
-        self.contacts = contacts
-        self.surfaces = planner.surfaces
-        self.sites = [robot.contact_site(c.site) for c in contacts]
-        self.points = [f for s in self.sites for f in s.force_frames]
-        self.nq = self.model.nq
-        self.weight = robot.total_mass * np.linalg.norm(self.model.gravity.linear)
-        self.q_ref = q_ref
-        self.w = weights  # soft weights per site
-        o = planner.options
-        self.opt = o
-        self.limits = np.array([robot.torque_limits[j] for j in robot.joint_names])
-        self.v_index = [self.model.joints[self.model.getJointId(j)].idx_v for j in robot.joint_names]
+    time_s: float
+    iterations: int
+    cost: float
+    max_violation: float
+    success: bool
+    message: str
+    x: np.ndarray
 
-    def _fk(self, x):
-        q = x[:self.nq]
-        self.pin.framesForwardKinematics(self.model, self.data, q)
-        return q, x[self.nq:].reshape(-1, 3) * self.weight
 
-    def _pos(self, frame):
-        return self.data.oMf[self.robot.frame_id(frame)]
+class SlsqpStage:
+    """SLSQP on a built stage NLP with parameters ``p``; ``gradients``: "exact" or "fd"."""
 
-    def objective(self, x):
-        q, F = self._fk(x)
-        stab = np.zeros(2)
-        track = 0.0
-        for c, s in zip(self.contacts, self.sites):
-            pc = self._pos(s.frame).translation
-            stab += (self._pos(s.support_mass).translation - pc)[:2]
-            if c.reference is not None:
-                track += self.w[c.site] * np.sum((pc - c.reference) ** 2)
-        o = self.opt
-        return (o.w_stability * stab @ stab + o.w_tracking * track
-                + o.w_posture * np.sum((q[7:] - self.q_ref[7:]) ** 2) + o.w_force * np.sum(x[self.nq:] ** 2))
+    def __init__(self, built, p: np.ndarray, gradients: str = "exact"):
+        if gradients not in ("exact", "fd"):
+            from ..errors import ToolboxError
 
-    def equalities(self, x):
-        q, F = self._fk(x)
-        out = [q[3:7] @ q[3:7] - 1.0]
-        for c, s in zip(self.contacts, self.sites):
-            surf = self.surfaces[c.surface]
-            M = self._pos(s.frame)
-            out.append(surf.normal @ (M.translation - surf.point))
-            if s.kind == "surface":
-                out += [M.rotation[:, 2] @ surf.t1, M.rotation[:, 2] @ surf.t2]
-        out += list(self.tau(q, F)[:6] / self.weight)
-        return np.array(out)
+            raise ToolboxError(f"SLSQP baseline: gradients must be 'exact' or 'fd', got {gradients!r}")
+        self.built, self.p, self.gradients = built, np.asarray(p, float), gradients
+        P = built.problem
+        x, par, f, g = P.x, P.p, P.f, P.g
+        self.f_fn = ca.Function("f", [x, par], [f])
+        self.g_fn = ca.Function("g", [x, par], [g])
+        self.df_fn = ca.Function("df", [x, par], [ca.gradient(f, x)])
+        self.dg_fn = ca.Function("dg", [x, par], [ca.jacobian(g, x)])
+        lbg, ubg = P.lbg, P.ubg
+        self.eq = np.nonzero(lbg == ubg)[0]
+        self.lo = np.nonzero((lbg != ubg) & np.isfinite(lbg))[0]
+        self.hi = np.nonzero((lbg != ubg) & np.isfinite(ubg))[0]
+        self.lbg, self.ubg = lbg, ubg
+        self.bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
+                       for a, b in zip(P.lbx, P.ubx)]
+        self._terms = P.term_function()
 
-    def tau(self, q, F):
-        pin = self.pin
-        pin.computeJointJacobians(self.model, self.data, q)
-        tau = pin.computeGeneralizedGravity(self.model, self.data, q).copy()
-        for frame, f in zip(self.points, F):
-            J = pin.getFrameJacobian(self.model, self.data, self.robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3]
-            tau -= J.T @ f
-        return tau
+    # values and derivatives (numpy)
+    def _f(self, x):
+        return float(self.f_fn(x, self.p))
 
-    def inequalities(self, x):
-        q, F = self._fk(x)
-        out = []
-        k = 0
-        m = self.opt.margin
-        for c, s in zip(self.contacts, self.sites):
-            surf = self.surfaces[c.surface]
-            half = np.minimum(surf.half_extent, 1e3)
-            if s.kind == "surface":
-                out.append(self._pos(s.frame).rotation[:, 2] @ surf.normal - 0.5)
-            for frame in s.force_frames:
-                d = self._pos(frame).translation - surf.point
-                u, v = d @ surf.t1 / (half[0] - m), d @ surf.t2 / (half[1] - m)
-                out += [1 - u, 1 + u, 1 - v, 1 + v]
-                f = F[k]
-                fn, f1, f2 = f @ surf.normal, f @ surf.t1, f @ surf.t2
-                mu = surf.friction / np.sqrt(2.0)
-                out += list(np.array([fn, mu * fn - f1, mu * fn + f1, mu * fn - f2, mu * fn + f2]) / self.weight)
-                k += 1
-        tau = self.tau(q, F)[self.v_index] / self.limits
-        out += list(1 - tau) + list(1 + tau)
-        return np.array(out)
+    def _df(self, x):
+        return np.array(self.df_fn(x, self.p)).ravel()
 
-    def solve(self, x0, tol: float = 1e-8, maxiter: int = 500):
-        from scipy.optimize import minimize
+    def _g(self, x):
+        return np.array(self.g_fn(x, self.p)).ravel()
 
-        lo = np.concatenate([self.robot.q_lower, np.full(len(x0) - self.nq, -np.inf)])
-        hi = np.concatenate([self.robot.q_upper, np.full(len(x0) - self.nq, np.inf)])
-        bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lo, hi)]
-        return minimize(self.objective, x0, method="SLSQP", bounds=bounds,
-                        constraints=[{"type": "eq", "fun": self.equalities}, {"type": "ineq", "fun": self.inequalities}],
-                        options={"ftol": tol, "maxiter": maxiter})
+    def _dg(self, x):
+        return np.array(ca.densify(self.dg_fn(x, self.p)))
+
+    def constraints(self) -> list[dict]:
+        eq, lo, hi = self.eq, self.lo, self.hi
+        cons = [{"type": "eq", "fun": lambda x: self._g(x)[eq] - self.lbg[eq]},
+                {"type": "ineq", "fun": lambda x: np.concatenate([self._g(x)[lo] - self.lbg[lo],
+                                                                   self.ubg[hi] - self._g(x)[hi]])}]
+        if self.gradients == "exact":
+            cons[0]["jac"] = lambda x: self._dg(x)[eq]
+            cons[1]["jac"] = lambda x: np.vstack([self._dg(x)[lo], -self._dg(x)[hi]])
+        return cons
+
+    def solve(self, x0: np.ndarray, ftol: float = 1e-10, maxiter: int = 1000) -> SlsqpResult:
+        """SLSQP from ``x0``; only the ``minimize`` call is timed."""
+        cons = self.constraints()
+        jac = self._df if self.gradients == "exact" else None
+        t0 = time.perf_counter()
+        res = minimize(self._f, np.asarray(x0, float), jac=jac, method="SLSQP", bounds=self.bounds, constraints=cons,
+                       options={"ftol": ftol, "maxiter": maxiter})
+        elapsed = time.perf_counter() - t0
+        _, viol, _ = self.built.problem.evaluate(res.x, self.p, self._terms)
+        max_v = float(max(viol.values(), default=0.0))
+        return SlsqpResult(elapsed, int(res.nit), float(res.fun), max_v, bool(res.success) and max_v <= FEASIBILITY_TOL,
+                           str(res.message), np.asarray(res.x))
