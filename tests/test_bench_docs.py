@@ -1,0 +1,49 @@
+"""docs/performance.md's planner tables and docs/method.md's exact-vs-L-BFGS sentence are what
+docs/bench-results.json says (written by `climb bench --json ... --markdown ...`); the values are
+not judged here (no timed tests), only that the docs and the measurement agree."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from toolbox.bench.docs import (BEGIN, END, LBFGS_BEGIN, LBFGS_END, DocsError, lbfgs_sentence, performance_markdown,
+                                replace_block)
+
+from conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def record():
+    return json.loads((REPO / "docs" / "bench-results.json").read_text())
+
+
+def test_performance_tables_are_the_bench_json(record):
+    text = (REPO / "docs" / "performance.md").read_text()
+    assert performance_markdown(record) in text, \
+        "regenerate: climb bench --json docs/bench-results.json --markdown docs/performance.md"
+
+
+def test_method_lbfgs_sentence_is_the_bench_json(record):
+    text = (REPO / "docs" / "method.md").read_text()
+    assert lbfgs_sentence(record) in text
+
+
+def test_lbfgs_sentence_counts_agreement(record):
+    r = json.loads(json.dumps(record))
+    for p in r["per_posture"]:
+        p["lbfgs"]["cost"] = p["exact"]["cost"]
+        p["exact"]["success"] = p["lbfgs"]["success"] = True
+    n = len(r["per_posture"])
+    assert f"on {n} of {n} postures" in lbfgs_sentence(r) and "differ" not in lbfgs_sentence(r)
+    r["per_posture"][0]["lbfgs"]["cost"] = 2 * r["per_posture"][0]["exact"]["cost"] + 1.0
+    assert f"on {n - 1} of {n} postures" in lbfgs_sentence(r) and r["per_posture"][0]["posture"] in lbfgs_sentence(r)
+
+
+def test_replace_block_keeps_the_rest_and_names_a_missing_marker(tmp_path):
+    text = f"intro\n{BEGIN}\nold\n{END}\noutro\n"
+    out = replace_block(text, f"{BEGIN}\nnew\n{END}", BEGIN, END)
+    assert out == f"intro\n{BEGIN}\nnew\n{END}\noutro\n"
+    with pytest.raises(DocsError, match="performance.md: marker line"):
+        replace_block("no markers", "x", BEGIN, END, tmp_path / "performance.md")
+    assert LBFGS_BEGIN != LBFGS_END
