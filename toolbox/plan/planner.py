@@ -74,6 +74,12 @@ def _worst_row(values: dict) -> float:
     return worst
 
 
+def _bodies_on(st: StageStructure) -> set:
+    """The collision bodies whose rows the structure's terms hold: the floor and boxes with
+    ``collision``, "self" with ``self_collision``."""
+    return ({"floor", *st.boxes} if st.collision else set()) | ({"self"} if st.self_collision else set())
+
+
 class Planner:
     def __init__(self, robot, kin, environment: Environment, options: PlannerOptions | None = None):
         self.robot, self.kin, self.env = robot, kin, environment
@@ -208,9 +214,11 @@ class Planner:
             rf = self._rows_fn()
             links = contact_links(self.robot, built.structure)
             kept = built.structure.row_selection()
-            bad = rf.violated([sol.q], self.env, [links], tolerance)
+            on = _bodies_on(built.structure)  # rows of terms the structure has (collision / self-collision)
+            bad = {body: sel for body, sel in rf.violated([sol.q], self.env, [links], tolerance).items() if body in on}
+            bad = {**{body: (set() if body == "self" else type(sel)(set(), set())) for body, sel in kept.items()}, **bad}
             new = CollisionRows.count(CollisionRows.merge(kept, bad)) - CollisionRows.count(kept)
-            worst = _worst_row(rf.values(sol.q, self.env, links))
+            worst = _worst_row({body: v for body, v in rf.values(sol.q, self.env, links).items() if body in on})
             sol.meta.update({"collision_rows": rows_count(built.structure.rows), "row_rounds": rounds,
                              "collision_rows_worst": worst})
             if new == 0 or not sol.success or rounds >= max_rounds:
