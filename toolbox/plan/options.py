@@ -90,6 +90,19 @@ class PlannerOptions:
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
+    collision_rows: str = opt("all", "collision_rows",
+                              "collision rows in a posture's NLP: all, or near (only those nearer than "
+                              "collision_rows_near at the start point; every row is checked after the solve, the "
+                              "violated ones added and the posture solved again: 3-4x faster, but Ipopt's path "
+                              "differs and some postures reach another local minimum, docs/performance.md)",
+                              (str,), ("all", "near"), cli="--collision-rows")
+    collision_rows_near: float = opt(0.05, "collision_rows_near",
+                                     "distance below which a collision row is kept at the start point [m]", _NUM,
+                                     minimum=0.0)
+    jit: bool = opt(False, "jit",
+                    "compile each posture NLP's functions to C once and load them from the cache directory "
+                    "($CLIMB_CACHE, else ~/.cache/climb-toolbox) in later runs: the same iterates, 3x faster "
+                    "function evaluations; the first run on a machine compiles (about 14 s per NLP)", (bool,))
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
 
