@@ -85,7 +85,7 @@ def _align(q, ref):
 def _knots_for(q_a, q_b, dforce, kind, settings) -> int:
     span = max(np.abs(q_b[7:] - q_a[7:]).max() / settings.joint_speed,
                np.linalg.norm(q_b[:3] - q_a[:3]) / settings.base_speed, dforce / settings.force_rate)
-    n = int(np.ceil(span / (0.7 * settings.max_knot_dt))) + 1 + (2 if kind == "swing" else 0)
+    n = int(np.ceil(span / (0.8 * settings.max_knot_dt) * (1.3 if kind == "swing" else 1.0))) + 1 + (2 if kind == "swing" else 0)
     return int(np.clip(n, settings.min_knots + (1 if kind == "swing" else 0), settings.max_knots))
 
 
@@ -205,7 +205,11 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         result.iterations, result.time_s, result.build_s = total_it, total_t, total_build
         result.meta = {"collision_rows": CollisionRows.count(rows)}
         if not result.success:
-            break
+            if n >= settings.max_knots or rnd == settings.max_rounds - 1:
+                break
+            n = int(min(settings.max_knots, np.ceil(n * 1.5)))  # the step limits may need more knots
+            qs, fs = _resample(qs, fs, n)
+            continue
         dt = knot_times(result.q, result.forces, settings, builder.robot)
         if dt.max() <= settings.max_knot_dt + 1e-9 or n >= settings.max_knots:
             break

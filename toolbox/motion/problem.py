@@ -28,7 +28,7 @@ from ..nlp.stage import StageStructure, bind_terms, constraint_terms
 from ..nlp.term import StageInputs
 from .segments import SegmentSpec
 from .settings import MotionSettings
-from .terms import Approach, ForceSmoothness, LiftOff, Smoothness
+from .terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "links_per_knot"]
 
@@ -90,7 +90,7 @@ class SegmentProblem:
                 t.build(knot)
             self.knots.append(knot)
             self.knot_terms.append(terms)
-        self.coupling = [Smoothness(), ForceSmoothness()]
+        self.coupling = [Smoothness(), ForceSmoothness(), StepLimits(robot, self.knots[0].points)]
         m = self.clearance_knot
         if spec.lift is not None and self.n >= 3:
             self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m))
@@ -126,7 +126,9 @@ class SegmentProblem:
             values.update(bind_terms(terms, inputs, f"@k{k}"))
         surfaces = self.env.surfaces()
         cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
-              "swing_height": st.swing_height, "swing_tol": st.swing_tol}
+              "swing_height": st.swing_height, "swing_tol": st.swing_tol,
+              "step_joint": st.joint_speed * st.max_knot_dt, "step_base": st.base_speed * st.max_knot_dt / np.sqrt(3.0),
+              "step_force": st.force_rate * st.max_knot_dt}
         if spec.lift is not None:
             cv[f"lift.{spec.lift[0]}"] = (surfaces[spec.lift[1]], lift_point)
         if spec.arrive is not None:

@@ -113,3 +113,39 @@ class Approach(_Clearance):
     """The swing's second-to-last knot: the arriving contact straight above its target."""
 
     prefix = "approach"
+
+
+class StepLimits(_Coupling):
+    """Between consecutive knots every joint moves at most ``step_joint`` [rad], the base position
+    at most ``step_base`` [m] per axis, and every contact's summed normal force changes at most
+    ``step_force`` [N]: with step = speed limit x max_knot_dt, the time scaling never needs an
+    interval longer than max_knot_dt, and no limb passes through an obstacle between two knots
+    (the collision rows are checked at the knots only)."""
+
+    name = "step_limits"
+
+    def __init__(self, robot, points):
+        self.robot, self.points = robot, list(points)
+        self.sj = ParameterSpec("step_joint", 1, doc="largest joint change between knots [rad]")
+        self.sb = ParameterSpec("step_base", 1, doc="largest base displacement between knots [m]")
+        self.sf = ParameterSpec("step_force", 1, doc="largest change of a contact's load between knots [N]")
+
+    def parameters(self):
+        return [self.sj, self.sb, self.sf]
+
+    def bind(self, values):
+        return {"step_joint": values["step_joint"], "step_base": values["step_base"], "step_force": values["step_force"]}
+
+    def build(self, knots) -> None:
+        k0 = knots[0]
+        sj, sb, sf = k0.param(self.sj), k0.param(self.sb), k0.param(self.sf)
+        sites = sorted({s for s, _ in self.points})
+        for i, (a, b) in enumerate(zip(knots, knots[1:])):
+            dq = b.q - a.q
+            rows = [dq[7:] / sj, dq[:3] / sb]
+            for site in sites:
+                fa = sum((a.force(site, f)[2] for s, f in self.points if s == site), ca.SX(0))
+                fb = sum((b.force(site, f)[2] for s, f in self.points if s == site), ca.SX(0))
+                rows.append((fb - fa) / sf)
+            g = ca.vertcat(*rows)
+            a.problem.add_constraint(f"{self.name}@k{i}", g, -np.ones(g.numel()), np.ones(g.numel()))
