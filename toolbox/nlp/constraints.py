@@ -288,7 +288,36 @@ class RowSelection:
     corners: set
 
 
-class FloorCollision(ConstraintTerm):
+class _ObstacleCollision(ConstraintTerm):
+    """Rows for every selected collision sphere and every selected box corner of a link not in
+    contact with the obstacle (``rows``: a RowSelection, None for all)."""
+
+    geo: CollisionGeometry
+    contact_links: set
+    rows: "RowSelection | None"
+
+    def _rows(self, knot, sphere_row, corner_row):
+        geo = self.geo
+        g, labels = [], []
+        for i, s in enumerate(geo.spheres):
+            if self.rows is not None and i not in self.rows.spheres:
+                continue
+            r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)
+            g.append(sphere_row(geo.centre(knot, s), r))
+            labels.append(geo.sphere_label(i))
+        for b, bx in enumerate(geo.boxes):
+            if bx.link in self.contact_links:
+                continue
+            R, p = knot.rotation(bx.link), knot.position(bx.link)
+            for k, corner in enumerate(bx.corners):
+                if self.rows is not None and (b, k) not in self.rows.corners:
+                    continue
+                g.append(corner_row(p + R @ ca.DM(corner)))
+                labels.append(f"{bx.link}.corner{k}")
+        return ca.vertcat(*g), 0.0, np.inf, labels
+
+
+class FloorCollision(_ObstacleCollision):
     """Every collision sphere above the floor (by its radius, less ``contact_slack`` for links in
     contact with the floor) and every box corner of a link not on the floor above it by
     ``clearance`` [m]."""
@@ -306,27 +335,11 @@ class FloorCollision(ConstraintTerm):
         return {"floor_z": inputs.environment.floor_z}
 
     def constraint(self, knot):
-        geo, z0 = self.geo, knot.param(self.floor_z)
-        g, labels = [], []
-        for i, s in enumerate(geo.spheres):
-            if self.rows is not None and i not in self.rows.spheres:
-                continue
-            c = geo.centre(knot, s)
-            g.append(c[2] - z0 - (s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)))
-            labels.append(geo.sphere_label(i))
-        for b, bx in enumerate(geo.boxes):
-            if bx.link in self.contact_links:
-                continue
-            R, p = knot.rotation(bx.link), knot.position(bx.link)
-            for k, corner in enumerate(bx.corners):
-                if self.rows is not None and (b, k) not in self.rows.corners:
-                    continue
-                g.append((p + R @ ca.DM(corner))[2] - z0 - geo.clearance)
-                labels.append(f"{bx.link}.corner{k}")
-        return ca.vertcat(*g), 0.0, np.inf, labels
+        z0 = knot.param(self.floor_z)
+        return self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c: c[2] - z0 - self.geo.clearance)
 
 
-class BoxCollision(ConstraintTerm):
+class BoxCollision(_ObstacleCollision):
     """Every collision sphere outside a box (a smoothed box distance >= radius, less
     ``contact_slack`` for links in contact with that box), every box corner of a link not in
     contact with it outside by ``clearance`` [m]. Parameters ``box.<name>.center`` and
@@ -350,25 +363,8 @@ class BoxCollision(ConstraintTerm):
         return ca.sumsqr(_softplus(a, self.geo.beta))
 
     def constraint(self, knot):
-        geo = self.geo
-        knot.param(self.center), knot.param(self.half)  # declared even when no row is kept (same layout)
-        g, labels = [], []
-        for i, s in enumerate(geo.spheres):
-            if self.rows is not None and i not in self.rows.spheres:
-                continue
-            r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)
-            g.append(self._distance_sq(knot, geo.centre(knot, s)) - r ** 2)
-            labels.append(geo.sphere_label(i))
-        for b, bx in enumerate(geo.boxes):
-            if bx.link in self.contact_links:
-                continue
-            R, p = knot.rotation(bx.link), knot.position(bx.link)
-            for k, corner in enumerate(bx.corners):
-                if self.rows is not None and (b, k) not in self.rows.corners:
-                    continue
-                g.append(self._distance_sq(knot, p + R @ ca.DM(corner)) - geo.clearance ** 2)
-                labels.append(f"{bx.link}.corner{k}")
-        return ca.vertcat(*g), 0.0, np.inf, labels
+        return self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
+                          lambda c: self._distance_sq(knot, c) - self.geo.clearance ** 2)
 
 
 class SelfCollision(ConstraintTerm):
