@@ -43,6 +43,11 @@ def _cmd_bench(args) -> int:
 
         result = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_kinematics(result))
+    elif args.what == "motion":
+        from .bench.motion import bench_motion, format_motion
+
+        result = {"motion": bench_motion(args.scenario)}
+        print(format_motion(result["motion"]))
     else:
         from .bench.kinematics import bench_kinematics
         from .bench.planner import bench_planner, format_planner
@@ -50,6 +55,11 @@ def _cmd_bench(args) -> int:
         result = bench_planner(args.scenario, quick=args.quick, jit=False if args.no_jit else None)
         result["kinematics"] = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_planner(result))
+        if not args.quick:
+            from .bench.motion import bench_motion, format_motion
+
+            result["motion"] = bench_motion(args.scenario)
+            print(format_motion(result["motion"]))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
@@ -411,8 +421,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
-    p.add_argument("what", nargs="?", choices=["planner", "kinematics"], default="planner",
-                   help="what to benchmark (default: planner, which includes kinematics)")
+    p.add_argument("what", nargs="?", choices=["planner", "kinematics", "motion"], default="planner",
+                   help="what to benchmark (default: planner, which includes kinematics and, without --quick, "
+                        "the motion: motion.plan_s, motion.execute_s)")
     p.add_argument("--scenario", default="table_climb",
                    help="scenario for the planner benchmark (default: the packaged table_climb)")
     p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solve")

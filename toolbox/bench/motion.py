@@ -6,7 +6,7 @@ import tempfile
 import time
 import warnings
 
-__all__ = ["bench_motion"]
+__all__ = ["bench_motion", "format_motion"]
 
 
 def bench_motion(scenario: str = "table_climb") -> dict:
@@ -51,3 +51,20 @@ def bench_motion(scenario: str = "table_climb") -> dict:
             out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
             out["final_base_error_m"] = float(ex["final_base_error_m"])
     return out
+
+
+def format_motion(r: dict) -> str:
+    """Lines for the terminal: segments, knots, planning and execution time."""
+    if not r.get("stances_complete", False):
+        return f"motion ({r['scenario']}): the stances do not plan: {r.get('failure', '')}"
+    lines = [f"motion ({r['scenario']}): {'planned' if r['success'] else 'FAILED'}, {r['segments']} segments, "
+             f"{r['knots']} knots, {r['duration_s']:.1f} s of motion; motion.plan_s {r['plan_s']:.1f} s"
+             + (f"; {r['failure']}" if r["failure"] else "")]
+    if "execute_s" in r:
+        lines.append(f"  execution {'EXECUTED' if r['executed'] else 'NOT executed'}: motion.execute_s "
+                     f"{r['execute_s']:.1f} s, worst base deviation {1e3 * r['max_base_deviation_m']:.1f} mm, final "
+                     f"base error {1e3 * r['final_base_error_m']:.1f} mm")
+    for s in r["per_segment"]:
+        lines.append(f"  {s['name']:44s} {'ok' if s['success'] else 'FAILED':6s} {s['n_knots']:3d} knots "
+                     f"{s['iterations']:5d} it  build {s['build_s']:6.1f} s  solve {s['solve_s']:6.1f} s")
+    return "\n".join(lines)
