@@ -496,6 +496,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print("climb: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (climb scenarios | head): not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as exc:  # an internal error: one line unless --debug
         if args.debug:
             raise
