@@ -34,7 +34,7 @@ class MotionSettings:
                            minimum=0.0)
     w_force: float = opt(0.001, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
     min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
-    max_knots: int = opt(60, "max_knots", "most knots of a segment", (int,), minimum=3)
+    max_knots: int = opt(80, "max_knots", "most knots of a segment", (int,), minimum=3)
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt | fatrop", (str,), ("ipopt", "fatrop"))
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
