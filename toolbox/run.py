@@ -58,17 +58,7 @@ def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
     settings = scenario.motion
     motion = plan_motion(data, scenario.robot, planner.builder, scenario.environment, scenario.options, settings,
                          progress)
-    record = {"success": motion.success, "failure": motion.failure, "plan_s": motion.plan_s,
-              "duration_s": motion.duration, "settings": options_to_dict(settings),
-              "segments": [{"name": r.spec.name, "kind": r.spec.kind, "success": r.success, "status": r.status,
-                            "n_knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
-                            "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
-                            "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
-                            "contacts": [[c.site, c.surface] for c in r.spec.contacts],
-                            "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
-                                      "forces": [{"site": site, "frame": frame, "force": v.tolist()}
-                                                 for (site, frame), v in r.forces.items()]}}
-                           for k, (r, times) in enumerate(zip(motion.segments, motion.times + [[]] * len(motion.segments)))]}
+    record = {**motion.record(), "settings": options_to_dict(settings)}
     out = {"motion_plan": record}
     if motion.success:
         s = sample_motion(motion, scenario.robot, settings.rate_hz)

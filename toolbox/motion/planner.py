@@ -41,6 +41,23 @@ class Motion:
     def duration(self) -> float:
         return float(self.times[-1][-1]) if self.times else 0.0
 
+    def record(self) -> dict:
+        """plan.json's ``motion_plan`` block (without the settings): the outcome and every segment's
+        solve record with its knots (t, q, forces), docs/plan-format.md."""
+        segments = []
+        for r, times in zip(self.segments, self.times):
+            segments.append({
+                "name": r.spec.name, "kind": r.spec.kind, "success": r.success, "status": r.status,
+                "n_knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
+                "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
+                "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
+                "contacts": [[c.site, c.surface] for c in r.spec.contacts],
+                "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
+                          "forces": [{"site": site, "frame": frame, "force": v.tolist()}
+                                     for (site, frame), v in r.forces.items()]}})
+        return {"success": self.success, "failure": self.failure, "plan_s": self.plan_s,
+                "duration_s": self.duration, "segments": segments}
+
 
 def stance_states(robot, env, posture: dict) -> dict:
     """site -> (contact frame position [m], frame x-axis in the surface's tangent axes) of a
