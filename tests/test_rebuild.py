@@ -61,7 +61,12 @@ def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
         scenario, plan, paths = plan_scenario(sc_path, tmp_path, overrides={"planner.torque_limits": {"LKneeSag": 40.0}})
     data = read_plan_json(paths["plan.json"])
     assert data["torque_limits"]["LKneeSag"] == 40.0 and data["torque_limits"]["RKneeSag"] == 50.0
-    assert data["postures"][0]["problem"]["parameters"]["tau_max"][scenario.robot.joint_names.index("LKneeSag")] == 40.0
+    # the NLP plans against the limit less the torque margin
+    margin = data["planner"]["torque_margin"]
+    assert margin == 0.1
+    tau_max = data["postures"][0]["problem"]["parameters"]["tau_max"]
+    assert tau_max[scenario.robot.joint_names.index("LKneeSag")] == pytest.approx(40.0 * (1 - margin))
+    assert tau_max[scenario.robot.joint_names.index("RKneeSag")] == pytest.approx(50.0 * (1 - margin))
     # the check uses the plan's limits: tighter limits in the file make the same postures fail it
     data["torque_limits"] = {j: 1.0 for j in data["torque_limits"]}
     assert not any(r["passed"] for r in check_plan_statics(data, scenario.robot))
