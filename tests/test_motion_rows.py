@@ -1,0 +1,63 @@
+"""Collision rows by distance: the numpy rows that check a motion segment after its solve are the
+NLP's own rows (same values at random configurations), and selection/violation pick the right ones."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from toolbox.environment import Box, Environment
+from toolbox.nlp.stage import StageStructure
+
+ENV = Environment(0.0, 0.5, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
+
+
+@pytest.fixture(scope="module")
+def parts(robot):
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.rows import CollisionRows
+    from toolbox.nlp.stage import StageBuilder, contact_links
+
+    builder = StageBuilder(robot, SymbolicKinematics(robot.model))
+    st = StageStructure((("l_foot", True), ("r_foot", True), ("r_hand", True)), ("floor", "floor", "table"), ("table",))
+    built = builder.get(st)
+    return builder, built, CollisionRows(builder), contact_links(robot, st)
+
+
+def test_numpy_rows_equal_the_nlp_rows(robot, parts):
+    builder, built, rows, links = parts
+    P = built.problem
+    fn = P.term_function()
+    p = np.zeros(P.np)
+    for name, par in P.parameters.items():  # the parameters the collision rows use
+        if name == "floor_z":
+            p[par.offset] = 0.0
+        elif name == "box.table.center":
+            p[par.offset:par.offset + 3] = ENV.box("table").center
+        elif name == "box.table.half_size":
+            p[par.offset:par.offset + 3] = ENV.box("table").size / 2
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        q = robot.random_configuration(rng, 0.5)
+        out = fn(x=P.pack({"q": q}), p=p)
+        v = rows.values(q, ENV, links)
+        floor = np.concatenate([v["floor"][0], v["floor"][1][~np.isnan(v["floor"][1])]])
+        table = np.concatenate([v["table"][0], v["table"][1][~np.isnan(v["table"][1])]])
+        np.testing.assert_allclose(np.array(out["g:collision.floor"]).ravel(), floor, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(np.array(out["g:collision.table"]).ravel(), table, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(np.array(out["g:self_collision"]).ravel(), v["self"], rtol=1e-9, atol=1e-12)
+
+
+def test_selection_and_violation(robot, parts):
+    """At home, standing 1 m from the table: the rows near contact are the feet's floor rows only;
+    lowering the robot 5 cm into the floor makes floor rows violated."""
+    builder, built, rows, links = parts
+    q = robot.q_home.copy()
+    sel = rows.select([q], ENV, [links], 0.02)
+    assert sel["floor"].spheres or sel["floor"].corners
+    assert not sel["table"].spheres and not sel["table"].corners and not sel["self"]
+    assert rows.count(rows.violated([q], ENV, [links])) == 0
+    q[2] -= 0.05
+    bad = rows.violated([q], ENV, [links])
+    assert bad["floor"].spheres or bad["floor"].corners
+    merged = rows.merge(sel, bad)
+    assert rows.count(merged) >= rows.count(sel)
