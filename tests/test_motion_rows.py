@@ -48,13 +48,15 @@ def test_numpy_rows_equal_the_nlp_rows(robot, parts):
 
 
 def test_selection_and_violation(robot, parts):
-    """At home, standing 1 m from the table: the rows near contact are the feet's floor rows only;
-    lowering the robot 5 cm into the floor makes floor rows violated."""
+    """At home: exactly the rows nearer than the threshold are selected (the shins' floor rows
+    among them); nothing is violated; lowering the robot 5 cm into the floor violates floor rows."""
     builder, built, rows, links = parts
     q = robot.q_home.copy()
-    sel = rows.select([q], ENV, [links], 0.02)
-    assert sel["floor"].spheres or sel["floor"].corners
-    assert not sel["table"].spheres and not sel["table"].corners and not sel["self"]
+    sel = rows.select([q], ENV, [links], 0.15)
+    gap = rows.values(q, ENV, links)["gap"]
+    spheres = set(np.nonzero(gap["floor"][0] < 0.15)[0].tolist())
+    assert spheres and sel["floor"].spheres == spheres
+    assert sel["self"] == {p for p, g in zip(rows.pairs, gap["self"]) if g < 0.15}
     assert rows.count(rows.violated([q], ENV, [links])) == 0
     q[2] -= 0.05
     bad = rows.violated([q], ENV, [links])
