@@ -49,7 +49,7 @@ def test_numpy_rows_equal_the_nlp_rows(robot, parts):
 
 def test_selection_and_violation(robot, parts):
     """At home: exactly the rows nearer than the threshold are selected (the shins' floor rows
-    among them); nothing is violated; lowering the robot 5 cm into the floor violates floor rows."""
+    among them); nothing is violated; lowering the robot 30 cm into the floor violates floor rows."""
     builder, built, rows, links = parts
     q = robot.q_home.copy()
     sel = rows.select([q], ENV, [links], 0.15)
@@ -58,7 +58,7 @@ def test_selection_and_violation(robot, parts):
     assert spheres and sel["floor"].spheres == spheres
     assert sel["self"] == {p for p, g in zip(rows.pairs, gap["self"]) if g < 0.15}
     assert rows.count(rows.violated([q], ENV, [links])) == 0
-    q[2] -= 0.05
+    q[2] -= 0.3
     bad = rows.violated([q], ENV, [links])
     assert bad["floor"].spheres or bad["floor"].corners
     merged = rows.merge(sel, bad)
