@@ -64,7 +64,13 @@ def _lever_value(r: dict, key: str, lever: str):
     cold = (r.get("plan", {}).get("levers_cold") or {}).get(lever, {})
     return {"stage_nlp.exact.median_ms": _get(lv, "stage_nlp.median_ms"), "stage_nlp.exact.solved": _get(lv, "stage_nlp.solved"),
             "plan.warm_s": lv.get("warm_s"), "plan.cold_s": cold.get("wall_s"),
+            "speedup_vs_scipy": r.get("speedup_vs_scipy_levers") if lever == _get(r, "baseline_scipy.levers.configuration") else None,
             "peak_rss_mb": cold.get("peak_rss_mb")}.get(key)
+
+
+def _default_value(r: dict, key: str):
+    """The target's value in the default configuration; peak RSS is the bench process's."""
+    return _get(r, key)
 
 
 def _verdict(v, bound, op) -> str:
@@ -99,11 +105,12 @@ def performance_markdown(r: dict) -> str:
     # solvers
     s = r["stage_nlp"]
     L += ["### Stage NLPs: every solver from the plan's start points", "",
-          "| solver | median [ms] | max [ms] | median iterations | solved |", "| --- | --- | --- | --- | --- |"]
+          "| solver | median [ms] | median CPU [ms] | max [ms] | median iterations | solved |",
+          "| --- | --- | --- | --- | --- | --- |"]
     for k, label in (("exact", "Ipopt, exact Hessian"), ("lbfgs", "Ipopt, L-BFGS"), ("sqpmethod", "sqpmethod (1 run)")):
         v = s[k]
-        L.append(f"| {label} | {_fmt(v['median_ms'])} | {_fmt(v.get('max_ms'))} | {v['iterations']:.0f} | "
-                 f"{v['solved']}/{v['of']} |")
+        L.append(f"| {label} | {_fmt(v['median_ms'])} | {_fmt(v.get('median_cpu_ms'))} | {_fmt(v.get('max_ms'))} | "
+                 f"{v['iterations']:.0f} | {v['solved']}/{v['of']} |")
     j = s.get("exact_jit", {})
     if "median_ms" in j:
         L += ["", f"JIT alone ({j['stage']}, every row): {_fmt(j['median_ms'])} ms vs {_fmt(j['without_jit_ms'])} ms "
@@ -111,17 +118,18 @@ def performance_markdown(r: dict) -> str:
               f"(max |dq| {j['max_dq_vs_without']:.1e})."]
     # levers
     L += ["", "### Levers, alone and together", "",
-          "| configuration | stage median [ms] | max [ms] | solved | structures | plan first [s] | plan warm [s] | "
-          "cold wall [s] | cold CPU [s] | cold system [s] | cold peak RSS [MB] | postures moved vs default |",
-          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+          "| configuration | stage median [ms] | stage median CPU [ms] | max [ms] | solved | structures | plan first [s] | "
+          "plan warm [s] | cold wall [s] | cold CPU [s] | cold system [s] | cold peak RSS [MB] | postures moved vs default |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     cold = r["plan"].get("levers_cold") or {}
     for name, v in r["levers"].items():
         if "skipped" in v:
-            L.append(f"| {name} | skipped: {v['skipped']} |  |  |  |  |  |  |  |  |  |  |")
+            L.append(f"| {name} | skipped: {v['skipped']} |  |  |  |  |  |  |  |  |  |  |  |")
             continue
         c = cold.get(name, {})
         moved = v.get("postures_moved")
-        L.append(f"| {name} | {_fmt(v['stage_nlp']['median_ms'])} | {_fmt(v['stage_nlp']['max_ms'])} | "
+        L.append(f"| {name} | {_fmt(v['stage_nlp']['median_ms'])} | {_fmt(v['stage_nlp'].get('median_cpu_ms'))} | "
+                 f"{_fmt(v['stage_nlp']['max_ms'])} | "
                  f"{v['stage_nlp']['solved']}/{v['stage_nlp']['of']} | {v['structures']} | {_fmt(v['first_s'], 2)} | "
                  f"{_fmt(v['warm_s'], 2)} | {_fmt(c.get('wall_s'), 2)} | {_fmt(c.get('cpu_s'), 2)} | "
                  f"{_fmt(c.get('system_s'), 2)} | {_fmt(c.get('peak_rss_mb'), 0)} | "

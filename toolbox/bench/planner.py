@@ -47,8 +47,13 @@ def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None
     from ..solvers import solve_stage
 
     solve_stage(built, p, x0, solver, jit=jit) if repeats > 1 else None  # first call builds the solver
-    sols = [solve_stage(built, p, x0, solver, jit=jit) for _ in range(repeats)]
+    sols, cpu = [], []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        sols.append(solve_stage(built, p, x0, solver, jit=jit))
+        cpu.append(time.process_time() - c0)
     ms = float(np.median([s.time_s for s in sols])) * 1e3
+    sols[-1].meta["cpu_ms"] = float(np.median(cpu)) * 1e3  # CPU time of this process (less sensitive to other load)
     if profile is not None:
         stats = built.functions[f"solver:{solver}" + (":jit" if jit else "")].stats()
         evals = 0.0
@@ -62,10 +67,14 @@ def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None
 
 
 def _summary(values: list[tuple]) -> dict:
-    """(ms, iterations, success, cost) per posture -> median ms and iterations, solved / of."""
-    return {"median_ms": float(np.median([v[0] for v in values])), "max_ms": float(np.max([v[0] for v in values])),
-            "iterations": float(np.median([v[1] for v in values])), "solved": int(sum(v[2] for v in values)),
-            "of": len(values)}
+    """(ms, iterations, success, cost[, cpu ms]) per posture -> median wall ms (and CPU ms), max,
+    median iterations, solved / of."""
+    out = {"median_ms": float(np.median([v[0] for v in values])), "max_ms": float(np.max([v[0] for v in values])),
+           "iterations": float(np.median([v[1] for v in values])), "solved": int(sum(v[2] for v in values)),
+           "of": len(values)}
+    if all(len(v) > 4 for v in values):
+        out["median_cpu_ms"] = float(np.median([v[4] for v in values]))
+    return out
 
 
 def _load(scenario_path, overrides: dict):
@@ -100,8 +109,8 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
     for post in postures:
         rb = problems[post.name] = rebuild_stage(data, post.name, planner.builder)
         ms, sol = _median_solve(rb.built, rb.p, rb.x0, "ipopt", repeats, jit=sc.options.jit, profile=profile)
-        per.append((ms, sol.iterations, sol.success, sol.cost))
-        row = {"posture": post.name, "ms": ms, "iterations": sol.iterations, "success": sol.success,
+        per.append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
+        row = {"posture": post.name, "ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
                "cost": sol.cost, "collision_rows": post.solution.meta.get("collision_rows")}
         if reference is not None:
             ref = next((r for r in reference.postures if r.name == post.name), None)
@@ -156,8 +165,9 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         row = {"posture": post.name}
         for key, solver in SOLVER_KEYS.items():
             ms, sol = _median_solve(rb.built, rb.p, rb.x0, solver, 1 if key == "sqpmethod" else repeats)
-            per[key].append((ms, sol.iterations, sol.success, sol.cost))
-            row[key] = {"ms": ms, "iterations": sol.iterations, "success": sol.success, "cost": sol.cost}
+            per[key].append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
+            row[key] = {"ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
+                        "cost": sol.cost}
         rows.append(row)
         print(f"  bench: {post.name}: " + ", ".join(f"{k} {row[k]['ms']:.0f} ms" for k in SOLVER_KEYS),
               file=sys.stderr, flush=True)
@@ -278,7 +288,8 @@ def _paper_vs_nlp(scenario_path) -> dict:
 
 
 def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | None = 1) -> dict:
-    """Wall, CPU and system time [s] and peak RSS [MB] of a new process that plans to plan.json
+    """Wall, CPU and system time [s] and peak RSS [MB] (the child's VmHWM: ru_maxrss would count
+    the pages of this process it was forked from) of a new process that plans to plan.json
     (+ plan.mcap), median of ``runs``; ``threads`` BLAS/OpenMP threads (None: the libraries'
     default, one per core)."""
     import tempfile
@@ -294,7 +305,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
             code = ("import warnings, resource, sys; warnings.simplefilter('ignore'); "
                     "from toolbox.run import plan_scenario; "
                     f"plan_scenario({str(scenario_path)!r}, {tmp!r}, overrides={overrides!r}); "
-                    "sys.stdout.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss))")
+                    "sys.stdout.write([l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM')][0])")
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             run = subprocess.run([sys.executable, "-c", code], check=True, env=env, capture_output=True, text=True)
@@ -302,7 +313,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
             syss.append(after.ru_stime - before.ru_stime)
-            rss.append(int(run.stdout.strip().splitlines()[-1]) / 1024.0)
+            rss.append(int(run.stdout.strip().splitlines()[-1]) / 1024.0)  # VmHWM [kB]: this process only
     return {"wall_s": float(np.median(walls)), "cpu_s": float(np.median(cpus)), "system_s": float(np.median(syss)),
             "peak_rss_mb": float(np.median(rss)), "runs": runs, "walls_s": walls,
             "threads": threads if threads is not None else "library default"}
