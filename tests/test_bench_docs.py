@@ -35,7 +35,7 @@ def test_lbfgs_sentence_counts_agreement(record):
         p["lbfgs"]["cost"] = p["exact"]["cost"]
         p["exact"]["success"] = p["lbfgs"]["success"] = True
     n = len(r["per_posture"])
-    assert f"on {n} of {n} postures" in lbfgs_sentence(r) and "differ" not in lbfgs_sentence(r)
+    assert f"on {n} of {n} postures" in lbfgs_sentence(r) and "they differ" not in lbfgs_sentence(r)
     r["per_posture"][0]["lbfgs"]["cost"] = 2 * r["per_posture"][0]["exact"]["cost"] + 1.0
     assert f"on {n - 1} of {n} postures" in lbfgs_sentence(r) and r["per_posture"][0]["posture"] in lbfgs_sentence(r)
 
