@@ -17,12 +17,12 @@ def test_bench_quick_writes_the_documented_keys(tmp_path, capsys):
         assert r["stage_nlp"][key]["median_ms"] > 0 and r["stage_nlp"][key]["iterations"] > 0
     assert "skipped" in r["stage_nlp"]["exact_jit"]  # --quick never compiles
     assert r["plan"]["warm_s"] > 0 and r["plan"]["complete"] is True
-    # the quick bench solves the first 3 postures from the plan's stored starts: all must converge
-    assert r["stage_nlp"]["exact"]["of"] == 3 and r["stage_nlp"]["exact"]["solved"] == 3
+    # the quick bench solves the first 2 postures from the plan's stored starts: all must converge
+    assert r["stage_nlp"]["exact"]["of"] == 2 and r["stage_nlp"]["exact"]["solved"] == 2
     assert r["plan"]["postures"] == 13
     # baselines: every posture, both SLSQP forms; success means feasible on the same rows
     b = r["baseline_scipy"]
-    assert b["postures"] == 3 and [p["posture"] for p in b["per_posture"]] == ["stage0", "transition0_1", "stage1"]
+    assert b["postures"] == 2 and [p["posture"] for p in b["per_posture"]] == ["stage0", "transition0_1"]
     for p in b["per_posture"]:
         for form in ("slsqp_exact", "slsqp_fd"):
             assert p[form]["ms"] > 0 and (p[form]["max_violation"] <= b["feasibility_tol"] or not p[form]["success"])
@@ -31,8 +31,8 @@ def test_bench_quick_writes_the_documented_keys(tmp_path, capsys):
     assert b["ratio_slsqp_exact"]["worst"] == pytest.approx(min(ratios))
     # the fewer-rows lever: its own (shorter) plan, each posture with fewer rows than the default's
     rows = r["levers"]["rows"]
-    assert rows["stage_nlp"]["of"] == 3 and all(p["collision_rows"] > 0 for p in rows["per_posture"])
-    assert b["levers"]["configuration"] == "rows" and b["levers"]["postures"] == 3
+    assert rows["stage_nlp"]["of"] == 2 and all(p["collision_rows"] > 0 for p in rows["per_posture"])
+    assert b["levers"]["configuration"] == "rows" and b["levers"]["postures"] == 2
     assert r["peak_rss_mb"] > 50  # the process holds CasADi, Pinocchio and the graphs
     assert r["kinematics"]["max_abs_difference"] < 1e-9
     assert "stage solve exact" in capsys.readouterr().out

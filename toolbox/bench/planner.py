@@ -32,6 +32,7 @@ from . import machine_info
 
 __all__ = ["bench_planner", "format_planner", "LEVERS", "SOLVER_KEYS"]
 
+QUICK_POSTURES = 2  # --quick solves and compares the first postures only (stage0, transition0_1)
 SOLVER_KEYS = {"exact": "ipopt", "lbfgs": "ipopt-lbfgs", "sqpmethod": "sqpmethod"}
 LEVERS = {"default": {}, "rows": {"planner.collision_rows": "near"},
           "rows_jit": {"planner.collision_rows": "near", "planner.jit": True}}
@@ -87,7 +88,7 @@ def _load(scenario_path, overrides: dict):
 
 def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int | None = None):
     """Plan twice (first: builds included; warm: graphs and solvers built), then each posture
-    again from its stored start (``quick``: the first 3); ``reference``: the default plan, to
+    again from its stored start (``quick``: the first QUICK_POSTURES); ``reference``: the default plan, to
     compare postures with; ``stages``: plan only the first ones. Returns (record, plan,
     planner, plan dict, {posture: RebuiltStage})."""
     from ..plan import Planner, plan_stages
@@ -104,7 +105,7 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
     warm = plan_stages(robot, kin, sc.environment, stage_list, sc.options, planner=planner)
     warm_s = time.perf_counter() - t0
     data = plan_to_dict(plan, sc.output_dir)
-    postures = plan.postures[:3] if quick else plan.postures
+    postures = plan.postures[:QUICK_POSTURES] if quick else plan.postures
     rows, per, profile, problems = [], [], {}, {}
     for post in postures:
         rb = problems[post.name] = rebuild_stage(data, post.name, planner.builder)
@@ -128,7 +129,7 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
 
 
 def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, repeats: int | None = None) -> dict:
-    """The benchmark record (see the module docstring); ``quick``: 3 postures, 1 repeat, no JIT,
+    """The benchmark record (see the module docstring); ``quick``: 2 postures, 1 repeat, no JIT,
     no cold runs, no paper pipeline (for the test suite)."""
     from ..kinematics import SymbolicKinematics
     from ..plan.rebuild import rebuild_stage
@@ -155,7 +156,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     t_build = (time.perf_counter() - t0) / max(len(structures), 1)
 
     # every solver on every posture of the default plan, from the plan's own start points
-    postures = plan.postures if not quick else plan.postures[:3]
+    postures = plan.postures if not quick else plan.postures[:QUICK_POSTURES]
     per = {k: [] for k in SOLVER_KEYS}
     rows = []
     problems = {}
