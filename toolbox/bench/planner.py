@@ -32,6 +32,7 @@ from . import machine_info
 
 __all__ = ["bench_planner", "format_planner", "LEVERS", "SOLVER_KEYS"]
 
+QUICK_POSTURES = 2  # --quick solves and compares the first postures only (stage0, transition0_1)
 SOLVER_KEYS = {"exact": "ipopt", "lbfgs": "ipopt-lbfgs", "sqpmethod": "sqpmethod"}
 LEVERS = {"default": {}, "rows": {"planner.collision_rows": "near"},
           "rows_jit": {"planner.collision_rows": "near", "planner.jit": True}}
@@ -47,8 +48,13 @@ def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None
     from ..solvers import solve_stage
 
     solve_stage(built, p, x0, solver, jit=jit) if repeats > 1 else None  # first call builds the solver
-    sols = [solve_stage(built, p, x0, solver, jit=jit) for _ in range(repeats)]
+    sols, cpu = [], []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        sols.append(solve_stage(built, p, x0, solver, jit=jit))
+        cpu.append(time.process_time() - c0)
     ms = float(np.median([s.time_s for s in sols])) * 1e3
+    sols[-1].meta["cpu_ms"] = float(np.median(cpu)) * 1e3  # CPU time of this process (less sensitive to other load)
     if profile is not None:
         stats = built.functions[f"solver:{solver}" + (":jit" if jit else "")].stats()
         evals = 0.0
@@ -62,10 +68,14 @@ def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None
 
 
 def _summary(values: list[tuple]) -> dict:
-    """(ms, iterations, success, cost) per posture -> median ms and iterations, solved / of."""
-    return {"median_ms": float(np.median([v[0] for v in values])), "max_ms": float(np.max([v[0] for v in values])),
-            "iterations": float(np.median([v[1] for v in values])), "solved": int(sum(v[2] for v in values)),
-            "of": len(values)}
+    """(ms, iterations, success, cost[, cpu ms]) per posture -> median wall ms (and CPU ms), max,
+    median iterations, solved / of."""
+    out = {"median_ms": float(np.median([v[0] for v in values])), "max_ms": float(np.max([v[0] for v in values])),
+           "iterations": float(np.median([v[1] for v in values])), "solved": int(sum(v[2] for v in values)),
+           "of": len(values)}
+    if all(len(v) > 4 for v in values):
+        out["median_cpu_ms"] = float(np.median([v[4] for v in values]))
+    return out
 
 
 def _load(scenario_path, overrides: dict):
@@ -78,7 +88,7 @@ def _load(scenario_path, overrides: dict):
 
 def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int | None = None):
     """Plan twice (first: builds included; warm: graphs and solvers built), then each posture
-    again from its stored start (``quick``: the first 3); ``reference``: the default plan, to
+    again from its stored start (``quick``: the first QUICK_POSTURES); ``reference``: the default plan, to
     compare postures with; ``stages``: plan only the first ones. Returns (record, plan,
     planner, plan dict, {posture: RebuiltStage})."""
     from ..plan import Planner, plan_stages
@@ -95,13 +105,13 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
     warm = plan_stages(robot, kin, sc.environment, stage_list, sc.options, planner=planner)
     warm_s = time.perf_counter() - t0
     data = plan_to_dict(plan, sc.output_dir)
-    postures = plan.postures[:3] if quick else plan.postures
+    postures = plan.postures[:QUICK_POSTURES] if quick else plan.postures
     rows, per, profile, problems = [], [], {}, {}
     for post in postures:
         rb = problems[post.name] = rebuild_stage(data, post.name, planner.builder)
         ms, sol = _median_solve(rb.built, rb.p, rb.x0, "ipopt", repeats, jit=sc.options.jit, profile=profile)
-        per.append((ms, sol.iterations, sol.success, sol.cost))
-        row = {"posture": post.name, "ms": ms, "iterations": sol.iterations, "success": sol.success,
+        per.append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
+        row = {"posture": post.name, "ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
                "cost": sol.cost, "collision_rows": post.solution.meta.get("collision_rows")}
         if reference is not None:
             ref = next((r for r in reference.postures if r.name == post.name), None)
@@ -119,7 +129,7 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
 
 
 def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, repeats: int | None = None) -> dict:
-    """The benchmark record (see the module docstring); ``quick``: 3 postures, 1 repeat, no JIT,
+    """The benchmark record (see the module docstring); ``quick``: 2 postures, 1 repeat, no JIT,
     no cold runs, no paper pipeline (for the test suite)."""
     from ..kinematics import SymbolicKinematics
     from ..plan.rebuild import rebuild_stage
@@ -146,7 +156,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     t_build = (time.perf_counter() - t0) / max(len(structures), 1)
 
     # every solver on every posture of the default plan, from the plan's own start points
-    postures = plan.postures if not quick else plan.postures[:3]
+    postures = plan.postures if not quick else plan.postures[:QUICK_POSTURES]
     per = {k: [] for k in SOLVER_KEYS}
     rows = []
     problems = {}
@@ -156,8 +166,9 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         row = {"posture": post.name}
         for key, solver in SOLVER_KEYS.items():
             ms, sol = _median_solve(rb.built, rb.p, rb.x0, solver, 1 if key == "sqpmethod" else repeats)
-            per[key].append((ms, sol.iterations, sol.success, sol.cost))
-            row[key] = {"ms": ms, "iterations": sol.iterations, "success": sol.success, "cost": sol.cost}
+            per[key].append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
+            row[key] = {"ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
+                        "cost": sol.cost}
         rows.append(row)
         print(f"  bench: {post.name}: " + ", ".join(f"{k} {row[k]['ms']:.0f} ms" for k in SOLVER_KEYS),
               file=sys.stderr, flush=True)
@@ -278,7 +289,8 @@ def _paper_vs_nlp(scenario_path) -> dict:
 
 
 def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | None = 1) -> dict:
-    """Wall, CPU and system time [s] and peak RSS [MB] of a new process that plans to plan.json
+    """Wall, CPU and system time [s] and peak RSS [MB] (the child's VmHWM: ru_maxrss would count
+    the pages of this process it was forked from) of a new process that plans to plan.json
     (+ plan.mcap), median of ``runs``; ``threads`` BLAS/OpenMP threads (None: the libraries'
     default, one per core)."""
     import tempfile
@@ -294,7 +306,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
             code = ("import warnings, resource, sys; warnings.simplefilter('ignore'); "
                     "from toolbox.run import plan_scenario; "
                     f"plan_scenario({str(scenario_path)!r}, {tmp!r}, overrides={overrides!r}); "
-                    "sys.stdout.write(str(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss))")
+                    "sys.stdout.write([l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM')][0])")
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             run = subprocess.run([sys.executable, "-c", code], check=True, env=env, capture_output=True, text=True)
@@ -302,7 +314,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
             syss.append(after.ru_stime - before.ru_stime)
-            rss.append(int(run.stdout.strip().splitlines()[-1]) / 1024.0)
+            rss.append(int(run.stdout.strip().splitlines()[-1]) / 1024.0)  # VmHWM [kB]: this process only
     return {"wall_s": float(np.median(walls)), "cpu_s": float(np.median(cpus)), "system_s": float(np.median(syss)),
             "peak_rss_mb": float(np.median(rss)), "runs": runs, "walls_s": walls,
             "threads": threads if threads is not None else "library default"}
