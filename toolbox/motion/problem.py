@@ -26,11 +26,12 @@ from ..nlp import costs
 from ..nlp.problem import StageProblem
 from ..nlp.stage import StageStructure, bind_terms, constraint_terms
 from ..nlp.term import StageInputs
+from ..errors import ToolboxError
 from .segments import SegmentSpec
 from .settings import MotionSettings
 from .terms import Approach, ForceSmoothness, LiftOff, Smoothness
 
-__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "links_per_knot"]
+__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot"]
 
 
 @dataclass
@@ -53,23 +54,73 @@ class SegmentResult:
     meta: dict = field(default_factory=dict)
 
 
-class SegmentProblem:
-    """Builds and solves one segment's NLP with ``n`` knots (see the module docstring)."""
+SOLVERS = ("ipopt", "fatrop")
+
+
+class _Segment:
+    """What both formulations share: the segment's structure, the links that may touch a surface at
+    each knot, the clearance knot, the parameters' inputs."""
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
-                 torque_limits: dict, targets: dict, rows: dict | None = None):
-        """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
-        contact of the segment (and an arriving one) is held; ``rows``: the collision rows kept
-        (toolbox.motion.rows; None: all)."""
+                 torque_limits: dict, targets: dict):
         self.builder, self.env, self.spec, self.n = builder, env, spec, int(n)
-        self.robot = builder.robot
+        self.robot = robot = builder.robot
         self.options, self.settings = options, settings
         self.torque_limits, self.targets = torque_limits, targets
-        robot = self.robot
         self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
                                         options.stability_margin > 0)
-        P = self.problem = StageProblem(spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_"))
+        self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
+        touching = self.touching = {}  # knot -> surface body -> links that may touch it (a leaving / arriving limb)
+        for role, k in (("lift", 0), ("arrive", self.n - 1)):
+            pair = getattr(spec, role)
+            if pair is not None:
+                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
+                touching.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+
+    @property
+    def clearance_knot(self) -> int:
+        """The knot (from either end) where a leaving contact must be lifted / an arriving one
+        still be above its target: 15 % into the segment, at least the second knot, so the lift
+        is spread over several intervals when the segment has many."""
+        return int(max(1, min(round(0.15 * (self.n - 1)), (self.n - 1) // 2 - 1 if self.n > 4 else 1)))
+
+    def links_per_knot(self) -> list[dict]:
+        """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
+        return links_per_knot(self.robot, self.structure, self.spec, self.n)
+
+    def _inputs(self, q_refs: np.ndarray):
+        """k -> the StageInputs of knot k (posture reference q_refs[k])."""
+        robot, spec, st = self.robot, self.spec, self.settings
+        contacts = spec.contacts + ((_contact(spec.arrive),) if spec.arrive is not None else ())
+        held = {c.site: self.targets[c.site] for c in contacts}
+        w = {"stability": 0.0, "tracking": 0.0, "posture": st.w_posture, "force": st.w_force}
+        return lambda k: StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
+                                     margin=self.options.margin, stability_margin=self.options.stability_margin,
+                                     torque_margin=self.options.torque_margin)
+
+    def _coupling_values(self, lift_point) -> dict:
+        spec, st = self.spec, self.settings
+        surfaces = self.env.surfaces()
+        cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
+              "swing_height": st.swing_height, "swing_tol": st.swing_tol}
+        if spec.lift is not None:
+            cv[f"lift.{spec.lift[0]}"] = (surfaces[spec.lift[1]], lift_point)
+        if spec.arrive is not None:
+            cv[f"approach.{spec.arrive[0]}"] = (surfaces[spec.arrive[1]], self.targets[spec.arrive[0]][0])
+        return cv
+
+
+class SegmentProblemSX(_Segment):
+    """The reference formulation: one SX StageProblem with all ``n`` knots (see the module
+    docstring); its exact Hessian is generated for the whole graph, so building it takes seconds.
+    :class:`SegmentProblem` builds the same NLP per knot type; tests compare the two."""
+
+    def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
+                 torque_limits: dict, targets: dict, rows: dict | None = None):
+        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets)
+        robot, touching = self.robot, self.touching
+        P = self.problem = StageProblem(self.name)
         self.knots, self.knot_terms = [], []
         touching = self.touching = {}  # knot -> surface body -> links that may touch it (a leaving / arriving limb)
         for role, k in (("lift", 0), ("arrive", self.n - 1)):
@@ -101,36 +152,13 @@ class SegmentProblem:
         self.points = self.knots[0].points
         self._solver = None
 
-    @property
-    def clearance_knot(self) -> int:
-        """The knot (from either end) where a leaving contact must be lifted / an arriving one
-        still be above its target: 15 % into the segment, at least the second knot, so the lift
-        is spread over several intervals when the segment has many."""
-        return int(max(1, min(round(0.15 * (self.n - 1)), (self.n - 1) // 2 - 1 if self.n > 4 else 1)))
-
-    def links_per_knot(self) -> list[dict]:
-        """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
-        return links_per_knot(self.robot, self.structure, self.spec, self.n)
-
     # ------------------------------------------------------------------
     def parameters(self, q_refs: np.ndarray, lift_point=None) -> np.ndarray:
-        robot, spec, st = self.robot, self.spec, self.settings
-        contacts = spec.contacts + ((_contact(spec.arrive),) if spec.arrive is not None else ())
-        held = {c.site: self.targets[c.site] for c in contacts}
-        w = {"stability": 0.0, "tracking": 0.0, "posture": st.w_posture, "force": st.w_force}
+        inputs = self._inputs(q_refs)
         values = {}
         for k, terms in enumerate(self.knot_terms):
-            inputs = StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
-                                 margin=self.options.margin, stability_margin=self.options.stability_margin,
-                                 torque_margin=self.options.torque_margin)
-            values.update(bind_terms(terms, inputs, f"@k{k}"))
-        surfaces = self.env.surfaces()
-        cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
-              "swing_height": st.swing_height, "swing_tol": st.swing_tol}
-        if spec.lift is not None:
-            cv[f"lift.{spec.lift[0]}"] = (surfaces[spec.lift[1]], lift_point)
-        if spec.arrive is not None:
-            cv[f"approach.{spec.arrive[0]}"] = (surfaces[spec.arrive[1]], self.targets[spec.arrive[0]][0])
+            values.update(bind_terms(terms, inputs(k), f"@k{k}"))
+        cv = self._coupling_values(lift_point)
         for t in self.coupling:
             values.update(t.bind(cv))
         return self.problem.pack_parameters(values)
@@ -205,6 +233,131 @@ class SegmentProblem:
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6,
                              str(stats.get("return_status")), int(stats.get("iter_count", -1)), solve_s, build_s,
                              max_v, worst, self.n)
+
+
+class SegmentProblem(_Segment):
+    """Builds and solves one segment's NLP with ``n`` knots (see the module docstring), per knot
+    type (:mod:`toolbox.motion.mapped`): one SX Function for the regular knots applied with
+    ``Function.map`` inside an MX NLP, so the derivatives are generated once per knot type.
+    ``settings.solver`` picks Ipopt or fatrop."""
+
+    def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
+                 torque_limits: dict, targets: dict, rows: dict | None = None):
+        """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
+        contact of the segment (and an arriving one) is held; ``rows``: the collision rows kept
+        (toolbox.motion.rows; None: all)."""
+        from .mapped import MappedSegment
+
+        solver = getattr(settings, "solver", "ipopt")
+        if solver not in SOLVERS:
+            raise ToolboxError(f"motion.solver: unknown value {solver!r}; allowed: {', '.join(SOLVERS)}")
+        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets)
+        self.solver_name = solver
+        self.mapped = MappedSegment(self, rows)
+        self.points = self.mapped.points
+        self._solvers: dict = {}
+
+    def parameters(self, q_refs: np.ndarray, lift_point=None) -> tuple[dict, list, np.ndarray]:
+        """(every knot type's parameter matrix, the clearance rows' parameters, the smoothness
+        weights)."""
+        st = self.settings
+        knot_p = self.mapped.knot_parameters(self._inputs(q_refs))
+        clear_p = self.mapped.clearance_parameters(self._coupling_values(lift_point))
+        return knot_p, clear_p, np.array([st.w_velocity, st.w_acceleration, st.w_force_rate])
+
+    def bounds(self, q0, f0: dict | None, q_end) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) of the knot matrix Z (nq + 3 n_points, n): joint limits; the first knot's
+        q and forces, the last knot's q (if the segment ends in a stance), zero forces of the
+        loaded / unloaded sites."""
+        m, spec, n = self.mapped, self.spec, self.n
+        P = m.types[0].problem
+        lo = np.repeat(P.lbx[:, None], n, axis=1)
+        up = np.repeat(P.ubx[:, None], n, axis=1)
+        nq, w = m.nq, self.builder.weight
+        lo[:nq, 0] = up[:nq, 0] = q0
+        if q_end is not None:
+            lo[:nq, n - 1] = up[:nq, n - 1] = q_end
+        for k, zero in ((0, spec.load), (n - 1, spec.unload)):
+            for i, (site, _) in enumerate(self.points):
+                if site in zero:
+                    lo[nq + 3 * i:nq + 3 * i + 3, k] = up[nq + 3 * i:nq + 3 * i + 3, k] = 0.0
+        if f0 is not None:
+            for i, pt in enumerate(self.points):
+                if pt in f0:
+                    lo[nq + 3 * i:nq + 3 * i + 3, 0] = up[nq + 3 * i:nq + 3 * i + 3, 0] = f0[pt] / w
+        return lo, up
+
+    def guess(self, qs: np.ndarray, fs: dict | None) -> np.ndarray:
+        """The knot matrix Z of the initial guess (forces scaled by the robot's weight)."""
+        m = self.mapped
+        Z = np.zeros((m.nz, self.n))
+        Z[:m.nq] = np.asarray(qs, float).T
+        F = np.zeros((len(self.points), 3, self.n))
+        F[:, 2, :] = 1.0 / max(len(self.points), 1)
+        if fs is not None:
+            for i, pt in enumerate(self.points):
+                if pt in fs:
+                    F[i] = np.asarray(fs[pt], float).T / self.builder.weight
+        Z[m.nq:] = F.reshape(-1, self.n)
+        return Z
+
+    def _solver(self, include_first: bool):
+        from ..solvers import solver_options
+
+        key = (self.solver_name, include_first)
+        if key in self._solvers:
+            return self._solvers[key]
+        m, n = self.mapped, self.n
+        if self.solver_name == "ipopt":
+            nlp, lbg, ubg, _ = m.nlp(include_first)
+            plugin, opts = solver_options("ipopt")
+            S = ca.nlpsol(f"{self.name}_ipopt", plugin, nlp, {**opts, "ipopt.max_iter": 1500, "ipopt.tol": 1e-6})
+            out = (S, lbg, ubg, None)
+        else:
+            nlp, lbg, ubg, eq, (nx, nu, ng), z_of_w, w_of_z, zidx = m.fatrop_nlp(include_first)
+            opts = {"structure_detection": "manual", "N": n - 1, "nx": nx, "nu": nu, "ng": ng, "equality": eq,
+                    "print_time": False, "fatrop": {"print_level": 0, "max_iter": 1500, "tol": 1e-6}}
+            S = ca.nlpsol(f"{self.name}_fatrop", "fatrop", nlp, opts)
+            out = (S, lbg, ubg, (z_of_w, w_of_z, zidx))
+        self._solvers[key] = out
+        return out
+
+    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
+        m, n = self.mapped, self.n
+        lo, up = self.bounds(q0, f0, q_end)
+        include_first = not np.array_equal(lo[:, 0], up[:, 0])  # knot 0 fixed: its rows are constants
+        t0 = time.perf_counter()
+        S, lbg, ubg, shape = self._solver(include_first)
+        build_s = time.perf_counter() - t0
+        knot_p, clear_p, weights = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
+        p = m.pack_p(knot_p, clear_p, weights)
+        Z0 = np.clip(self.guess(qs_guess, fs_guess), lo, up)
+        lbx, ubx, x0 = lo.ravel(order="F"), up.ravel(order="F"), Z0.ravel(order="F")
+        if shape is not None:  # fatrop: stage variables
+            z_of_w, w_of_z, zidx = shape
+            x0 = np.array(w_of_z(x0)).ravel()
+            sel = zidx >= 0
+            lbx, ubx = np.full(zidx.size, -np.inf), np.full(zidx.size, np.inf)
+            lbx[sel], ubx[sel] = lo.ravel(order="F")[zidx[sel]], up.ravel(order="F")[zidx[sel]]
+        t1 = time.perf_counter()
+        res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        solve_s = time.perf_counter() - t1
+        stats = S.stats()
+        x = np.array(res["x"]).ravel()
+        if shape is not None:
+            x = np.array(shape[0](x)).ravel()
+        Z = x.reshape((m.nz, n), order="F")
+        viol, rows = m.evaluate(Z, knot_p, clear_p)
+        bx = np.maximum(np.maximum(lo - Z, Z - up), 0.0)
+        viol["bounds"] = float(bx.max(initial=0.0))
+        worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]
+        qs = Z[:m.nq].T.copy()
+        F = Z[m.nq:].reshape(len(self.points), 3, n)
+        forces = {pt: F[i].T * self.builder.weight for i, pt in enumerate(self.points)}
+        max_v = max(viol.values())
+        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6,
+                             str(stats.get("return_status")), int(stats.get("iter_count", -1)), solve_s, build_s,
+                             max_v, worst, self.n, meta={"solver": self.solver_name})
 
 
 def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
