@@ -50,7 +50,29 @@ class KnotType:
 
     def __post_init__(self):
         P = self.problem
-        self.fn = ca.Function(self.name, [P.x, P.p], [P.g, P.f], ["z", "p"], ["g", "f"])
+        z, p, g, c = P.x, P.p, P.g, P.f
+        self.fn = ca.Function(self.name, [z, p], [g, c], ["z", "p"], ["g", "f"])
+        self._derivs = None
+
+    def _derivatives(self):
+        """(z, p) -> (g, dg/dz, cost, d cost/dz) and (z, p, lam_f, lam_g) -> the Hessian of
+        lam_f cost + lam_g' g: generated once per knot type, on first use."""
+        if self._derivs is None:
+            P = self.problem
+            z, p, g, c = P.x, P.p, P.g, P.f
+            jac = ca.Function(f"{self.name}_jac", [z, p], [g, ca.jacobian(g, z), c, ca.gradient(c, z)])
+            lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
+            H = ca.hessian(lam_f * c + ca.dot(lam_g, g), z)[0]
+            self._derivs = (jac, ca.Function(f"{self.name}_hess", [z, p, lam_f, lam_g], [H]))
+        return self._derivs
+
+    @property
+    def jac_fn(self) -> ca.Function:
+        return self._derivatives()[0]
+
+    @property
+    def hess_fn(self) -> ca.Function:
+        return self._derivatives()[1]
 
     @property
     def ng(self) -> int:
@@ -60,6 +82,38 @@ class KnotType:
         if self.term_fn is None:
             self.term_fn = self.problem.term_function()
         return self.term_fn
+
+
+@dataclass(eq=False)
+class SegmentNLP:
+    """An assembled NLP: the casadi dict, its derivative functions (nlpsol options ``grad_f``,
+    ``jac_g``, ``hess_lag``), constraint bounds, and the variables' map to the knot matrix Z:
+    variable i = Z[ia[i]] - Z[ib[i]] (ib -1: Z[ia[i]]), ``primary`` the ones carrying bounds;
+    ``stages``: (nx, nu, ng) per stage for fatrop."""
+
+    nlp: dict
+    derivatives: dict
+    lbg: np.ndarray
+    ubg: np.ndarray
+    nw: int
+    ia: np.ndarray
+    ib: np.ndarray
+    primary: np.ndarray
+    stages: tuple | None = None
+
+    def x_of(self, Zflat: np.ndarray) -> np.ndarray:
+        Zflat = np.asarray(Zflat, float)
+        return Zflat[self.ia] - np.where(self.ib >= 0, Zflat[np.maximum(self.ib, 0)], 0.0)
+
+    def bounds_of(self, lo: np.ndarray, up: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lbx, ubx = np.full(self.nw, -np.inf), np.full(self.nw, np.inf)
+        lbx[self.primary], ubx[self.primary] = lo[self.ia[self.primary]], up[self.ia[self.primary]]
+        return lbx, ubx
+
+    def z_of(self, x: np.ndarray, nz_total: int) -> np.ndarray:
+        Z = np.zeros(nz_total)
+        Z[self.ia[self.primary]] = np.asarray(x, float)[self.primary]
+        return Z
 
 
 class MappedSegment:
@@ -142,54 +196,198 @@ class MappedSegment:
         return list(dict.fromkeys([self.types[0], self.first, self.last]))
 
     # ------------------------------------------------------------------ the NLP
-    def nlp(self, include_first: bool):
-        """(nlp dict, lbg, ubg, row labels): the MX NLP with x = (z_0, ..., z_N-1) and p = (every knot
-        type's parameter matrix, the clearance parameters, w_velocity, w_acceleration, w_force_rate)."""
-        if include_first in self._nlp:
-            return self._nlp[include_first]
-        n, nz, nq = self.seg.n, self.nz, self.nq
-        x = ca.MX.sym("x", nz * n)
-        Z = ca.reshape(x, nz, n)
-        Q, F = Z[:nq, :], Z[nq:, :]
-        ps, gs, lbg, ubg, labels = [], [], [], [], []
-        f = 0
-        pmat = {}
+    def nlp(self, shape: str, include_first: bool) -> "SegmentNLP":
+        """The segment's NLP in ``shape`` "ipopt" (x = vec(Z), knot by knot) or "fatrop" (the stage
+        variables of the module docstring), with its derivative functions assembled from the knot
+        types' (so nlpsol generates none over the whole graph)."""
+        key = (shape, include_first)
+        if key not in self._nlp:
+            self._nlp[key] = self._build(shape, include_first)
+        return self._nlp[key]
+
+    def _layout(self, shape):
+        """(nw, ia, ib, primary, stage dims): variable i of the NLP is Z[ia[i]] - Z[ib[i]] (ib -1:
+        Z[ia[i]]), Z flat column-major; ``primary``: the variables that are a knot's q or f (they
+        carry the knot's bounds)."""
+        n, nq, nf, nz = self.seg.n, self.nq, self.nf, self.nz
+        if shape == "ipopt":
+            ia = np.arange(nz * n)
+            return nz * n, ia, np.full(nz * n, -1), np.ones(nz * n, bool), None
+        ia, ib, prim = [], [], []
+
+        def add(a, b, pr):
+            ia.extend(a)
+            ib.extend(b)
+            prim.extend([pr] * len(a))
+        for k in range(n):
+            q = list(range(k * nz, k * nz + nq))
+            f = list(range(k * nz + nq, (k + 1) * nz))
+            add(q, [-1] * nq, True)                                   # s_k: q_k
+            if k > 0:
+                add(q, [i - nz for i in q], False)                     # dq_k-1 = q_k - q_k-1
+                add([i - nz for i in f], [-1] * nf, False)             # f~_k-1
+            if k < n - 1:
+                add([i + nz for i in q], q, False)                     # u_k: dq_k = q_k+1 - q_k
+            add(f, [-1] * nf, True)                                    # f~_k
+        nx = [nq] + [2 * nq + nf] * (n - 1)
+        nu = [nq + nf] * (n - 1) + [nf]
+        return len(ia), np.array(ia), np.array(ib), np.array(prim), (nx, nu)
+
+    def _build(self, shape: str, include_first: bool) -> "SegmentNLP":
+        n, nq, nf, nz = self.seg.n, self.nq, self.nf, self.nz
+        nw, ia, ib, prim, dims = self._layout(shape)
+        # position in x of every knot's z = (q, f~)
+        zpos = np.full(nz * n, -1)
+        for i in np.nonzero(prim)[0]:
+            zpos[ia[i]] = i
+        X = ca.MX.sym("x", nw)
+        lam_f = ca.MX.sym("lam_f")
+        pmat, ps = {}, []
         for kt in self._all_types():
             pmat[kt.name] = ca.MX.sym(f"p_{kt.name}", kt.problem.np, len(kt.knots))
             ps.append(ca.vec(pmat[kt.name]))
+        pcs = []
+        for t, P, fn in self.clearance:
+            pcs.append(ca.MX.sym(f"p_{P.name}", P.np))
+            ps.append(pcs[-1])
+        wts = ca.MX.sym("w", 3)
+        ps.append(wts)
+
+        def sel(idx):  # constant (len(idx) x nw) selection matrix
+            idx = np.asarray(idx, int)
+            return ca.DM(ca.Sparsity.triplet(len(idx), nw, list(range(len(idx))), [int(i) for i in idx]), 1.0)
+
+        blocks = []  # (rows, lbg, ubg, tag per row) in block order; tag: (stage, order)
+        G, J, Hs, F, grads, lam_users = [], [], [], 0, [], []
+        row = 0
         for kt in self._all_types():
             ks = [k for k in kt.knots if include_first or k > 0]
-            cols = [kt.knots.index(k) for k in ks]
             if not ks:
                 continue
-            zk = ca.horzcat(*[Z[:, k] for k in ks]) if ks != list(range(ks[0], ks[-1] + 1)) else Z[:, ks[0]:ks[-1] + 1]
-            pk = pmat[kt.name] if len(cols) == len(kt.knots) else ca.horzcat(*[pmat[kt.name][:, c] for c in cols])
-            fn = kt.fn if len(ks) == 1 else kt.fn.map(len(ks))
-            g, c = fn(zk, pk)
-            gs.append(ca.vec(g))
-            f += ca.sum2(c)
-            lo, up = kt.problem.lbg, kt.problem.ubg
-            lbg += [lo] * len(ks)
-            ubg += [up] * len(ks)
-            labels += [(kt, k) for k in ks]
-        for t, P, fn in self.clearance:
-            pc = ca.MX.sym(f"p_{P.name}", P.np)
-            ps.append(pc)
-            gs.append(fn(Q[:, t.k], pc))
-            lbg.append(P.lbg)
-            ubg.append(P.ubg)
-            labels.append((t, P))
-        w = ca.MX.sym("w", 3)
-        ps.append(w)
-        dQ = Q[:, 1:] - Q[:, :-1]
-        f += w[0] * ca.sumsqr(dQ)
-        if n >= 3:
-            f += w[1] * ca.sumsqr(dQ[:, 1:] - dQ[:, :-1])
-        f += w[2] * ca.sumsqr(F[:, 1:] - F[:, :-1])
-        out = ({"x": x, "p": ca.vertcat(*ps), "f": f, "g": ca.vertcat(*gs)}, np.concatenate(lbg), np.concatenate(ubg),
-               labels)
-        self._nlp[include_first] = out
-        return out
+            m, ng = len(ks), kt.ng
+            c0 = kt.knots.index(ks[0])
+            Pk = pmat[kt.name][:, c0:c0 + m]
+            idx = np.concatenate([zpos[k * nz:(k + 1) * nz] for k in ks])
+            E = sel(idx)
+            Zk = ca.reshape(X[[int(i) for i in idx]], nz, m)
+            fj = kt.jac_fn if m == 1 else kt.jac_fn.map(m)
+            g, Jh, c, gc = fj(Zk, Pk)
+            G.append(ca.vec(g))
+            J.append(ca.mtimes(ca.diagcat(*ca.horzsplit(Jh, nz)) if m > 1 else Jh, E))
+            F += ca.sum2(c)
+            grads.append(ca.mtimes(E.T, ca.vec(gc)))
+            lam_users.append(("knots", kt, ks, Pk, Zk, E, row))
+            tags = [(k, 1) for k in ks for _ in range(ng)]
+            blocks.append((np.tile(kt.problem.lbg, m), np.tile(kt.problem.ubg, m), tags))
+            row += ng * m
+        for (t, P, fn), pc in zip(self.clearance, pcs):
+            idx = zpos[t.k * nz:t.k * nz + nq]
+            E = sel(idx)
+            q = X[[int(i) for i in idx]]
+            g, Jq = self._clear_fn(t, P, fn)["jac"](q, pc)
+            G.append(g)
+            J.append(ca.mtimes(Jq, E))
+            lam_users.append(("clear", t, P, fn, pc, q, E, row))
+            blocks.append((P.lbg, P.ubg, [(t.k, 2)] * int(P.lbg.size)))
+            row += int(P.lbg.size)
+        # costs and constraints that are linear / quadratic in x: smoothness, force rate, gap closing
+        xs, ws = ca.SX.sym("x", nw), ca.SX.sym("w", 3)
+        Zs = ca.SX(nz * n, 1)
+        Zs[np.nonzero(zpos >= 0)[0].tolist()] = xs[zpos[zpos >= 0].tolist()]
+        Zs = ca.reshape(Zs, nz, n)
+        if shape == "ipopt":
+            Qs, Fs = Zs[:nq, :], Zs[nq:, :]
+            dQ = Qs[:, 1:] - Qs[:, :-1]
+            cpl = ws[0] * ca.sumsqr(dQ) + ws[2] * ca.sumsqr(Fs[:, 1:] - Fs[:, :-1])
+            if n >= 3:
+                cpl += ws[1] * ca.sumsqr(dQ[:, 1:] - dQ[:, :-1])
+            gap = ca.SX(0, 1)
+            gap_tags = []
+        else:
+            nx, nu = dims
+            off, S, U = 0, [], []
+            for k in range(n):
+                S.append(xs[off:off + nx[k]])
+                U.append(xs[off + nx[k]:off + nx[k] + nu[k]])
+                off += nx[k] + nu[k]
+            cpl, gaps, gap_tags = 0, [], []
+            for k in range(n):
+                fk = U[k][nq:] if k < n - 1 else U[k]
+                if k < n - 1:
+                    dq = U[k][:nq]
+                    gaps.append(S[k + 1] - ca.vertcat(S[k][:nq] + dq, dq, fk))
+                    gap_tags += [(k, 0)] * nx[k + 1]
+                    cpl += ws[0] * ca.sumsqr(dq)
+                    if k >= 1:
+                        cpl += ws[1] * ca.sumsqr(dq - S[k][nq:2 * nq])
+                if k >= 1:
+                    cpl += ws[2] * ca.sumsqr(fk - S[k][2 * nq:])
+            gap = ca.vertcat(*gaps)
+        hc, gcpl = ca.hessian(cpl, xs)
+        cpl_fn = ca.Function("coupling", [xs, ws], [cpl, gcpl, hc])
+        gap_fn = ca.Function("gap", [xs], [gap, ca.jacobian(gap, xs)])
+        c, gc, hcm = cpl_fn(X, wts)
+        F += c
+        grads.append(gc)
+        if gap.numel():
+            g, Jg = gap_fn(X)
+            G.append(g)
+            J.append(Jg)
+            blocks.append((np.zeros(gap.numel()), np.zeros(gap.numel()), gap_tags))
+        lbg = np.concatenate([b[0] for b in blocks])
+        ubg = np.concatenate([b[1] for b in blocks])
+        tags = [t for b in blocks for t in b[2]]
+        # rows in fatrop's order: stage by stage, its gap-closing rows first
+        perm = np.arange(len(tags)) if shape == "ipopt" else np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
+        Gb, Jb = ca.vertcat(*G), ca.vertcat(*J)
+        identity = shape == "ipopt"
+        g_all = Gb if identity else Gb[perm.tolist()]
+        J_all = Jb if identity else Jb[perm.tolist(), :]
+        grad_f = sum(grads[1:], grads[0])
+        lam_g = ca.MX.sym("lam_g", len(tags))
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(perm.size)
+        lam_b = lam_g if identity else lam_g[inv.tolist()]
+        H = hcm * lam_f
+        for u in lam_users:
+            if u[0] == "knots":
+                _, kt, ks, Pk, Zk, E, r0 = u
+                m = len(ks)
+                lk = ca.reshape(lam_b[r0:r0 + kt.ng * m], kt.ng, m)
+                fh = kt.hess_fn if m == 1 else kt.hess_fn.map(m)
+                Hh = fh(Zk, Pk, ca.repmat(lam_f, 1, m), lk)
+                BD = ca.diagcat(*ca.horzsplit(Hh, nz)) if m > 1 else Hh
+                H += ca.mtimes([E.T, BD, E])
+            else:
+                _, t, P, fn, pc, q, E, r0 = u
+                Hq = self._clear_fn(t, P, fn)["hess"](q, pc, lam_b[r0:r0 + int(P.lbg.size)])
+                H += ca.mtimes([E.T, Hq, E])
+        p_all = ca.vertcat(*ps)
+        nlp = {"x": X, "p": p_all, "f": F, "g": g_all}
+        if shape == "ipopt":
+            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [F, grad_f]),
+                      "jac_g": ca.Function("jac_g", [X, p_all], [g_all, J_all]),
+                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [ca.triu(H)])}
+        else:
+            grad_l = lam_f * grad_f + ca.mtimes(J_all.T, lam_g)
+            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [grad_f]),
+                      "jac_g": ca.Function("jac_g", [X, p_all], [g_all, J_all]),
+                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [grad_l, H])}
+        stages = None
+        if dims is not None:
+            ng = [sum(1 for t in tags if t[0] == k and t[1] > 0) for k in range(n)]
+            stages = (dims[0], dims[1], ng)
+        return SegmentNLP(nlp, derivs, lbg[perm], ubg[perm], nw, ia, ib, prim, stages)
+
+    def _clear_fn(self, t, P, fn):
+        key = ("clear", t.name)
+        if key not in self._nlp:
+            q, pc = fn.sx_in(0), fn.sx_in(1)
+            g = fn(q, pc)
+            lam = ca.SX.sym("lam", g.numel())
+            self._nlp[key] = {"jac": ca.Function(f"{P.name}_jac", [q, pc], [g, ca.jacobian(g, q)]),
+                              "hess": ca.Function(f"{P.name}_hess", [q, pc, lam], [ca.hessian(ca.dot(lam, g), q)[0]])}
+        return self._nlp[key]
 
     def pack_p(self, knot_p: dict, clear_p: list, weights) -> np.ndarray:
         parts = [np.asarray(knot_p[kt.name], float).ravel(order="F") for kt in self._all_types()]
@@ -219,92 +417,3 @@ class MappedSegment:
                 rows[f"{t.name}@k{t.k}"] = c.row_label(int(np.argmax(v))).replace(t.name, f"{t.name}@k{t.k}", 1)
         return viol, rows
 
-    # ------------------------------------------------------------------ fatrop's shape
-    def fatrop_nlp(self, include_first: bool):
-        """The NLP in the optimal-control shape (module docstring): (nlp dict, lbg, ubg, equality flags,
-        (nx, nu, ng) per stage, Functions from the stage variables w to vec(Z) and back, the index in vec(Z) of
-        every stage variable or -1)."""
-        key = ("fatrop", include_first)
-        if key in self._nlp:
-            return self._nlp[key]
-        n, nq, nf, nz = self.seg.n, self.nq, self.nf, self.nz
-        _, _, _, _ = self.nlp(include_first)  # same p layout
-        pmat, ps = {}, []
-        for kt in self._all_types():
-            pmat[kt.name] = ca.MX.sym(f"p_{kt.name}", kt.problem.np, len(kt.knots))
-            ps.append(ca.vec(pmat[kt.name]))
-        pcs = []
-        for t, P, fn in self.clearance:
-            pcs.append(ca.MX.sym(f"p_{P.name}", P.np))
-            ps.append(pcs[-1])
-        w = ca.MX.sym("w", 3)
-        ps.append(w)
-        nx = [nq] + [2 * nq + nf] * (n - 1)
-        nu = [nq + nf] * (n - 1) + [nf]
-        ws, S, U = [], [], []
-        for k in range(n):
-            S.append(ca.MX.sym(f"s{k}", nx[k]))
-            U.append(ca.MX.sym(f"u{k}", nu[k]))
-            ws += [S[-1], U[-1]]
-        gs, lbg, ubg, eq, ng = [], [], [], [], []
-        f = 0
-        clear_at = {}
-        for (t, P, fn), pc in zip(self.clearance, pcs):
-            clear_at.setdefault(t.k, []).append((t, P, fn, pc))
-        for k in range(n):
-            q = S[k][:nq]
-            dq = U[k][:nq] if k < n - 1 else None
-            fk = U[k][nq:] if k < n - 1 else U[k]
-            if k < n - 1:  # gap closing first
-                gs.append(S[k + 1] - ca.vertcat(q + dq, dq, fk))
-                lbg.append(np.zeros(nx[k + 1]))
-                ubg.append(np.zeros(nx[k + 1]))
-                eq += [True] * nx[k + 1]
-            rows_k = 0
-            kt = self.type_of(k)
-            if k > 0 or include_first:
-                g, c = kt.fn(ca.vertcat(q, fk), pmat[kt.name][:, kt.knots.index(k)])
-                gs.append(g)
-                lbg.append(kt.problem.lbg)
-                ubg.append(kt.problem.ubg)
-                eq += list(kt.problem.lbg == kt.problem.ubg)
-                rows_k += kt.ng
-                f += c
-            for t, P, fn, pc in clear_at.get(k, []):
-                gs.append(fn(q, pc))
-                lbg.append(P.lbg)
-                ubg.append(P.ubg)
-                eq += list(P.lbg == P.ubg)
-                rows_k += int(P.lbg.size)
-            if k < n - 1:
-                f += w[0] * ca.sumsqr(dq)
-            if k >= 1 and k < n - 1:
-                f += w[1] * ca.sumsqr(dq - S[k][nq:2 * nq])
-            if k >= 1:
-                f += w[2] * ca.sumsqr(fk - S[k][2 * nq:])
-            ng.append(rows_k)
-        wv = ca.vertcat(*ws)
-        # where each stage variable sits in the knot matrix Z (flat, column-major), -1: a difference
-        zidx = []
-        for k in range(n):
-            qk, fk = list(range(k * nz, k * nz + nq)), list(range(k * nz + nq, (k + 1) * nz))
-            zidx += qk + ([-1] * (nq + nf) if k > 0 else [])
-            zidx += ([-1] * nq + fk) if k < n - 1 else fk
-        zidx = np.array(zidx)
-        # Z (knot matrix) from the stage variables, and the stage variables from Z
-        Zs = ca.horzcat(*[ca.vertcat(S[k][:nq], U[k][nq:] if k < n - 1 else U[k]) for k in range(n)])
-        z_of_w = ca.Function("z_of_w", [wv], [ca.vec(Zs)])
-        x = ca.MX.sym("x", nz * n)
-        Z = ca.reshape(x, nz, n)
-        wparts = []
-        for k in range(n):
-            if k == 0:
-                wparts.append(Z[:nq, 0])
-            else:
-                wparts += [Z[:nq, k], Z[:nq, k] - Z[:nq, k - 1], Z[nq:, k - 1]]
-            wparts.append(ca.vertcat(Z[:nq, k + 1] - Z[:nq, k], Z[nq:, k]) if k < n - 1 else Z[nq:, k])
-        w_of_z = ca.Function("w_of_z", [x], [ca.vertcat(*wparts)])
-        out = ({"x": wv, "p": ca.vertcat(*ps), "f": f, "g": ca.vertcat(*gs)}, np.concatenate(lbg), np.concatenate(ubg),
-               eq, (nx, nu, ng), z_of_w, w_of_z, zidx)
-        self._nlp[key] = out
-        return out

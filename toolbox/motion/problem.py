@@ -305,48 +305,37 @@ class SegmentProblem(_Segment):
         from ..solvers import solver_options
 
         key = (self.solver_name, include_first)
-        if key in self._solvers:
-            return self._solvers[key]
-        m, n = self.mapped, self.n
-        if self.solver_name == "ipopt":
-            nlp, lbg, ubg, _ = m.nlp(include_first)
-            plugin, opts = solver_options("ipopt")
-            S = ca.nlpsol(f"{self.name}_ipopt", plugin, nlp, {**opts, "ipopt.max_iter": 1500, "ipopt.tol": 1e-6})
-            out = (S, lbg, ubg, None)
-        else:
-            nlp, lbg, ubg, eq, (nx, nu, ng), z_of_w, w_of_z, zidx = m.fatrop_nlp(include_first)
-            opts = {"structure_detection": "manual", "N": n - 1, "nx": nx, "nu": nu, "ng": ng, "equality": eq,
-                    "print_time": False, "fatrop": {"print_level": 0, "max_iter": 1500, "tol": 1e-6}}
-            S = ca.nlpsol(f"{self.name}_fatrop", "fatrop", nlp, opts)
-            out = (S, lbg, ubg, (z_of_w, w_of_z, zidx))
-        self._solvers[key] = out
-        return out
+        if key not in self._solvers:
+            nlp = self.mapped.nlp(self.solver_name, include_first)
+            if self.solver_name == "ipopt":
+                plugin, opts = solver_options("ipopt")
+                opts = {**opts, "ipopt.max_iter": 1500, "ipopt.tol": 1e-6}
+            else:
+                nx, nu, ng = nlp.stages
+                plugin, opts = "fatrop", {"structure_detection": "manual", "N": self.n - 1, "nx": nx, "nu": nu,
+                                          "ng": ng, "equality": list(nlp.lbg == nlp.ubg), "print_time": False,
+                                          "fatrop": {"print_level": 0, "max_iter": 1500, "tol": 1e-6}}
+            S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, {**opts, **nlp.derivatives})
+            self._solvers[key] = (S, nlp)
+        return self._solvers[key]
 
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end)
         include_first = not np.array_equal(lo[:, 0], up[:, 0])  # knot 0 fixed: its rows are constants
         t0 = time.perf_counter()
-        S, lbg, ubg, shape = self._solver(include_first)
+        S, nlp = self._solver(include_first)
         build_s = time.perf_counter() - t0
         knot_p, clear_p, weights = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
         p = m.pack_p(knot_p, clear_p, weights)
         Z0 = np.clip(self.guess(qs_guess, fs_guess), lo, up)
-        lbx, ubx, x0 = lo.ravel(order="F"), up.ravel(order="F"), Z0.ravel(order="F")
-        if shape is not None:  # fatrop: stage variables
-            z_of_w, w_of_z, zidx = shape
-            x0 = np.array(w_of_z(x0)).ravel()
-            sel = zidx >= 0
-            lbx, ubx = np.full(zidx.size, -np.inf), np.full(zidx.size, np.inf)
-            lbx[sel], ubx[sel] = lo.ravel(order="F")[zidx[sel]], up.ravel(order="F")[zidx[sel]]
+        lbx, ubx = nlp.bounds_of(lo.ravel(order="F"), up.ravel(order="F"))
+        x0 = nlp.x_of(Z0.ravel(order="F"))
         t1 = time.perf_counter()
-        res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         solve_s = time.perf_counter() - t1
         stats = S.stats()
-        x = np.array(res["x"]).ravel()
-        if shape is not None:
-            x = np.array(shape[0](x)).ravel()
-        Z = x.reshape((m.nz, n), order="F")
+        Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
         viol, rows = m.evaluate(Z, knot_p, clear_p)
         bx = np.maximum(np.maximum(lo - Z, Z - up), 0.0)
         viol["bounds"] = float(bx.max(initial=0.0))
@@ -355,9 +344,12 @@ class SegmentProblem(_Segment):
         F = Z[m.nq:].reshape(len(self.points), 3, n)
         forces = {pt: F[i].T * self.builder.weight for i, pt in enumerate(self.points)}
         max_v = max(viol.values())
-        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6,
-                             str(stats.get("return_status")), int(stats.get("iter_count", -1)), solve_s, build_s,
-                             max_v, worst, self.n, meta={"solver": self.solver_name})
+        status = str(stats.get("return_status"))
+        if self.solver_name == "fatrop":
+            status = "Solve_Succeeded" if stats.get("success") else f"fatrop return flag {status}"
+        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
+                             int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
+                             meta={"solver": self.solver_name})
 
 
 def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
