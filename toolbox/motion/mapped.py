@@ -52,23 +52,30 @@ class KnotType:
         P = self.problem
         z, p, g, c = P.x, P.p, P.g, P.f
         self.fn = ca.Function(self.name, [z, p], [g, c], ["z", "p"], ["g", "f"])
+        self.g_fn = ca.Function(f"{self.name}_g", [z, p], [g])
+        self.f_fn = ca.Function(f"{self.name}_f", [z, p], [c])
         self._derivs = None
 
     def _derivatives(self):
-        """(z, p) -> (g, dg/dz, cost, d cost/dz) and (z, p, lam_f, lam_g) -> the Hessian of
-        lam_f cost + lam_g' g: generated once per knot type, on first use."""
+        """(z, p) -> (g, dg/dz); (z, p, lam_f, lam_g) -> the Hessian of lam_f cost + lam_g' g;
+        (z, p) -> (cost, d cost/dz): generated once per knot type, on first use."""
         if self._derivs is None:
             P = self.problem
             z, p, g, c = P.x, P.p, P.g, P.f
-            jac = ca.Function(f"{self.name}_jac", [z, p], [g, ca.jacobian(g, z), c, ca.gradient(c, z)])
+            jac = ca.Function(f"{self.name}_jac", [z, p], [g, ca.jacobian(g, z)])
+            grad = ca.Function(f"{self.name}_grad", [z, p], [c, ca.gradient(c, z)])
             lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
             H = ca.hessian(lam_f * c + ca.dot(lam_g, g), z)[0]
-            self._derivs = (jac, ca.Function(f"{self.name}_hess", [z, p, lam_f, lam_g], [H]))
+            self._derivs = (jac, ca.Function(f"{self.name}_hess", [z, p, lam_f, lam_g], [H]), grad)
         return self._derivs
 
     @property
     def jac_fn(self) -> ca.Function:
         return self._derivatives()[0]
+
+    @property
+    def grad_fn(self) -> ca.Function:
+        return self._derivatives()[2]
 
     @property
     def hess_fn(self) -> ca.Function:
@@ -253,12 +260,20 @@ class MappedSegment:
         wts = ca.MX.sym("w", 3)
         ps.append(wts)
 
-        def sel(idx):  # constant (len(idx) x nw) selection matrix
-            idx = np.asarray(idx, int)
-            return ca.DM(ca.Sparsity.triplet(len(idx), nw, list(range(len(idx))), [int(i) for i in idx]), 1.0)
+        NZ = nz * n  # derivatives are assembled in the knot matrix' coordinates z, then mapped to x
+        identity = shape == "ipopt"
 
-        blocks = []  # (rows, lbg, ubg, tag per row) in block order; tag: (stage, order)
-        G, J, Hs, F, grads, lam_users = [], [], [], 0, [], []
+        def take(i0, i1):  # x entries of z[i0:i1]
+            return X[i0:i1] if identity else X[[int(i) for i in zpos[i0:i1]]]
+
+        def cols(M, c0):
+            return ca.horzcat(ca.MX(M.size1(), c0), M, ca.MX(M.size1(), NZ - c0 - M.size2()))
+
+        def diag(M, c0):
+            return ca.diagcat(ca.MX(c0, c0), M, ca.MX(NZ - c0 - M.size1(), NZ - c0 - M.size1()))
+
+        blocks = []  # (lbg, ubg, tag per row) in block order; tag: (stage, order)
+        G, Gj, J, F, Fg, grads, lam_users = [], [], [], 0, 0, [], []
         row = 0
         for kt in self._all_types():
             ks = [k for k in kt.knots if include_first or k > 0]
@@ -267,26 +282,28 @@ class MappedSegment:
             m, ng = len(ks), kt.ng
             c0 = kt.knots.index(ks[0])
             Pk = pmat[kt.name][:, c0:c0 + m]
-            idx = np.concatenate([zpos[k * nz:(k + 1) * nz] for k in ks])
-            E = sel(idx)
-            Zk = ca.reshape(X[[int(i) for i in idx]], nz, m)
-            fj = kt.jac_fn if m == 1 else kt.jac_fn.map(m)
-            g, Jh, c, gc = fj(Zk, Pk)
-            G.append(ca.vec(g))
-            J.append(ca.mtimes(ca.diagcat(*ca.horzsplit(Jh, nz)) if m > 1 else Jh, E))
-            F += ca.sum2(c)
-            grads.append(ca.mtimes(E.T, ca.vec(gc)))
+            E = ks[0] * nz
+            Zk = ca.reshape(take(ks[0] * nz, (ks[-1] + 1) * nz), nz, m)
+            mapped = (lambda fn: fn if m == 1 else fn.map(m))
+            G.append(ca.vec(mapped(kt.g_fn)(Zk, Pk)))
+            F += ca.sum2(mapped(kt.f_fn)(Zk, Pk))
+            g, Jh = mapped(kt.jac_fn)(Zk, Pk)
+            Gj.append(ca.vec(g))
+            J.append(cols(ca.diagcat(*ca.horzsplit(Jh, nz)) if m > 1 else Jh, E))
+            c, gc = mapped(kt.grad_fn)(Zk, Pk)
+            Fg += ca.sum2(c)
+            grads.append(ca.vertcat(ca.MX(E, 1), ca.vec(gc), ca.MX(NZ - E - nz * m, 1)))
             lam_users.append(("knots", kt, ks, Pk, Zk, E, row))
             tags = [(k, 1) for k in ks for _ in range(ng)]
             blocks.append((np.tile(kt.problem.lbg, m), np.tile(kt.problem.ubg, m), tags))
             row += ng * m
         for (t, P, fn), pc in zip(self.clearance, pcs):
-            idx = zpos[t.k * nz:t.k * nz + nq]
-            E = sel(idx)
-            q = X[[int(i) for i in idx]]
+            E = t.k * nz
+            q = take(E, E + nq)
             g, Jq = self._clear_fn(t, P, fn)["jac"](q, pc)
-            G.append(g)
-            J.append(ca.mtimes(Jq, E))
+            G.append(fn(q, pc))
+            Gj.append(g)
+            J.append(cols(Jq, E))
             lam_users.append(("clear", t, P, fn, pc, q, E, row))
             blocks.append((P.lbg, P.ubg, [(t.k, 2)] * int(P.lbg.size)))
             row += int(P.lbg.size)
@@ -324,14 +341,18 @@ class MappedSegment:
                     cpl += ws[2] * ca.sumsqr(fk - S[k][2 * nq:])
             gap = ca.vertcat(*gaps)
         hc, gcpl = ca.hessian(cpl, xs)
-        cpl_fn = ca.Function("coupling", [xs, ws], [cpl, gcpl, hc])
-        gap_fn = ca.Function("gap", [xs], [gap, ca.jacobian(gap, xs)])
-        c, gc, hcm = cpl_fn(X, wts)
-        F += c
-        grads.append(gc)
+        Ez = ca.DM(ca.Sparsity.triplet(NZ, nw, list(range(NZ)), [int(i) for i in zpos]), 1.0)
+        c, gc = ca.Function("coupling_grad", [xs, ws], [cpl, gcpl])(X, wts)
+        F += ca.Function("coupling", [xs, ws], [cpl])(X, wts)
+        Fg += c
+        hcm = ca.Function("coupling_hess", [ws], [hc])(wts)
+        J = [ca.vertcat(*J)] if identity else [ca.mtimes(ca.vertcat(*J), Ez)]
+        grad_z = sum(grads[1:], grads[0])
+        grad_f = (grad_z if identity else ca.mtimes(Ez.T, grad_z)) + gc
         if gap.numel():
-            g, Jg = gap_fn(X)
+            g, Jg = ca.Function("gap", [xs], [gap, ca.jacobian(gap, xs)])(X)
             G.append(g)
+            Gj.append(g)
             J.append(Jg)
             blocks.append((np.zeros(gap.numel()), np.zeros(gap.numel()), gap_tags))
         lbg = np.concatenate([b[0] for b in blocks])
@@ -339,16 +360,15 @@ class MappedSegment:
         tags = [t for b in blocks for t in b[2]]
         # rows in fatrop's order: stage by stage, its gap-closing rows first
         perm = np.arange(len(tags)) if shape == "ipopt" else np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
-        Gb, Jb = ca.vertcat(*G), ca.vertcat(*J)
-        identity = shape == "ipopt"
+        Gb, Gjb, Jb = ca.vertcat(*G), ca.vertcat(*Gj), ca.vertcat(*J)
         g_all = Gb if identity else Gb[perm.tolist()]
+        gj_all = Gjb if identity else Gjb[perm.tolist()]
         J_all = Jb if identity else Jb[perm.tolist(), :]
-        grad_f = sum(grads[1:], grads[0])
         lam_g = ca.MX.sym("lam_g", len(tags))
         inv = np.empty_like(perm)
         inv[perm] = np.arange(perm.size)
         lam_b = lam_g if identity else lam_g[inv.tolist()]
-        H = hcm * lam_f
+        Hz = ca.MX(NZ, NZ)
         for u in lam_users:
             if u[0] == "knots":
                 _, kt, ks, Pk, Zk, E, r0 = u
@@ -357,21 +377,22 @@ class MappedSegment:
                 fh = kt.hess_fn if m == 1 else kt.hess_fn.map(m)
                 Hh = fh(Zk, Pk, ca.repmat(lam_f, 1, m), lk)
                 BD = ca.diagcat(*ca.horzsplit(Hh, nz)) if m > 1 else Hh
-                H += ca.mtimes([E.T, BD, E])
+                Hz += diag(BD, E)
             else:
                 _, t, P, fn, pc, q, E, r0 = u
                 Hq = self._clear_fn(t, P, fn)["hess"](q, pc, lam_b[r0:r0 + int(P.lbg.size)])
-                H += ca.mtimes([E.T, Hq, E])
+                Hz += diag(Hq, E)
+        H = hcm * lam_f + (Hz if identity else ca.mtimes([Ez.T, Hz, Ez]))
         p_all = ca.vertcat(*ps)
         nlp = {"x": X, "p": p_all, "f": F, "g": g_all}
         if shape == "ipopt":
-            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [F, grad_f]),
-                      "jac_g": ca.Function("jac_g", [X, p_all], [g_all, J_all]),
+            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [Fg, grad_f]),
+                      "jac_g": ca.Function("jac_g", [X, p_all], [gj_all, J_all]),
                       "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [ca.triu(H)])}
         else:
             grad_l = lam_f * grad_f + ca.mtimes(J_all.T, lam_g)
             derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [grad_f]),
-                      "jac_g": ca.Function("jac_g", [X, p_all], [g_all, J_all]),
+                      "jac_g": ca.Function("jac_g", [X, p_all], [gj_all, J_all]),
                       "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [grad_l, H])}
         stages = None
         if dims is not None:

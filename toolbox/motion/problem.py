@@ -241,6 +241,8 @@ class SegmentProblem(_Segment):
     ``Function.map`` inside an MX NLP, so the derivatives are generated once per knot type.
     ``settings.solver`` picks Ipopt or fatrop."""
 
+    drop_fixed_first = True  # False: knot 0's constant rows stay in the NLP (the SX problem's rows exactly)
+
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
                  torque_limits: dict, targets: dict, rows: dict | None = None):
         """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
@@ -315,14 +317,17 @@ class SegmentProblem(_Segment):
                 plugin, opts = "fatrop", {"structure_detection": "manual", "N": self.n - 1, "nx": nx, "nu": nu,
                                           "ng": ng, "equality": list(nlp.lbg == nlp.ubg), "print_time": False,
                                           "fatrop": {"print_level": 0, "max_iter": 1500, "tol": 1e-6}}
-            S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, {**opts, **nlp.derivatives})
+            if plugin == "ipopt":  # fatrop's interface takes no derivative functions: it generates its own
+                opts = {**opts, **nlp.derivatives}
+            S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, opts)
             self._solvers[key] = (S, nlp)
         return self._solvers[key]
 
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end)
-        include_first = not np.array_equal(lo[:, 0], up[:, 0])  # knot 0 fixed: its rows are constants
+        # knot 0 fixed by bounds: its rows and costs are constants, left out (evaluated after the solve)
+        include_first = not (self.drop_fixed_first and np.array_equal(lo[:, 0], up[:, 0]))
         t0 = time.perf_counter()
         S, nlp = self._solver(include_first)
         build_s = time.perf_counter() - t0
