@@ -241,7 +241,7 @@ class SegmentProblem(_Segment):
     ``Function.map`` inside an MX NLP, so the derivatives are generated once per knot type.
     ``settings.solver`` picks Ipopt or fatrop."""
 
-    drop_fixed_first = True  # False: knot 0's constant rows stay in the NLP (the SX problem's rows exactly)
+    drop_fixed_first = False  # True: leave out knot 0's rows when it is fixed (constants; another Ipopt path)
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
                  torque_limits: dict, targets: dict, rows: dict | None = None):
