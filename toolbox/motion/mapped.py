@@ -6,22 +6,28 @@ variables ``z = (q, f~)`` and its parameter column ``p``; the segment's NLP is a
 with ``Function.map`` over the knots that share it. The knot types: the regular knots; the first (a
 leaving limb may touch its surface: other collision rows); the last when a contact arrives (other
 collision rows and the arriving contact's terms). The lift-off and approach rows are small functions of
-one knot's q; the smoothness and force-rate costs are MX expressions of the knot matrix. Mathematically
-the NLP is the one :class:`toolbox.motion.problem.SegmentProblemSX` builds: the same rows, bounds and costs,
-except the first knot's rows and costs when all its variables are fixed by bounds (they are constants
-then; they are still evaluated after the solve, so the reported violation covers them).
+one knot's q; the smoothness and force-rate costs are SX functions of all the variables (quadratic:
+their Hessian is constant). The NLP's derivative functions (gradient, constraint Jacobian, Hessian of the
+Lagrangian) are assembled from the knot types' mapped derivative functions, block by block, so nlpsol
+differentiates nothing over the whole graph. Mathematically the NLP is the one
+:class:`toolbox.motion.problem.SegmentProblemSX` builds: the same rows, bounds and costs (Ipopt takes the
+same iterates: the knots agree to 1e-15). ``include_first=False`` leaves out the first knot's rows and
+costs, constants when all its variables are fixed by bounds (they are still evaluated after the solve).
 
 Variables are ordered knot by knot, ``x = (z_0, z_1, ..., z_N-1)``.
 
-With ``solver="fatrop"`` the same NLP is posed in the optimal-control shape fatrop needs
-(:meth:`MappedSegment.fatrop_nlp`): stage k has the state ``s_k = (q_k, dq_k-1, f~_k-1)`` (stage 0: ``q_0``)
-and the control ``u_k = (dq_k, f~_k)`` (the last stage: ``f~_N-1``), the gap-closing constraints
-``s_k+1 = (q_k + dq_k, dq_k, f~_k)``, and every stage's constraints and costs depend on ``(s_k, u_k)``
-alone (velocity ``||dq_k||^2``, acceleration ``||dq_k - dq_k-1||^2``, force rate ``||f~_k - f~_k-1||^2``).
+Shape ``"fatrop"`` poses the same NLP in the optimal-control form fatrop needs: stage k has the state
+``s_k = (q_k, dq_k-1, f~_k-1)`` (stage 0: ``q_0``) and the control ``u_k = (dq_k, f~_k)`` (the last
+stage: ``f~_N-1``), the gap-closing constraints ``s_k+1 = (q_k + dq_k, dq_k, f~_k)`` first in each stage,
+and every stage's constraints and costs depend on ``(s_k, u_k)`` alone (velocity ``||dq_k||^2``,
+acceleration ``||dq_k - dq_k-1||^2``, force rate ``||f~_k - f~_k-1||^2``). fatrop's nlpsol interface
+takes no derivative functions, so it differentiates the MX graph itself (slow Hessians), and its
+Riccati recursion over the dense stages (3 nq + 2 n_f wide) costs more per iteration than MUMPS here.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import weakref
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -32,7 +38,25 @@ from ..nlp.problem import StageProblem
 from ..nlp.stage import bind_terms, constraint_terms
 from .terms import Approach, LiftOff
 
-__all__ = ["KnotType", "MappedSegment"]
+__all__ = ["KnotType", "SegmentNLP", "MappedSegment"]
+
+# Knot types by builder, then by everything their graph depends on (structure, frames, collision rows
+# kept, links touching a surface, an arriving contact): the re-solves of a segment with more knots or
+# more rows, and segments with the same contacts, reuse the derivatives generated once.
+_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_CACHE_SIZE = 32
+
+
+def _freeze_rows(rows) -> tuple | None:
+    if rows is None:
+        return None
+    out = []
+    for body, sel in sorted(rows.items()):
+        if isinstance(sel, (set, frozenset)):
+            out.append((body, frozenset(sel)))
+        else:
+            out.append((body, frozenset(sel.spheres), frozenset(sel.corners)))
+    return tuple(out)
 
 
 @dataclass(eq=False)
@@ -46,7 +70,6 @@ class KnotType:
     points: list
     fn: ca.Function = None
     term_fn: ca.Function = None
-    knots: list = field(default_factory=list)  # the segment's knots of this type
 
     def __post_init__(self):
         P = self.problem
@@ -134,35 +157,49 @@ class MappedSegment:
         b, robot, spec, n = seg.builder, seg.robot, seg.spec, seg.n
         extra = [pair[0] for pair in (spec.lift, spec.arrive) if pair is not None]
 
+        cache = _CACHE.setdefault(b, {})
+        frozen = _freeze_rows(rows)
+
         def make(name, touching, arrive):
+            key = (name, seg.structure, tuple(extra), frozen, arrive,
+                   tuple(sorted((body, frozenset(v)) for body, v in (touching or {}).items())))
+            if key not in cache:
+                cache[key] = build(name, touching, arrive)
+                while len(cache) > _CACHE_SIZE:
+                    cache.pop(next(iter(cache)))
+            return cache[key]
+
+        def build(name, touching, arrive):
             P = StageProblem(name)
             knot = b.knot(P, seg.structure, "", extra)
             terms = constraint_terms(robot, seg.structure, b.geometry, touching, rows)
             terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
             if arrive:
                 site = robot.contact_site(spec.arrive[0])
-                terms += [C.OnSurface(site), C.Held(site)] + ([C.HeldYaw(site), C.Flat(site), C.Upright(site)]
-                                                               if site.kind == "surface" else [])
+                terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
+                if site.kind == "surface":
+                    terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
             for t in terms:
                 t.build(knot)
-            return KnotType(name, P, terms, knot.points), knot
+            return KnotType(name, P, terms, knot.points)
 
-        regular, knot = make("knot", None, False)
-        self.points = knot.points
-        self.nq, self.nf = robot.model.nq, 3 * len(knot.points)
+        regular = make("knot", None, False)
+        self.points = regular.points
+        self.nq, self.nf = robot.model.nq, 3 * len(regular.points)
         self.nz = self.nq + self.nf
         self.types = [regular]
         self.first = regular
         if 0 in seg.touching:
-            self.first = make("knot_first", seg.touching[0], False)[0]
+            self.first = make("knot_first", seg.touching[0], False)
         self.last = regular
         if spec.arrive is not None:
-            self.last = make("knot_last", seg.touching.get(n - 1), True)[0]
+            self.last = make("knot_last", seg.touching.get(n - 1), True)
             self.types.append(self.last)
         if self.first is not regular:
             self.types.append(self.first)
+        self.knots = {kt.name: [] for kt in self.types}
         for k in range(n):
-            self.type_of(k).knots.append(k)
+            self.knots[self.type_of(k).name].append(k)
         # lift-off / approach rows: functions of one knot's q
         self.clearance = []
         m = seg.clearance_knot
@@ -192,7 +229,7 @@ class MappedSegment:
         StageInputs."""
         out = {}
         for kt in self._all_types():
-            cols = [kt.problem.pack_parameters(bind_terms(kt.terms, inputs_of(k))) for k in kt.knots]
+            cols = [kt.problem.pack_parameters(bind_terms(kt.terms, inputs_of(k))) for k in self.knots[kt.name]]
             out[kt.name] = np.array(cols).T if cols else np.zeros((kt.problem.np, 0))
         return out
 
@@ -251,7 +288,7 @@ class MappedSegment:
         lam_f = ca.MX.sym("lam_f")
         pmat, ps = {}, []
         for kt in self._all_types():
-            pmat[kt.name] = ca.MX.sym(f"p_{kt.name}", kt.problem.np, len(kt.knots))
+            pmat[kt.name] = ca.MX.sym(f"p_{kt.name}", kt.problem.np, len(self.knots[kt.name]))
             ps.append(ca.vec(pmat[kt.name]))
         pcs = []
         for t, P, fn in self.clearance:
@@ -276,11 +313,11 @@ class MappedSegment:
         G, Gj, J, F, Fg, grads, lam_users = [], [], [], 0, 0, [], []
         row = 0
         for kt in self._all_types():
-            ks = [k for k in kt.knots if include_first or k > 0]
+            ks = [k for k in self.knots[kt.name] if include_first or k > 0]
             if not ks:
                 continue
             m, ng = len(ks), kt.ng
-            c0 = kt.knots.index(ks[0])
+            c0 = self.knots[kt.name].index(ks[0])
             Pk = pmat[kt.name][:, c0:c0 + m]
             E = ks[0] * nz
             Zk = ca.reshape(take(ks[0] * nz, (ks[-1] + 1) * nz), nz, m)
@@ -421,7 +458,7 @@ class MappedSegment:
         viol, rows = {}, {}
         for kt in self._all_types():
             fn = kt.terms_function()
-            for c, k in enumerate(kt.knots):
+            for c, k in enumerate(self.knots[kt.name]):
                 _, v, r = kt.problem.evaluate(Z[:, k], knot_p[kt.name][:, c], fn)
                 for name, val in v.items():
                     if name.startswith("bounds:"):

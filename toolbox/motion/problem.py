@@ -6,7 +6,7 @@ the centre-of-pressure margin, static equilibrium, torque limits, collisions wit
 boxes and between limbs), a posture cost towards the straight line between the segment's ends
 and the force regularisation. Between knots: velocity and acceleration smoothness of q and the
 rate of the forces. A swing adds the arriving contact's terms at its last knot (on its target,
-unloaded), a lift-off term at its second knot and an approach term at its second-to-last.
+inside its surface, unloaded), a lift-off term at its second knot and an approach term at its second-to-last.
 
 End conditions are variable bounds: the first knot's q and forces are the previous segment's
 end; the last knot's q is the next stance's when the segment ends in it; the forces of the
@@ -135,8 +135,9 @@ class SegmentProblemSX(_Segment):
             terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
             if spec.arrive is not None and k == self.n - 1:
                 site = robot.contact_site(spec.arrive[0])
-                terms += [C.OnSurface(site), C.Held(site)] + ([C.HeldYaw(site), C.Flat(site), C.Upright(site)]
-                                                               if site.kind == "surface" else [])
+                terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
+                if site.kind == "surface":
+                    terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
             for t in terms:
                 t.build(knot)
             self.knots.append(knot)
