@@ -327,8 +327,11 @@ class SegmentProblem(_Segment):
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end)
-        # knot 0 fixed by bounds: its rows and costs are constants, left out (evaluated after the solve)
-        include_first = not (self.drop_fixed_first and np.array_equal(lo[:, 0], up[:, 0]))
+        # knot 0 fixed by bounds: its rows and costs are constants and may be left out (evaluated after
+        # the solve); fatrop keeps fixed variables as equality rows, so constant rows there are
+        # linearly dependent ones: always left out
+        drop = self.drop_fixed_first or self.solver_name == "fatrop"
+        include_first = not (drop and np.array_equal(lo[:, 0], up[:, 0]))
         t0 = time.perf_counter()
         S, nlp = self._solver(include_first)
         build_s = time.perf_counter() - t0
