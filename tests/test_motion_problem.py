@@ -24,7 +24,8 @@ def _stances(name, tmp_path_factory):
     out = tmp_path_factory.mktemp(name)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / f"{name}.yaml", out, overrides={"motion.enabled": False})
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / f"{name}.yaml", out,
+                                              overrides={"motion.enabled": False})
     assert plan.success
     from toolbox.kinematics import SymbolicKinematics
 

@@ -396,7 +396,9 @@ class MappedSegment:
         ubg = np.concatenate([b[1] for b in blocks])
         tags = [t for b in blocks for t in b[2]]
         # rows in fatrop's order: stage by stage, its gap-closing rows first
-        perm = np.arange(len(tags)) if shape == "ipopt" else np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
+        perm = np.arange(len(tags))
+        if shape != "ipopt":
+            perm = np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
         Gb, Gjb, Jb = ca.vertcat(*G), ca.vertcat(*Gj), ca.vertcat(*J)
         g_all = Gb if identity else Gb[perm.tolist()]
         gj_all = Gjb if identity else Gjb[perm.tolist()]
