@@ -60,14 +60,17 @@ class Segments:
         self.specs = pair_segments(robot, a["name"], A, b["name"], B)
         self.limits = {j: float(v) for j, v in plan["torque_limits"].items()}
 
-    def problem(self, cls, i, n, q0, f0, settings=None):
+    def problem(self, cls, i, n, q0, f0, settings=None, loosen=True):
         from toolbox.motion.planner import _force_guess
         from toolbox.motion.problem import _line, links_per_knot
         from toolbox.motion.rows import CollisionRows
         from toolbox.nlp.stage import StageStructure
 
         sc, spec = self.scenario, self.specs[i]
+        # few knots keep the test short: the step limits (speed x max_knot_dt) loosened to allow them
         settings = settings or sc.motion
+        if loosen:
+            settings = dataclasses.replace(settings, max_knot_dt=1.0)
         qs = _line(q0, self.q_b, n)
         fs = _force_guess(f0, spec, self.b, n)
         st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
@@ -103,6 +106,9 @@ def _compare(segs, i, n, q0, f0, monkeypatch):
         assert out[-1].success, out[-1].worst
         assert out[-1].knots == n and out[-1].q.shape == ref.q.shape and set(out[-1].forces) == set(ref.forces)
     assert M.links_per_knot() == P.links_per_knot() and M.clearance_knot == P.clearance_knot
+    same = M.mapped.nlp("ipopt", True)  # the same rows (bounds as multisets), variables and parameters
+    assert np.array_equal(np.sort(same.lbg), np.sort(P.problem.lbg)) and np.array_equal(np.sort(same.ubg), np.sort(P.problem.ubg))
+    assert same.nw == P.problem.nx
     return ref, out[0], out[1]
 
 
@@ -150,5 +156,5 @@ def test_bad_solver_name_is_refused(shift_weight):
     settings = MotionSettings()
     settings.solver = "snopt"  # set after validation
     with pytest.raises(ToolboxError, match=r"motion\.solver: unknown value 'snopt'; allowed: ipopt, fatrop"):
-        shift_weight.problem(SegmentProblem, 0, 4, shift_weight.q_a, shift_weight.f_a, settings)
+        shift_weight.problem(SegmentProblem, 0, 4, shift_weight.q_a, shift_weight.f_a, settings, loosen=False)
     assert SOLVERS == ("ipopt", "fatrop")

@@ -7,8 +7,6 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-import numpy as np
-
 from .errors import ToolboxError
 
 __all__ = ["main", "build_parser"]
@@ -45,6 +43,11 @@ def _cmd_bench(args) -> int:
 
         result = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_kinematics(result))
+    elif args.what == "motion":
+        from .bench.motion import bench_motion, format_motion
+
+        result = {"motion": bench_motion(args.scenario)}
+        print(format_motion(result["motion"]))
     else:
         from .bench.kinematics import bench_kinematics
         from .bench.planner import bench_planner, format_planner
@@ -52,9 +55,21 @@ def _cmd_bench(args) -> int:
         result = bench_planner(args.scenario, quick=args.quick, jit=False if args.no_jit else None)
         result["kinematics"] = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_planner(result))
+        if not args.quick:
+            from .bench.motion import bench_motion, format_motion
+
+            result["motion"] = bench_motion(args.scenario)
+            print(format_motion(result["motion"]))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
+    if args.markdown:
+        if args.what != "planner":
+            raise ToolboxError("climb bench --markdown: only the planner benchmark writes docs/performance.md")
+        from .bench.docs import write_docs
+
+        for path in write_docs(result, args.markdown):
+            print(f"wrote {path}")
     return 0
 
 
@@ -260,6 +275,8 @@ def _cmd_validate(args) -> int:
     from .scenario import load_scenario
 
     sc = load_scenario(args.scenario)
+    import numpy as np
+
     boxes = ", ".join(f"{b.name} {np.round(b.size, 3).tolist()} m" for b in sc.environment.boxes) or "no boxes"
     print(f"{sc.path}: valid; robot {sc.robot.name}, {len(sc.stages)} stages, {boxes}, solver {sc.options.solver}")
     for st in sc.stages:
@@ -278,7 +295,7 @@ def _cmd_sweep(args) -> int:
               file=sys.stderr, flush=True)
 
     results = run_sweep(args.scenario, args.grid, args.out, args.scheduler, args.workers, not args.no_pybullet,
-                        progress)
+                        progress, threads=args.threads)
     keys = sorted({k for r in results for k in r["params"]})
     print("  ".join(f"{k:>24s}" for k in keys) + f"  {'climbed':>8s}  {'stances ok':>10s}  error")
     for r in results:
@@ -301,6 +318,9 @@ def _cmd_export(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="climb", description="Humanoid obstacle climbing from human demonstrations.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("--threads", type=int, default=None, metavar="N",
+                        help="BLAS/OpenMP threads of this process and of sweep workers (default: $CLIMB_THREADS, "
+                             "else 1: the stage NLPs are too small for a second thread to help)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -401,8 +421,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_plan)
 
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
-    p.add_argument("what", nargs="?", choices=["planner", "kinematics"], default="planner",
-                   help="what to benchmark (default: planner, which includes kinematics)")
+    p.add_argument("what", nargs="?", choices=["planner", "kinematics", "motion"], default="planner",
+                   help="what to benchmark (default: planner, which includes kinematics and, without --quick, "
+                        "the motion: motion.plan_s, motion.execute_s)")
     p.add_argument("--scenario", default="table_climb",
                    help="scenario for the planner benchmark (default: the packaged table_climb)")
     p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solve")
@@ -410,6 +431,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", default="transcribed", help="kinematics backend")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
     p.add_argument("--json", help="also write the results as JSON to this file")
+    p.add_argument("--markdown", metavar="PERFORMANCE_MD",
+                   help="rewrite the generated tables of this file (docs/performance.md) and the exact-vs-L-BFGS "
+                        "sentence of the method.md beside it from this run")
     p.set_defaults(func=_cmd_bench)
     return parser
 
@@ -435,9 +459,29 @@ def planner_overrides(args) -> dict:
     return {k: v for k, v in vars(args).items() if k.startswith("planner.") and v is not None}
 
 
+def _threads_argument(argv: Sequence[str]) -> Optional[str]:
+    """The value of a global ``--threads N`` / ``--threads=N`` (before the subcommand), or None."""
+    for i, a in enumerate(argv):
+        if a == "--threads" and i + 1 < len(argv):
+            return argv[i + 1]
+        if a.startswith("--threads="):
+            return a.split("=", 1)[1]
+        if not a.startswith("-"):
+            break  # the subcommand: global options come before it
+    return None
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     import warnings
 
+    from .threads import limit_threads
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:  # before the parser is built: building it loads numpy and casadi
+        limit_threads(_threads_argument(argv))
+    except ToolboxError as exc:
+        print(f"climb: error: {exc}", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     previous = warnings.formatwarning
@@ -452,6 +496,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print("climb: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (climb scenarios | head): not an error of ours
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except Exception as exc:  # an internal error: one line unless --debug
         if args.debug:
             raise

@@ -294,7 +294,7 @@ class MappedSegment:
         for t, P, fn in self.clearance:
             pcs.append(ca.MX.sym(f"p_{P.name}", P.np))
             ps.append(pcs[-1])
-        wts = ca.MX.sym("w", 3)
+        wts = ca.MX.sym("w", 6)  # w_velocity, w_acceleration, w_force_rate, step_joint, step_base, step_force
         ps.append(wts)
 
         NZ = nz * n  # derivatives are assembled in the knot matrix' coordinates z, then mapped to x
@@ -345,7 +345,22 @@ class MappedSegment:
             blocks.append((P.lbg, P.ubg, [(t.k, 2)] * int(P.lbg.size)))
             row += int(P.lbg.size)
         # costs and constraints that are linear / quadratic in x: smoothness, force rate, gap closing
-        xs, ws = ca.SX.sym("x", nw), ca.SX.sym("w", 3)
+        xs, ws = ca.SX.sym("x", nw), ca.SX.sym("w", 6)
+        groups = self.site_groups()
+
+        def steps(dq=None, df=None):  # StepLimits' rows of one interval (toolbox.motion.terms)
+            rows = [] if dq is None else [dq[7:] / ws[3], dq[:3] / ws[4]]
+            if df is not None:
+                w = self.seg.builder.weight
+                rows += [w * sum((df[3 * j + 2] for j in js), ca.SX(0)) / ws[5] for js in groups]
+            return ca.vertcat(*rows)
+        lin, lin_tags, lin_lb, lin_ub = [], [], [], []
+
+        def add_lin(g, tag, lb, ub):
+            lin.append(g)
+            lin_tags.extend([tag] * g.numel())
+            lin_lb.append(np.full(g.numel(), lb))
+            lin_ub.append(np.full(g.numel(), ub))
         Zs = ca.SX(nz * n, 1)
         Zs[np.nonzero(zpos >= 0)[0].tolist()] = xs[zpos[zpos >= 0].tolist()]
         Zs = ca.reshape(Zs, nz, n)
@@ -355,8 +370,8 @@ class MappedSegment:
             cpl = ws[0] * ca.sumsqr(dQ) + ws[2] * ca.sumsqr(Fs[:, 1:] - Fs[:, :-1])
             if n >= 3:
                 cpl += ws[1] * ca.sumsqr(dQ[:, 1:] - dQ[:, :-1])
-            gap = ca.SX(0, 1)
-            gap_tags = []
+            for i in range(n - 1):
+                add_lin(steps(dQ[:, i], Fs[:, i + 1] - Fs[:, i]), (i, 3), -1.0, 1.0)
         else:
             nx, nu = dims
             off, S, U = 0, [], []
@@ -364,19 +379,19 @@ class MappedSegment:
                 S.append(xs[off:off + nx[k]])
                 U.append(xs[off + nx[k]:off + nx[k] + nu[k]])
                 off += nx[k] + nu[k]
-            cpl, gaps, gap_tags = 0, [], []
+            cpl = 0
             for k in range(n):
                 fk = U[k][nq:] if k < n - 1 else U[k]
                 if k < n - 1:
                     dq = U[k][:nq]
-                    gaps.append(S[k + 1] - ca.vertcat(S[k][:nq] + dq, dq, fk))
-                    gap_tags += [(k, 0)] * nx[k + 1]
+                    add_lin(S[k + 1] - ca.vertcat(S[k][:nq] + dq, dq, fk), (k, 0), 0.0, 0.0)
+                    add_lin(steps(dq=dq), (k, 3), -1.0, 1.0)
                     cpl += ws[0] * ca.sumsqr(dq)
                     if k >= 1:
                         cpl += ws[1] * ca.sumsqr(dq - S[k][nq:2 * nq])
                 if k >= 1:
                     cpl += ws[2] * ca.sumsqr(fk - S[k][2 * nq:])
-            gap = ca.vertcat(*gaps)
+                    add_lin(steps(df=fk - S[k][2 * nq:]), (k, 3), -1.0, 1.0)
         hc, gcpl = ca.hessian(cpl, xs)
         Ez = ca.DM(ca.Sparsity.triplet(NZ, nw, list(range(NZ)), [int(i) for i in zpos]), 1.0)
         c, gc = ca.Function("coupling_grad", [xs, ws], [cpl, gcpl])(X, wts)
@@ -386,12 +401,13 @@ class MappedSegment:
         J = [ca.vertcat(*J)] if identity else [ca.mtimes(ca.vertcat(*J), Ez)]
         grad_z = sum(grads[1:], grads[0])
         grad_f = (grad_z if identity else ca.mtimes(Ez.T, grad_z)) + gc
-        if gap.numel():
-            g, Jg = ca.Function("gap", [xs], [gap, ca.jacobian(gap, xs)])(X)
+        if lin:  # gap closing (fatrop), step limits: linear in x
+            lin = ca.vertcat(*lin)
+            g, Jg = ca.Function("linear", [xs, ws], [lin, ca.jacobian(lin, xs)])(X, wts)
             G.append(g)
             Gj.append(g)
             J.append(Jg)
-            blocks.append((np.zeros(gap.numel()), np.zeros(gap.numel()), gap_tags))
+            blocks.append((np.concatenate(lin_lb), np.concatenate(lin_ub), lin_tags))
         lbg = np.concatenate([b[0] for b in blocks])
         ubg = np.concatenate([b[1] for b in blocks])
         tags = [t for b in blocks for t in b[2]]
@@ -439,6 +455,11 @@ class MappedSegment:
             stages = (dims[0], dims[1], ng)
         return SegmentNLP(nlp, derivs, lbg[perm], ubg[perm], nw, ia, ib, prim, stages)
 
+    def site_groups(self) -> list[list[int]]:
+        """The force points of each contact site (sites sorted by name, as StepLimits sums them)."""
+        sites = sorted({s for s, _ in self.points})
+        return [[j for j, (s, _) in enumerate(self.points) if s == site] for site in sites]
+
     def _clear_fn(self, t, P, fn):
         key = ("clear", t.name)
         if key not in self._nlp:
@@ -454,7 +475,7 @@ class MappedSegment:
         return np.concatenate(parts + [np.asarray(v, float).ravel() for v in clear_p] + [np.asarray(weights, float)])
 
     # ------------------------------------------------------------------ after a solve
-    def evaluate(self, Z: np.ndarray, knot_p: dict, clear_p: list) -> tuple[dict, dict]:
+    def evaluate(self, Z: np.ndarray, knot_p: dict, clear_p: list, weights=None) -> tuple[dict, dict]:
         """Worst violation of every constraint at every knot (names as the SX problem's: ``name@kK``)
         and the worst row's label of the violated ones."""
         viol, rows = {}, {}
@@ -475,5 +496,17 @@ class MappedSegment:
             viol[f"{t.name}@k{t.k}"] = float(v.max(initial=0.0))
             if v.max(initial=0.0) > 0:
                 rows[f"{t.name}@k{t.k}"] = c.row_label(int(np.argmax(v))).replace(t.name, f"{t.name}@k{t.k}", 1)
+        if weights is not None and self.seg.n > 1:
+            sj, sb, sf = weights[3:6]
+            nq, w = self.nq, self.seg.builder.weight
+            dq = np.diff(Z[:nq], axis=1)
+            fz = Z[nq:].reshape(-1, 3, self.seg.n)[:, 2, :] * w
+            load = np.array([fz[js].sum(axis=0) for js in self.site_groups()]).reshape(-1, self.seg.n)
+            r = np.vstack([dq[7:] / sj, dq[:3] / sb, np.diff(load, axis=1) / sf])
+            v = np.maximum(np.abs(r) - 1.0, 0.0)
+            for i in range(self.seg.n - 1):
+                viol[f"step_limits@k{i}"] = float(v[:, i].max(initial=0.0))
+                if v[:, i].max(initial=0.0) > 0:
+                    rows[f"step_limits@k{i}"] = f"step_limits@k{i}[{int(np.argmax(v[:, i]))}]"
         return viol, rows
 

@@ -29,7 +29,7 @@ from ..nlp.term import StageInputs
 from ..errors import ToolboxError
 from .segments import SegmentSpec
 from .settings import MotionSettings
-from .terms import Approach, ForceSmoothness, LiftOff, Smoothness
+from .terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot"]
 
@@ -103,7 +103,9 @@ class _Segment:
         spec, st = self.spec, self.settings
         surfaces = self.env.surfaces()
         cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
-              "swing_height": st.swing_height, "swing_tol": st.swing_tol}
+              "swing_height": st.swing_height, "swing_tol": st.swing_tol,
+              "step_joint": st.joint_speed * st.max_knot_dt, "step_base": st.base_speed * st.max_knot_dt / np.sqrt(3.0),
+              "step_force": st.force_rate * st.max_knot_dt}
         if spec.lift is not None:
             cv[f"lift.{spec.lift[0]}"] = (surfaces[spec.lift[1]], lift_point)
         if spec.arrive is not None:
@@ -142,7 +144,7 @@ class SegmentProblemSX(_Segment):
                 t.build(knot)
             self.knots.append(knot)
             self.knot_terms.append(terms)
-        self.coupling = [Smoothness(), ForceSmoothness()]
+        self.coupling = [Smoothness(), ForceSmoothness(), StepLimits(robot, self.knots[0].points)]
         m = self.clearance_knot
         if spec.lift is not None and self.n >= 3:
             self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m))
@@ -262,11 +264,14 @@ class SegmentProblem(_Segment):
 
     def parameters(self, q_refs: np.ndarray, lift_point=None) -> tuple[dict, list, np.ndarray]:
         """(every knot type's parameter matrix, the clearance rows' parameters, the smoothness
-        weights)."""
+        weights and the step limits: w_velocity, w_acceleration, w_force_rate, step_joint [rad],
+        step_base [m], step_force [N])."""
         st = self.settings
         knot_p = self.mapped.knot_parameters(self._inputs(q_refs))
         clear_p = self.mapped.clearance_parameters(self._coupling_values(lift_point))
-        return knot_p, clear_p, np.array([st.w_velocity, st.w_acceleration, st.w_force_rate])
+        cv = self._coupling_values(lift_point)
+        return knot_p, clear_p, np.array([st.w_velocity, st.w_acceleration, st.w_force_rate, cv["step_joint"],
+                                          cv["step_base"], cv["step_force"]])
 
     def bounds(self, q0, f0: dict | None, q_end) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of the knot matrix Z (nq + 3 n_points, n): joint limits; the first knot's
@@ -345,7 +350,7 @@ class SegmentProblem(_Segment):
         solve_s = time.perf_counter() - t1
         stats = S.stats()
         Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
-        viol, rows = m.evaluate(Z, knot_p, clear_p)
+        viol, rows = m.evaluate(Z, knot_p, clear_p, weights)
         bx = np.maximum(np.maximum(lo - Z, Z - up), 0.0)
         viol["bounds"] = float(bx.max(initial=0.0))
         worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]
