@@ -62,7 +62,7 @@ def test_a_torque_demanded_beyond_the_limit_fails_the_hold(default_plan):
         check_plan(data, scenario.robot, CheckSettings(duration_s=0.5, replay=False))
 
 
-def test_check_json_fields(checked):
+def test_check_json_fields(checked, robot):
     *_, result, path = checked
     data = json.loads(path.read_text())
     for r in data["postures"]:
@@ -70,6 +70,17 @@ def test_check_json_fields(checked):
                 "unexpected_contacts", "max_torque_ratio", "saturated_joints", "contacts"} <= set(r)
         for c in r["contacts"]:
             assert {"site", "planned_normal_N", "realised_normal_N", "judged", "ok"} <= set(c)
+        # the verdicts follow from the reported numbers (settings in the file), not the other way round
+        st = data["settings"]
+        weight = robot.total_mass * 9.81
+        for c in r["contacts"]:
+            assert c["judged"] == (c["planned_normal_N"] >= st["loaded_share"] * weight - 1e-6), (r["name"], c)
+            if c["judged"]:
+                assert c["ok"] == (c["realised_normal_N"] >= st["min_force_share"] * c["planned_normal_N"]), c
+        assert (r["base_drift_m"] >= st["max_base_drift_m"]) == any("base drift" in x for x in r["reasons"])
+        assert r["passed"] == (not r["reasons"])
+        assert r["max_torque_ratio"] > 0
+    assert data["passed"] == all(r["passed"] for r in data["postures"])
     assert {"stayed_up", "last_posture_reached", "final_base_position"} <= set(data["replay"])
     assert data["replay"]["judged"] is False  # the naive replay is reported, not judged
     assert "execution" not in data  # the default plan has no motion block (yet)
