@@ -35,7 +35,9 @@ class MotionSettings:
     w_force: float = opt(0.001, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
     min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
     max_knots: int = opt(80, "max_knots", "most knots of a segment", (int,), minimum=3)
-    solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt | fatrop", (str,), ("ipopt", "fatrop"))
+    solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "
+                      "optimal-control form; slower here and fails on some segments: for comparison)", (str,),
+                      ("ipopt", "fatrop"))
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
