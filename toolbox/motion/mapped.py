@@ -32,10 +32,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..nlp import constraints as C
-from ..nlp import costs
 from ..nlp.problem import StageProblem
-from ..nlp.stage import bind_terms, constraint_terms
+from ..nlp.stage import bind_terms
 from .terms import Approach, LiftOff
 
 __all__ = ["KnotType", "SegmentNLP", "MappedSegment"]
@@ -172,13 +170,9 @@ class MappedSegment:
         def build(name, touching, arrive):
             P = StageProblem(name)
             knot = b.knot(P, seg.structure, "", extra)
-            terms = constraint_terms(robot, seg.structure, b.geometry, touching, rows)
-            terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
-            if arrive:
-                site = robot.contact_site(spec.arrive[0])
-                terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
-                if site.kind == "surface":
-                    terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
+            from .problem import knot_terms
+
+            terms = knot_terms(robot, seg.structure, b.geometry, touching, rows, spec.arrive[0] if arrive else None)
             for t in terms:
                 t.build(knot)
             return KnotType(name, P, terms, knot.points)

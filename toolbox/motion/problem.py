@@ -71,12 +71,7 @@ class _Segment:
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
                                         options.stability_margin > 0)
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
-        touching = self.touching = {}  # knot -> surface body -> links that may touch it (a leaving / arriving limb)
-        for role, k in (("lift", 0), ("arrive", self.n - 1)):
-            pair = getattr(spec, role)
-            if pair is not None:
-                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
-                touching.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+        self.touching = touching_links(robot, spec, self.n)
 
     @property
     def clearance_knot(self) -> int:
@@ -124,22 +119,12 @@ class SegmentProblemSX(_Segment):
         robot, touching = self.robot, self.touching
         P = self.problem = StageProblem(self.name)
         self.knots, self.knot_terms = [], []
-        touching = self.touching = {}  # knot -> surface body -> links that may touch it (a leaving / arriving limb)
-        for role, k in (("lift", 0), ("arrive", self.n - 1)):
-            pair = getattr(spec, role)
-            if pair is not None:
-                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
-                touching.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
         for k in range(self.n):
             extra = [pair[0] for pair in (spec.lift, spec.arrive) if pair is not None]
             knot = builder.knot(P, self.structure, f"@k{k}", extra)
-            terms = constraint_terms(robot, self.structure, builder.geometry, touching.get(k), rows)
-            terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
-            if spec.arrive is not None and k == self.n - 1:
-                site = robot.contact_site(spec.arrive[0])
-                terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
-                if site.kind == "surface":
-                    terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
+            arrive = spec.arrive is not None and k == self.n - 1
+            terms = knot_terms(robot, self.structure, builder.geometry, touching.get(k), rows,
+                               spec.arrive[0] if arrive else None)
             for t in terms:
                 t.build(knot)
             self.knots.append(knot)
@@ -366,18 +351,42 @@ class SegmentProblem(_Segment):
                              meta={"solver": self.solver_name})
 
 
+def touching_links(robot, spec: SegmentSpec, n: int) -> dict:
+    """knot -> surface body -> links that may touch it besides the held contacts: the leaving limb
+    at the first knot, the arriving one at the last."""
+    out: dict = {}
+    for role, k in (("lift", 0), ("arrive", n - 1)):
+        pair = getattr(spec, role)
+        if pair is not None:
+            link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
+            out.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+    return out
+
+
+def knot_terms(robot, structure, geometry, touching: dict | None, rows: dict | None, arrive_site: str | None):
+    """The terms of one knot of a segment: the stance constraints of its contacts, the posture and
+    force costs, and (``arrive_site``) the arriving contact on its target, inside, unloaded."""
+    terms = constraint_terms(robot, structure, geometry, touching, rows)
+    terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
+    if arrive_site is not None:
+        site = robot.contact_site(arrive_site)
+        terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
+        if site.kind == "surface":
+            terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
+    return terms
+
+
 def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
+    """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
     from ..nlp.stage import contact_links
 
     base = contact_links(robot, structure)
+    touching = touching_links(robot, spec, n)
     out = []
     for k in range(n):
         links = {b: set(v) for b, v in base.items()}
-        for role, kk in (("lift", 0), ("arrive", n - 1)):
-            pair = getattr(spec, role)
-            if pair is not None and k == kk:
-                link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
-                links.setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+        for body, extra in touching.get(k, {}).items():
+            links.setdefault(body, set()).update(extra)
         out.append(links)
     return out
 
