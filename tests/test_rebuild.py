@@ -82,7 +82,8 @@ def test_default_plan_matches_the_reference(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path, overrides={
-            "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "motion.enabled": False})
+            "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.lookahead": False,
+            "motion.enabled": False})
     ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]
     data = read_plan_json(paths["plan.json"])["postures"]
     assert [p["name"] for p in data] == [p["name"] for p in ref]

@@ -311,3 +311,45 @@ def test_cop_margin_inside_and_near_the_edge(robot, setup):
     assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() == 0.0
     f[feet, 2] = [0.2, 0.2, 0.0, 0.0]  # upper_left, upper_right: the toe corners (x = +0.13 m)
     assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() > 0.0
+
+
+def test_lookahead_knot_keeps_contacts_and_drops_the_unloaded_forces(robot, setup):
+    """A structure with ``unload``: the second knot has no force variables for the unloaded site,
+    and its coincidence rows equal the Pinocchio values (tangent offsets of the contact frame
+    from the stance knot's, and the yaw row x_u . y_stance), at two random configurations."""
+    from dataclasses import replace
+
+    from toolbox.nlp.stage import UNLOAD
+
+    builder, _, inputs, _, _, _, _, _ = setup
+    built = builder.get(replace(STRUCTURE, unload=("r_knee",)))
+    assert [pt for pt in built.force_points if pt[0] != "r_knee"] == built.unload_points
+    assert any(pt[0] == "r_knee" for pt in built.force_points)
+    names = {t.name for t in built.unload_terms}
+    assert {"contact.l_foot.coincident", "contact.r_knee.coincident", "friction.l_hand"} <= names
+    assert "friction.r_knee" not in names
+    p = built.bind(inputs)
+    fn = built.problem.term_function()
+    rng = np.random.default_rng(11)
+    q1, q2 = robot.random_configuration(rng, 0.3), robot.random_configuration(rng, 0.3)
+    x = built.problem.pack({"q": q1, "q" + UNLOAD: q2})
+    d1, d2 = _frames(robot, q1), _frames(robot, q2)
+    for site_name in ("l_foot", "r_knee", "l_hand"):
+        site = robot.contact_site(site_name)
+        s = inputs.surfaces[inputs.contact(site_name).surface]
+        fid = robot.frame_id(site.frame)
+        dd = d2.oMf[fid].translation - d1.oMf[fid].translation
+        rows = [s.t1 @ dd, s.t2 @ dd]
+        if site.kind == "surface":
+            rows.append(d2.oMf[fid].rotation[:, 0] @ d1.oMf[fid].rotation[:, 1])
+        want = np.concatenate([np.array(rows) - 5e-4, np.array(rows) + 5e-4])
+        got = _value(built, fn, x, p, f"contact.{site_name}.coincident{UNLOAD}")
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10, err_msg=site_name)
+    # the same configuration at both knots satisfies every coincidence row; a moved one does not
+    x_same = built.problem.pack({"q": q1, "q" + UNLOAD: q1})
+    viol = _rows(built, fn, x_same, p, f"contact.l_hand.coincident{UNLOAD}")
+    assert np.max(viol) == 0.0
+    q3 = q1.copy()
+    q3[0] += 0.01
+    viol = _rows(built, fn, built.problem.pack({"q": q1, "q" + UNLOAD: q3}), p, f"contact.l_hand.coincident{UNLOAD}")
+    assert np.max(viol) > 1e-3

@@ -69,6 +69,8 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             "attempts": [a.to_dict() for a in post.attempts],
             "problem": post.problem.to_dict() if post.problem is not None else None,
         })
+        if sol.unload is not None:
+            postures[-1]["unload"] = _unload_dict(model, data, robot, sol.unload)
     out_dir = Path(out_dir).resolve()
     from .plan.options import options_to_dict
 
@@ -84,6 +86,20 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             "stages": [{"index": s.index, "name": s.name, "contacts": [c.to_dict() for c in s.contacts]}
                        for s in plan.stages],
             "postures": postures}
+
+
+def _unload_dict(model, data, robot, unload: dict) -> dict:
+    """A stance's look-ahead knot: the sites unloaded, the configuration, every loaded force point
+    (site, frame, position [m], force [N])."""
+    import pinocchio as pin
+
+    q = np.asarray(unload["q"], float)
+    pin.framesForwardKinematics(model, data, q)
+    quat = q[3:7] / np.linalg.norm(q[3:7])
+    return {"sites": list(unload["sites"]), "base": {"position": _f(q[:3]), "quaternion": _f(quat)},
+            "joints": joint_dict(model, q),
+            "points": [{"site": site, "frame": frame, "position": _f(data.oMf[robot.frame_id(frame)].translation),
+                        "force": _f(f)} for (site, frame), f in zip(unload["force_points"], unload["forces"])]}
 
 
 def write_plan_json(plan, out_dir: Path | str, extra: dict | None = None) -> Path:

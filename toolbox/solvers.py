@@ -148,6 +148,9 @@ class StageSolution:
     worst: list = field(default_factory=list)  # [(constraint, violation)] worst first
     parameters: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+    # the look-ahead knot of a stance with ``structure.unload``: {"sites": unloaded sites, "q",
+    # "forces" (n, 3) [N], "force_points"}; None without one
+    unload: dict | None = None
 
     @property
     def stability_cost(self) -> float:
@@ -182,4 +185,16 @@ def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", nam
         name=name, solver=solver, status=str(stats.get("return_status", "unknown")), success=ok, x=x,
         q=parts["q"], forces=parts["f"].reshape(-1, 3) * built.force_scale, force_points=list(built.force_points),
         iterations=int(stats.get("iter_count", -1)), time_s=elapsed, cost=float(res["f"]),
-        term_costs=costs, violations=viol, max_violation=max_v, worst=worst[:5], parameters=np.asarray(p))
+        term_costs=costs, violations=viol, max_violation=max_v, worst=worst[:5], parameters=np.asarray(p),
+        unload=unload_knot(built, parts))
+
+
+def unload_knot(built, parts: dict) -> dict | None:
+    """The look-ahead knot of a solved stance (None if its structure has none)."""
+    from .nlp.stage import UNLOAD
+
+    if not built.structure.unload:
+        return None
+    return {"sites": list(built.structure.unload), "q": parts["q" + UNLOAD],
+            "forces": parts["f" + UNLOAD].reshape(-1, 3) * built.force_scale,
+            "force_points": list(built.unload_points)}

@@ -10,10 +10,12 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from .environment import Box, Environment
+from .errors import ToolboxError
 from .plan_io import posture_q
 
 __all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
-           "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics"]
+           "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
+           "unload_posture", "contact_moved"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,45 @@ def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = N
         m = check_posture(robot, env, post, plan.get("torque_limits"))
         bad = tolerance.failures(m)
         out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
+        if post.get("unload") is not None:
+            ahead = unload_posture(post)
+            m = check_posture(robot, env, ahead, plan.get("torque_limits"))
+            m["contact_moved_m"] = contact_moved(robot, post, ahead)
+            bad = tolerance.failures(m)
+            if not m["contact_moved_m"] <= tolerance.contact_distance_m:
+                bad.append(f"contact_moved_m={m['contact_moved_m']:.3g} > {tolerance.contact_distance_m:g}")
+            out.append({"name": ahead["name"], "passed": not bad, "failures": bad, "metrics": m})
     return out
+
+
+def unload_posture(post: dict) -> dict:
+    """A stance's look-ahead knot (plan.json ``unload``) as a posture dict for
+    :func:`check_posture`: every contact of the stance, the unloaded ones with zero force."""
+    u = post["unload"]
+    contacts = []
+    for c in post["contacts"]:
+        planned = {(p["site"], p["frame"]): p["force"] for p in u["points"]}
+        pts = [{"frame": p["frame"], "force": planned.get((c["site"], p["frame"]), [0.0, 0.0, 0.0])}
+               for p in c["points"]]
+        if c["site"] not in u["sites"] and any((c["site"], p["frame"]) not in planned for p in c["points"]):
+            raise ToolboxError(f"posture '{post['name']}': unload knot has no force for loaded contact '{c['site']}'")
+        contacts.append({"site": c["site"], "surface": c["surface"], "points": pts})
+    return {"name": f"{post['name']}@unload", "base": u["base"], "joints": u["joints"], "contacts": contacts}
+
+
+def contact_moved(robot, a: dict, b: dict) -> float:
+    """The largest distance [m] a contact frame of posture ``a`` moves in posture ``b`` (Pinocchio)."""
+    import pinocchio as pin
+
+    model = robot.model
+    da, db = model.createData(), model.createData()
+    pin.framesForwardKinematics(model, da, posture_q(model, a))
+    pin.framesForwardKinematics(model, db, posture_q(model, b))
+    worst = 0.0
+    for c in a["contacts"]:
+        fid = robot.frame_id(robot.contact_site(c["site"]).frame)
+        worst = max(worst, float(np.linalg.norm(da.oMf[fid].translation - db.oMf[fid].translation)))
+    return worst
 
 
 def environment_from_plan(plan: dict) -> Environment:

@@ -149,9 +149,14 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
         t_k = transitions.get(a["stage"])
         for spec in pair_segments(robot, a["name"], A, b["name"], B):
             q_end = q_b if spec.end is not None else None
+            ahead = a.get("unload") if spec.kind == "shift" else None  # the stance's look-ahead knot
             guess_end = q_b if (spec.kind != "shift" or t_k is None) else _align(posture_q(robot.model, t_k), q_prev)
             if spec.end is None and spec.kind == "shift" and t_k is None:
                 guess_end = q_prev
+            if ahead is not None and set(ahead["sites"]) == set(spec.unload):
+                guess_end = _align(posture_q(robot.model, ahead), q_prev)
+            else:
+                ahead = None
             load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
             load_a = sum(f[2] for (site, _), f in f_prev.items() if site in spec.unload)
             n = _knots_for(q_prev, guess_end, max(load_a, load_b), spec.kind, settings)
@@ -159,7 +164,7 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
             if spec.lift is not None:
                 lift_point = targets[spec.lift[0]][0]
             qs = _line(q_prev, guess_end, n)
-            fs = _force_guess(f_prev, spec, b, n)
+            fs = _force_guess(f_prev, spec, b, n, ahead)
             result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
                                         qs, fs, q_prev, f_prev, q_end, lift_point)
             motion.segments.append(result)
@@ -187,40 +192,34 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
                    lift_point):
     """Solve a segment with the collision rows near contact along the guess; add every row found
     violated at the solution and solve again; re-solve with more knots while the time scaling
-    needs a spacing above max_knot_dt. Returns (result, interval durations or None)."""
-    from .problem import links_per_knot
-    from .rows import CollisionRows
-
+    needs a spacing above max_knot_dt. A swing of more than ``settings.coarse_knots`` knots is
+    first solved with that many knots and no step limits; its solution, resampled, is the guess
+    (a path around the obstacles that the straight line in joint space runs through). Returns
+    (result, interval durations or None)."""
     result, dt = None, None
     total_it, total_t, total_build = 0, 0.0, 0.0
-    for rnd in range(settings.max_rounds):
-        structure_links = None
-        rows = None
-        for check in range(settings.max_row_rounds):
-            if rows is None:
-                from ..nlp.stage import StageStructure
+    coarse_note = None
+    if spec.kind == "swing" and settings.coarse_knots and n > settings.coarse_knots:
+        from dataclasses import replace
 
-                st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
-                                    tuple(b.name for b in env.boxes))
-                structure_links = links_per_knot(builder.robot, st, spec, n)
-                rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
-            problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
-            result = problem.solve(qs, fs, q0, f0, q_end, lift_point)
-            total_it += result.iterations
-            total_t += result.time_s
-            total_build += result.build_s
-            if not result.success:
-                break
-            bad = rows_fn.violated(result.q, env, structure_links)
-            if CollisionRows.count(bad) == 0:
-                break
-            rows = CollisionRows.merge(rows, bad)
-            qs, fs = result.q, result.forces
-            result.success = False
-            result.status = f"collision rows violated after {check + 1} round(s)"
+        free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
+        qc, fc = _resample(qs, fs, settings.coarse_knots)
+        coarse = _solve_with_rows(builder, env, spec, settings.coarse_knots, options, free, limits, targets, rows_fn,
+                                  qc, fc, q0, f0, q_end, lift_point)
+        total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
+        coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
+        if coarse.success:
+            qs, fs = _resample(coarse.q, coarse.forces, n)
+    for rnd in range(settings.max_rounds):
+        result = _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0,
+                                  q_end, lift_point)
+        total_it += result.iterations
+        total_t += result.time_s
+        total_build += result.build_s
         result.rounds = rnd + 1
         result.iterations, result.time_s, result.build_s = total_it, total_t, total_build
-        result.meta = {"collision_rows": CollisionRows.count(rows)}
+        if coarse_note is not None:
+            result.meta["coarse"] = coarse_note
         if not result.success:
             if n >= settings.max_knots or rnd == settings.max_rounds - 1:
                 break
@@ -235,11 +234,49 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
     return result, dt
 
 
-def _force_guess(f_prev: dict, spec, b: dict, n: int) -> dict:
-    """Forces at n knots: the previous end's, the unloading sites going to zero, the loading site
-    rising to its force in the next stance."""
+def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
+                     lift_point):
+    """One segment with ``n`` knots: the collision rows near contact along the guess, then every
+    row found violated at the solution added and the segment solved again (at most
+    ``settings.max_row_rounds`` solves). Iterations and times are summed over the solves."""
+    from ..nlp.stage import StageStructure
+    from .problem import links_per_knot
+    from .rows import CollisionRows
+
+    st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
+                        tuple(b.name for b in env.boxes))
+    structure_links = links_per_knot(builder.robot, st, spec, n)
+    rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
+    it, t, build = 0, 0.0, 0.0
+    for check in range(settings.max_row_rounds):
+        problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
+        result = problem.solve(qs, fs, q0, f0, q_end, lift_point)
+        it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
+        if not result.success:
+            break
+        bad = rows_fn.violated(result.q, env, structure_links)
+        if CollisionRows.count(bad) == 0:
+            break
+        rows = CollisionRows.merge(rows, bad)
+        qs, fs = result.q, result.forces
+        result.success = False
+        result.status = f"collision rows violated after {check + 1} round(s)"
+    result.iterations, result.time_s, result.build_s = it, t, build
+    result.meta = {"collision_rows": CollisionRows.count(rows)}
+    return result
+
+
+def _force_guess(f_prev: dict, spec, b: dict, n: int, ahead: dict | None = None) -> dict:
+    """Forces at n knots: the previous end's, the unloading sites going to zero (the others to
+    their forces in the stance's look-ahead knot ``ahead``, if given), the loading site rising to
+    its force in the next stance."""
     s = np.linspace(0, 1, n)[:, None]
     out = {pt: np.repeat(f[None], n, axis=0) * ((1 - s) if pt[0] in spec.unload else 1.0) for pt, f in f_prev.items()}
+    if ahead is not None:
+        for p in ahead["points"]:
+            pt = (p["site"], p["frame"])
+            if pt in f_prev:
+                out[pt] = (1 - s) * f_prev[pt][None] + s * np.asarray(p["force"], float)[None]
     for c in b["contacts"]:
         if c["site"] in spec.load:
             for p in c["points"]:

@@ -38,6 +38,8 @@ class MotionSettings:
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "
                       "optimal-control form; slower here and fails on some segments: for comparison)", (str,),
                       ("ipopt", "fatrop"))
+    coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots is first solved with this many and no step "
+                            "limits, and that solution resampled is its initial guess (0: off)", (int,), minimum=0)
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
@@ -46,5 +48,10 @@ class MotionSettings:
 
     def __post_init__(self):
         check_fields(self, "motion")
+        if 0 < self.coarse_knots < self.min_knots:
+            from ..plan.options import OptionError
+
+            raise OptionError("motion.coarse_knots", self.coarse_knots,
+                              f"expected 0 (off) or at least min_knots ({self.min_knots}), got {self.coarse_knots!r}")
 
 

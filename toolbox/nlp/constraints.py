@@ -15,7 +15,7 @@ import numpy as np
 from ..collision import CollisionBox, CollisionSphere
 from .term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Flat", "Upright", "InsideSurface", "FrictionCone",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface"]
 
@@ -125,6 +125,36 @@ class HeldYaw(Held):
         prev = knot.param(self.previous)
         return (ca.vertcat(x_axis - prev - tol, x_axis - prev + tol),
                 [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
+
+
+class Coincident(Held):
+    """A contact stays where it is at another knot of the same problem (``anchor``): within
+    ``hold_tol`` [m] along each tangent of that knot's contact frame position (the normal direction
+    is ``on_surface``), and for a surface contact with that knot's yaw (the x-axis orthogonal to the
+    anchor's y-axis, within ``hold_tol``). The stance's look-ahead knot keeps every contact where the
+    stance puts it (:func:`toolbox.nlp.stage.unload_terms`)."""
+
+    suffix = "coincident"
+
+    def __init__(self, site, anchor):
+        super().__init__(site)
+        self.anchor = anchor
+
+    def parameters(self):
+        return [p for p in super().parameters() if p is not self.previous]
+
+    def bind(self, inputs):
+        return bind_surface(inputs, self.site.name, self.uses)
+
+    def constraint(self, knot):
+        t1, t2, tol = self.s(knot, "t1"), self.s(knot, "t2"), knot.param(self.tol)
+        frame = self.site.frame
+        d = knot.position(frame) - self.anchor.position(frame)
+        rows = [ca.dot(t1, d), ca.dot(t2, d)]
+        if self.site.kind == "surface":
+            rows.append(ca.dot(knot.rotation(frame)[:, 0], self.anchor.rotation(frame)[:, 1]))
+        g = ca.vertcat(*rows)
+        return ca.vertcat(g - tol, g + tol), [-np.inf] * len(rows) + [0.0] * len(rows), [0.0] * len(rows) + [np.inf] * len(rows)
 
 
 class Flat(_SurfaceTerm):

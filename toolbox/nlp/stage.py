@@ -51,7 +51,7 @@ from .knot import Knot
 from .problem import StageProblem
 from .term import StageInputs, Term
 
-__all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links",
+__all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links", "unload_terms", "UNLOAD",
            "corner_coordinates", "bind_terms"]
 
 
@@ -110,11 +110,13 @@ class StageStructure:
     statics: bool = True   # False: kinematics only (no forces, equilibrium, friction, torques)
     cop_margin: bool = False  # the centre-of-pressure margin term on surface contacts
     rows: RowsKey | None = None  # collision rows kept (None: all)
+    unload: tuple[str, ...] = ()  # look-ahead: a second knot with these contacts unloaded in place
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["contacts"] = [[s, bool(h)] for s, h in self.contacts]
         d["surfaces"], d["boxes"] = list(self.surfaces), list(self.boxes)
+        d["unload"] = list(self.unload)
         d["rows"] = None if self.rows is None else {
             item[0]: ([list(p) for p in item[1]] if item[0] == "self"
                       else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]]})
@@ -132,14 +134,24 @@ class StageStructure:
                 rows = rows_key(sel)
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
-                       rows)
+                       rows, tuple(str(u) for u in d.get("unload", ())))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
-        return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin)
+        return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin,
+                              unload=self.unload)
+
+    def unloaded(self) -> "StageStructure":
+        """The look-ahead knot's structure: the contacts that keep a load (none held to a
+        parameter; they are held to the stance knot instead), no look-ahead of its own."""
+        from dataclasses import replace
+
+        keep = [(i, (s, False)) for i, (s, _) in enumerate(self.contacts) if s not in self.unload]
+        return replace(self, contacts=tuple(c for _, c in keep), surfaces=tuple(self.surfaces[i] for i, _ in keep),
+                       unload=())
 
     def with_rows(self, selection: dict | None) -> "StageStructure":
         """The same stage keeping only the collision rows of ``selection`` (None: all)."""
@@ -161,10 +173,16 @@ class BuiltStage:
     force_scale: float = 1.0  # [N] per unit of the force variables (the robot's weight)
     functions: dict = field(default_factory=dict)
 
+    unload_terms: list[Term] = field(default_factory=list)  # the look-ahead knot's (structure.unload)
+    unload_points: list[tuple[str, str]] = field(default_factory=list)
+
     def bind(self, inputs: StageInputs) -> np.ndarray:
         """The parameter vector from the stage's inputs: every term binds its own parameters; a
         required one left unbound raises (naming it)."""
-        return self.problem.pack_parameters(bind_terms(self.terms, inputs))
+        values = bind_terms(self.terms, inputs)
+        if self.unload_terms:
+            values.update(bind_terms(self.unload_terms, inputs, UNLOAD))
+        return self.problem.pack_parameters(values)
 
     def term_names(self) -> list[str]:
         return [t.name for t in self.terms]
@@ -235,17 +253,50 @@ def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
             terms.append(C.FrictionCone(site))
             if site.kind == "surface" and st.cop_margin:
                 terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
-    if st.statics:
-        terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     links = contact_links(robot, st)
     for body, extra in (extra_contact_links or {}).items():
         links.setdefault(body, set()).update(extra)
+    return terms + _body_terms(robot, st, geometry, links, rows)
+
+
+def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links: dict, rows: dict) -> list[Term]:
+    """The whole-body constraints of a knot: statics (equilibrium, torque limits) and the
+    collisions with the floor, the boxes and between limbs (``links``: surface body -> links that
+    may touch it)."""
+    terms: list[Term] = []
+    if st.statics:
+        terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     if st.collision:
         terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor")))
         terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b)) for b in st.boxes]
     if st.self_collision:
         terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
     return terms
+
+
+UNLOAD = "@unload"  # the suffix of the look-ahead knot's variables and terms
+
+
+def unload_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, anchor: Knot) -> list[Term]:
+    """The terms of a stance's look-ahead knot (``st.unload`` not empty): every contact of the
+    stance where the stance knot ``anchor`` puts it (on its surface, flat, tangent position and yaw
+    within the hold tolerance of the anchor's), the contacts of ``st.unload`` without force (the
+    limb that breaks contact next can be unloaded in place), the others with friction (and the
+    centre-of-pressure margin), static equilibrium, torque limits, collisions; costs: posture and
+    force regularisation."""
+    rows = st.row_selection() or {}
+    terms: list[Term] = [C.QuaternionNorm()]
+    for name, _ in st.contacts:
+        site = robot.contact_site(name)
+        terms += [C.OnSurface(site), C.Coincident(site, anchor)]
+        if site.kind == "surface":
+            terms += [C.Flat(site), C.Upright(site)]
+        if st.statics and name not in st.unload:
+            terms.append(C.FrictionCone(site))
+            if site.kind == "surface" and st.cop_margin:
+                terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
+    terms += _body_terms(robot, st, geometry, contact_links(robot, st), rows)
+    return terms + [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
 
 
 def self_collision_limbs(robot) -> set[str]:
@@ -329,5 +380,15 @@ class StageBuilder:
         for t in terms:
             t.build(knot)
         built = BuiltStage(P, st, terms, knot.points, force_scale=self.weight)
+        if st.unload:
+            unknown = set(st.unload) - {s for s, _ in st.contacts}
+            if unknown:
+                raise ToolboxError(f"stage structure: unload site(s) {', '.join(sorted(unknown))} not among its "
+                                   f"contacts ({', '.join(s for s, _ in st.contacts)})")
+            ahead = self.knot(P, st.unloaded(), UNLOAD, extra_sites=st.unload)
+            built.unload_terms = unload_terms(self.robot, st, self.geometry, knot)
+            for t in built.unload_terms:
+                t.build(ahead)
+            built.unload_points = ahead.points
         built.functions["frames"] = ca.Function("frames", [knot.q], [ca.vertcat(*[knot.position(f) for _, f in knot.points])])
         return built

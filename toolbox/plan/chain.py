@@ -1,6 +1,8 @@
 """Chaining: stance postures for every contact stage, transition postures between them.
 
-Stage k is solved warm-started from the posture before it. Contacts held from the previous
+Stage k is solved warm-started from the posture before it. With ``lookahead`` (the default) its
+NLP has a second knot with the same contacts in the same places in which the contacts that stage
+k+1 breaks carry no load: a stance from which that limb can be unloaded in place. Contacts held from the previous
 stance (same site, same surface) keep their position (the transition constraint, as an
 inequality on parameters set from the previous solution). Between stances k and k+1 a transition
 posture is statically stable on the contacts common to both; the contact being made or broken
@@ -70,6 +72,7 @@ class _State:
         self.q = q
         self.contacts: tuple[ContactSpec, ...] = ()
         self.where: dict = {}
+        self.next: tuple[ContactSpec, ...] | None = None  # the contacts of the stage after (None: last)
 
     def held(self, contacts) -> dict:
         return {c.site: self.where[c.site] for c in contacts if _same(c, self.contacts)}
@@ -82,8 +85,12 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
         post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common, state.held(common), state.q,
                              state.q, tracking=False)
         yield post  # the caller moves state.q on
+    unload = ()
+    if planner.options.lookahead and state.next is not None:  # the contacts the next stage breaks
+        unload = tuple(c.site for c in stage.contacts if not _same(c, state.next))
     post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts,
-                         state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"), phase=phase)
+                         state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"), phase=phase,
+                         unload=unload)
     post.phase = phase
     yield post
 
@@ -128,6 +135,7 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     pipeline = PIPELINES[options.mode]
     try:
         for k, stage in enumerate(stages):
+            state.next = stages[k + 1].contacts if k + 1 < len(stages) else None
             for post in pipeline(planner, k, stage, phases[k], state):
                 plan.postures.append(post)
                 if progress:

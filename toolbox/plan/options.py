@@ -90,6 +90,10 @@ class PlannerOptions:
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
+    lookahead: bool = opt(True, "lookahead",
+                          "plan every stance together with a second knot in which the contacts the next stage "
+                          "breaks carry no load, in place (so the motion can shift the weight off them before the "
+                          "limb lifts); false plans the stance alone", (bool,))
     collision_rows: str = opt("all", "collision_rows",
                               "collision rows in a posture's NLP: all, or near (only those nearer than "
                               "collision_rows_near at the start point; every row is checked after the solve, the "

@@ -96,11 +96,14 @@ class Planner:
         p, R = self._frame_fn[name](q)
         return np.array(p).ravel(), np.array(R)
 
-    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True) -> StageStructure:
+    def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True,
+                  unload: tuple[str, ...] = ()) -> StageStructure:
+        """The structure of a posture's NLP; ``unload``: the contacts the look-ahead knot unloads
+        in place (none: no look-ahead knot)."""
         o = self.options
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
-                              statics and o.stability_margin > 0)
+                              statics and o.stability_margin > 0, unload=tuple(unload) if statics else ())
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
@@ -127,15 +130,28 @@ class Planner:
             out[c.site] = (p, np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2]))
         return out
 
-    def initial_guess(self, built, q, forces=None) -> np.ndarray:
-        P = built.problem
-        npts = len(built.force_points)
-        if forces is None:
-            f = np.zeros((npts, 3))
-            f[:, 2] = 1.0 / max(npts, 1)
-        else:
-            f = forces / built.force_scale
-        return P.pack({"q": q, "f": f})
+    def initial_guess(self, built, q, forces=None, unload: dict | None = None) -> np.ndarray:
+        """x0 of a built stage at ``q`` (forces [N], or spread evenly); the look-ahead knot (if
+        the structure has one) from ``unload`` (a solution's look-ahead knot), else at ``q`` too."""
+        from ..nlp.stage import UNLOAD
+
+        def spread(points, given, given_points):
+            f = np.zeros((len(points), 3))
+            f[:, 2] = 1.0 / max(len(points), 1)
+            if given is not None:
+                by_point = dict(zip(map(tuple, given_points), np.asarray(given, float) / built.force_scale))
+                f = np.array([by_point.get(tuple(pt), f[i]) for i, pt in enumerate(points)]).reshape(-1, 3)
+            return f
+
+        values = {"q": q, "f": spread(built.force_points, forces, built.force_points)}
+        if built.structure.unload:
+            if unload is not None:
+                values["q" + UNLOAD] = unload["q"]
+                values["f" + UNLOAD] = spread(built.unload_points, unload["forces"], unload["force_points"])
+            else:
+                values["q" + UNLOAD] = q
+                values["f" + UNLOAD] = spread(built.unload_points, None, ())
+        return built.problem.pack(values)
 
     def record(self, built, p, x0, solver: str, extra: dict | None = None) -> ProblemRecord:
         return ProblemRecord(built.structure, self.builder.settings, solver, built.problem.parameter_values(p),
@@ -143,23 +159,25 @@ class Planner:
 
     # ------------------------------------------------------------------
     def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-              phase: int | None = None) -> Posture:
+              phase: int | None = None, unload: tuple[str, ...] = ()) -> Posture:
         """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
         soft (one solve) or hard (lexicographic: the higher group first, then both with the
         higher group's optimum kept)."""
         from ..nlp.priorities import group_of, phase_weights
 
         if phase is None or not tracking:
-            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint)
+            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
+                               unload=unload)
         high, soft = phase_weights(phase)
         groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
         if self.options.priorities != "hard" or len(groups) < 2:
             return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
-                               group_weights=soft if self.options.priorities == "soft" else None)
+                               group_weights=soft if self.options.priorities == "soft" else None, unload=unload)
 
         def one(gw, priority, start):
             return self._solve(name, kind, stage_index, contacts, held_state, q_start if start is None else start,
-                               q_ref, tracking, hint if start is None else None, group_weights=gw, priority=priority)
+                               q_ref, tracking, hint if start is None else None, group_weights=gw, priority=priority,
+                               unload=unload)
 
         first, second = lexicographic(one, high, solution_of=lambda r: r.solution)
         if second is None:
@@ -215,10 +233,13 @@ class Planner:
             links = contact_links(self.robot, built.structure)
             kept = built.structure.row_selection()
             on = _bodies_on(built.structure)  # rows of terms the structure has (collision / self-collision)
-            bad = {body: sel for body, sel in rf.violated([sol.q], self.env, [links], tolerance).items() if body in on}
+            knots = [sol.q] + ([sol.unload["q"]] if sol.unload is not None else [])
+            bad = {body: sel for body, sel in rf.violated(knots, self.env, [links] * len(knots), tolerance).items()
+                   if body in on}
             bad = {**{body: (set() if body == "self" else type(sel)(set(), set())) for body, sel in kept.items()}, **bad}
             new = CollisionRows.count(CollisionRows.merge(kept, bad)) - CollisionRows.count(kept)
-            worst = _worst_row({body: v for body, v in rf.values(sol.q, self.env, links).items() if body in on})
+            worst = max(_worst_row({body: v for body, v in rf.values(qk, self.env, links).items() if body in on})
+                        for qk in knots)
             sol.meta.update({"collision_rows": rows_count(built.structure.rows), "row_rounds": rounds,
                              "collision_rows_worst": worst})
             if new == 0 or not sol.success or rounds >= max_rounds:
@@ -231,12 +252,12 @@ class Planner:
         return sol, built, p, rounds
 
     def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-               group_weights=None, priority=None) -> Posture:
+               group_weights=None, priority=None, unload: tuple[str, ...] = ()) -> Posture:
         """Solve through the options' initialisation strategies (in order, until one succeeds);
         keep the best solution (a success, or the smallest violation); record every attempt.
         Each solve keeps the collision rows near its start point (:meth:`_solve_rows`)."""
         held = set(held_state)
-        base = self.structure(contacts, held)
+        base = self.structure(contacts, held, unload=unload)
         built = self.builder.get(self.near_rows(base, q_start))
         kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
 

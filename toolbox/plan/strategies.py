@@ -91,7 +91,7 @@ def collision_free(ctx: AttemptContext):
     if not pre.success:
         return Skip(f"the pre-solve without collision terms failed ({pre.status}, {pre.iterations} it)", pre.time_s,
                     pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
                  f"pre-solve without collisions: {pre.iterations} it")
 
 
@@ -110,7 +110,7 @@ def margin_free(ctx: AttemptContext):
     if not pre.success:
         return Skip(f"the pre-solve without the stability margin failed ({pre.status}, {pre.iterations} it)",
                     pre.time_s, pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
                  f"pre-solve without the stability margin: {pre.iterations} it")
 
 
