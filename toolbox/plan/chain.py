@@ -73,6 +73,7 @@ class _State:
         self.contacts: tuple[ContactSpec, ...] = ()
         self.where: dict = {}
         self.next: tuple[ContactSpec, ...] | None = None  # the contacts of the stage after (None: last)
+        self.stance = None  # the last stance Posture
 
     def held(self, contacts) -> dict:
         return {c.site: self.where[c.site] for c in contacts if _same(c, self.contacts)}
@@ -82,8 +83,12 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
     """The transition from the previous stance (common contacts only), then the stance."""
     common = tuple(c for c in state.contacts if _same(c, stage.contacts))
     if k > 0 and planner.options.transitions and common:
-        post = planner.solve(f"transition{k - 1}_{k}", "transition", k - 1, common, state.held(common), state.q,
-                             state.q, tracking=False)
+        name = f"transition{k - 1}_{k}"
+        if state.stance is not None and state.stance.solution.unload is not None:
+            post = lookahead_transition(planner, state.stance, name)  # solved with the stance
+        else:
+            post = planner.solve(name, "transition", k - 1, common, state.held(common), state.q, state.q,
+                                 tracking=False)
         yield post  # the caller moves state.q on
     unload = ()
     if planner.options.lookahead and state.next is not None:  # the contacts the next stage breaks
@@ -107,6 +112,40 @@ def _paper_postures(planner: Planner, k: int, stage: StageSpec, phase: int, stat
 
 
 PIPELINES = {"nlp": _nlp_postures, "paper": _paper_postures}
+
+
+def lookahead_solution(robot, sol, name: str, sites) -> "StageSolution":
+    """The look-ahead knot of a solved stance as a StageSolution of its own: q, the forces of every
+    force point of ``sites`` (zero for the unloaded ones), the stance's solver record."""
+    from ..solvers import StageSolution
+
+    u = sol.unload
+    by_point = {tuple(pt): f for pt, f in zip(u["force_points"], u["forces"])}
+    points = [(s, f) for s in sites for f in robot.contact_site(s).force_frames]
+    forces = np.array([by_point.get(pt, np.zeros(3)) for pt in points]).reshape(-1, 3)
+    return StageSolution(name, sol.solver, sol.status, sol.success, sol.x, np.asarray(u["q"], float).copy(), forces,
+                         points, sol.iterations, sol.time_s, sol.cost, {}, dict(sol.violations), sol.max_violation,
+                         list(sol.worst), sol.parameters, {"lookahead_of": sol.name, "unloaded": list(u["sites"])})
+
+
+def lookahead_transition(planner: Planner, stance: Posture, name: str) -> Posture:
+    """The transition after ``stance``: its look-ahead knot (every contact where the stance has it,
+    the ones the next stage breaks unloaded), solved with the stance; its iterations and time are
+    the stance's (0 here, so the plan's totals do not count them twice)."""
+    from dataclasses import replace
+
+    from .result import Attempt
+
+    sol = lookahead_solution(planner.robot, stance.solution, name, [c.site for c in stance.contacts])
+    sol.iterations, sol.time_s = 0, 0.0
+    robot = planner.robot
+    off = sum((planner._frame(robot.contact_site(c.site).support_mass, sol.q)[0]
+               - planner._frame(robot.contact_site(c.site).frame, sol.q)[0])[:2] for c in stance.contacts)
+    sol.term_costs = {"stability": float(off @ off)}
+    attempt = Attempt("lookahead", True, sol.status, sol.success, 0, 0.0, sol.max_violation, True,
+                      f"the look-ahead knot of {stance.name}, solved with it")
+    problem = replace(stance.problem, knot="unload") if stance.problem is not None else None
+    return Posture(name, "transition", stance.stage, tuple(stance.contacts), sol, attempts=[attempt], problem=problem)
 
 
 def _start_posture(robot, stage: StageSpec) -> np.ndarray:
@@ -143,6 +182,8 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 if not post.solution.success:
                     return _fail(plan, post)
                 state.q = post.q
+                if post.kind == "stance":
+                    state.stance = post
             state.contacts = stage.contacts
             state.where = planner.contact_state(stage.contacts, state.q)
     except ToolboxError as exc:  # keep what was computed; report the failure

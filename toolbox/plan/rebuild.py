@@ -27,13 +27,21 @@ class RebuiltStage:
     solver: str
     extra: dict
     posture: dict
+    knot: str = ""
 
     def solve(self, solver: str | None = None):
-        """Solve from the stored start (``solver`` overrides the stored backend)."""
+        """Solve from the stored start (``solver`` overrides the stored backend). For a transition
+        that is a stance's look-ahead knot (``knot`` "unload") the solution is that knot's."""
         from ..solvers import solve_stage
 
-        return solve_stage(self.built, self.p, self.x0, solver or self.solver, name=self.posture["name"],
-                           extra=self.extra or None)
+        sol = solve_stage(self.built, self.p, self.x0, solver or self.solver, name=self.posture["name"],
+                          extra=self.extra or None)
+        if self.knot == "unload":
+            from .chain import lookahead_solution
+
+            sol = lookahead_solution(self.built.problem_robot, sol, self.posture["name"],
+                                     [c["site"] for c in self.posture["contacts"]])
+        return sol
 
 
 def robot_of_plan(plan: dict):
@@ -82,4 +90,8 @@ def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
     x0 = np.asarray(rec["x0"], float)
     if x0.size != P.nx:
         raise ToolboxError(f"{where}: posture '{posture}': x0 has {x0.size} values, the problem {P.nx}")
-    return RebuiltStage(built, p, x0, rec["solver"], dict(rec.get("solver_options") or {}), post)
+    knot = rec.get("knot", "")
+    if knot not in ("", "unload"):
+        raise ToolboxError(f"{where}: posture '{posture}': problem.knot: expected 'unload' or absent, got {knot!r}")
+    built.problem_robot = builder.robot
+    return RebuiltStage(built, p, x0, rec["solver"], dict(rec.get("solver_options") or {}), post, knot)

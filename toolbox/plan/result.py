@@ -49,11 +49,15 @@ class ProblemRecord:
     parameters: dict           # name -> list of floats
     x0: np.ndarray
     extra: dict = field(default_factory=dict)
+    knot: str = ""  # "unload": the posture is the problem's look-ahead knot (a transition), "" its stance knot
 
     def to_dict(self) -> dict:
-        return {"structure": self.structure.to_dict(), "builder": dict(self.builder), "solver": self.solver,
-                "solver_options": dict(self.extra), "parameters": self.parameters,
-                "x0": [float(v) for v in self.x0]}
+        d = {"structure": self.structure.to_dict(), "builder": dict(self.builder), "solver": self.solver,
+             "solver_options": dict(self.extra), "parameters": self.parameters,
+             "x0": [float(v) for v in self.x0]}
+        if self.knot:
+            d["knot"] = self.knot
+        return d
 
 
 @dataclass
