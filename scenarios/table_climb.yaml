@@ -13,9 +13,9 @@ environment:
 planner:
   solver: ipopt
   transitions: true
-# The motion between the stances is off here: planned, it stops at stage2->stage3/place:l_knee
-# and stage3->stage4/shift (no posture unloads the right foot in place with the left shin clear of the
-# table; docs/motion.md). climb run shift_weight and climb run hands_on_table plan and execute theirs.
+# The motion between the stances is off here: planned, it stops at stage2->stage3/swing:l_knee (the
+# left knee cannot come up past the table edge with the right elbow kept on the table; docs/motion.md).
+# climb run shift_weight and climb run hands_on_table plan and execute theirs.
 motion:
   enabled: false
 outputs:

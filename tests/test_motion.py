@@ -3,6 +3,8 @@ the left foot, right foot lifted) planned, checked at every knot with Pinocchio 
 executed in PyBullet."""
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -95,3 +97,40 @@ def test_short_motion_executes_in_pybullet(shifted):
     ex = execute_motion(data, scenario.robot)
     assert ex["executed"], ex
     assert ex["max_base_deviation_m"] <= 0.05 and ex["final_base_error_m"] <= 0.03
+
+
+def test_lookahead_transition_unloads_the_right_foot_in_place(shifted):
+    """The stance's look-ahead knot is the transition: the right foot where the stance has it, with
+    no load; Pinocchio's CoM then lies over the left sole's force points; the independent statics
+    check passes it; rebuilt from plan.json it re-solves to itself."""
+    import pinocchio as pin
+
+    from toolbox.plan import rebuild_stage
+    from toolbox.plan_io import posture_q
+    from toolbox.statics import check_plan_statics
+
+    scenario, paths = shifted[0], shifted[3]
+    data = read_plan_json(paths["plan.json"])
+    robot = scenario.robot
+    stand, tr = data["postures"][0], data["postures"][1]
+    assert tr["kind"] == "transition" and tr["solver"]["lookahead_of"] == stand["name"]
+    assert tr["solver"]["unloaded"] == ["r_foot"] and stand["unload"]["sites"] == ["r_foot"]
+    assert tr["problem"]["knot"] == "unload" and tr["problem"]["structure"]["unload"] == ["r_foot"]
+    by_site = {c["site"]: c for c in tr["contacts"]}
+    assert all(p["force"] == [0.0, 0.0, 0.0] for p in by_site["r_foot"]["points"])
+    assert sum(p["force"][2] for p in by_site["l_foot"]["points"]) > 0.95 * robot.total_mass * 9.81
+    model = robot.model
+    d = model.createData()
+    q = posture_q(model, tr)
+    pin.framesForwardKinematics(model, d, q)
+    com = pin.centerOfMass(model, d, q)
+    corners = np.array([d.oMf[robot.frame_id(p["frame"])].translation[:2] for p in by_site["l_foot"]["points"]])
+    assert np.all(com[:2] > corners.min(axis=0) + 0.005) and np.all(com[:2] < corners.max(axis=0) - 0.005)
+    checks = {r["name"]: r for r in check_plan_statics(data, robot)}
+    assert checks[tr["name"]]["passed"] and checks[tr["name"]]["metrics"]["contact_moved_m"] < 1e-3
+    sol = rebuild_stage(paths["plan.json"], tr["name"]).solve()
+    assert sol.success and np.max(np.abs(sol.q[7:] - q[7:])) < 1e-9
+    # a moved foot fails the check: the transition must keep the stance's contacts
+    moved = json.loads(json.dumps(data))
+    moved["postures"][1]["base"]["position"][0] += 0.01
+    assert not {r["name"]: r for r in check_plan_statics(moved, robot)}[tr["name"]]["passed"]

@@ -88,12 +88,25 @@ def test_contacts_held_between_stages(planned):
             if any(c["site"] == d["site"] and c["surface"] == d["surface"] for d in a["contacts"]):
                 for p in c["points"]:
                     assert np.linalg.norm(np.array(p["position"]) - pa[p["frame"]]) < 1.5e-3, (a["name"], b["name"], p["frame"])
-    # a transition stands on the contacts common to the stances around it
+    # a transition stands on the contacts common to the stances around it; after a stance that
+    # breaks contacts it is the stance's look-ahead knot: every contact of the stance, the breaking
+    # ones without load
+    lookahead = 0
     for i, post in enumerate(posts):
         if post["kind"] == "transition":
             before = {c["site"] for c in posts[i - 1]["contacts"]}
             after = {c["site"] for c in posts[i + 1]["contacts"]}
-            assert {c["site"] for c in post["contacts"]} == before & after
+            sites = {c["site"] for c in post["contacts"]}
+            if before - after:
+                lookahead += 1
+                assert post["solver"]["lookahead_of"] == posts[i - 1]["name"] and sites == before
+                assert set(post["solver"]["unloaded"]) == before - after
+                for c in post["contacts"]:
+                    load = sum(p["force"][2] for p in c["points"])
+                    assert (load == 0.0) == (c["site"] in before - after), (post["name"], c["site"], load)
+            else:
+                assert sites == before & after and "lookahead_of" not in post["solver"]
+    assert lookahead == 4
 
 
 def test_plan_mcap(planned):
@@ -166,8 +179,11 @@ def test_warm_start_needs_fewer_iterations(planned, planner):
 def test_terms_are_named_and_reported(planned):
     scenario, plan, paths, out = planned
     sol = plan.postures[4].solution  # stage2: wrists and elbows on the table
-    assert set(sol.term_costs) == {"stability", "tracking_legs", "tracking_arms", "posture", "force"}
+    assert set(sol.term_costs) == {"stability", "tracking_legs", "tracking_arms", "posture", "force",
+                                   "posture@unload", "force@unload"}  # the look-ahead knot's costs too
     names = set(sol.violations)
+    assert {"contact.l_foot.coincident@unload", "friction.l_hand@unload", "static_equilibrium@unload"} <= names
+    assert "friction.l_foot@unload" not in names  # the left foot breaks next: no force there
     for n in ("static_equilibrium", "torque_limits", "friction.l_hand", "contact.l_elbow.on_surface",
               "contact.l_hand.flat", "collision.table", "collision.floor", "self_collision", "quaternion_norm"):
         assert n in names, n

@@ -353,3 +353,32 @@ def test_lookahead_knot_keeps_contacts_and_drops_the_unloaded_forces(robot, setu
     q3[0] += 0.01
     viol = _rows(built, fn, built.problem.pack({"q": q1, "q" + UNLOAD: q3}), p, f"contact.l_hand.coincident{UNLOAD}")
     assert np.max(viol) > 1e-3
+
+
+def test_lifted_rows_against_pinocchio_and_their_sign(robot, setup):
+    """``lifted.<site>``: n . (p - p0) - lift_clearance at every force point of a site broken since
+    the stance before, equal to Pinocchio's values; satisfied with the sole high enough, violated
+    with the sole on the floor."""
+    from dataclasses import replace
+
+    from toolbox.nlp.term import StageInputs
+
+    builder, _, inputs, _, _, _, _, _ = setup
+    built = builder.get(replace(STRUCTURE, lifted=(("r_foot", "floor"),)))
+    inp = StageInputs(**{**{k: getattr(inputs, k) for k in ("robot", "environment", "contacts", "q_ref", "weights",
+                                                             "torque_limits", "held", "site_weights", "priority",
+                                                             "stability_margin", "torque_margin")},
+                         "lift_clearance": 0.03})
+    p = built.bind(inp)
+    fn = built.problem.term_function()
+    site = robot.contact_site("r_foot")
+    for q in (robot.random_configuration(np.random.default_rng(5), 0.3), robot.q_home.copy()):
+        d = _frames(robot, q)
+        want = [d.oMf[robot.frame_id(f)].translation[2] - 0.03 for f in site.force_frames]
+        got = _value(built, fn, built.problem.pack({"q": q}), p, "lifted.r_foot")
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10)
+    home = built.problem.pack({"q": robot.q_home.copy()})  # soles on z = 0: 3 cm short
+    assert np.max(_rows(built, fn, home, p, "lifted.r_foot")) == pytest.approx(0.03, abs=1e-3)
+    up = robot.q_home.copy()
+    up[2] += 0.05
+    assert np.max(_rows(built, fn, built.problem.pack({"q": up}), p, "lifted.r_foot")) == 0.0

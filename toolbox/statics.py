@@ -42,17 +42,26 @@ class StaticsTolerance:
 
 def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = None) -> list[dict]:
     """Every solved posture of a plan.json dict checked with the plan's effective torque limits:
-    [{name, passed, failures, metrics}]."""
+    [{name, passed, failures, metrics}]. A transition that is a stance's look-ahead knot also has
+    ``contact_moved_m`` (how far a contact moved from the stance, Pinocchio); a stance's look-ahead
+    knot that is no transition (``transitions: false``) is checked as ``<stance>@unload``."""
     tolerance = tolerance or StaticsTolerance()
     env = environment_from_plan(plan)
     out = []
+    stances = {p["name"]: p for p in plan["postures"] if p["kind"] == "stance"}
+    as_transition = {p["solver"].get("lookahead_of") for p in plan["postures"] if p["kind"] == "transition"}
     for post in plan["postures"]:
         if not post["solver"]["success"]:
             continue
         m = check_posture(robot, env, post, plan.get("torque_limits"))
+        of = post["solver"].get("lookahead_of")
+        if of in stances:  # a look-ahead transition: its contacts where the stance has them
+            m["contact_moved_m"] = contact_moved(robot, stances[of], post)
         bad = tolerance.failures(m)
+        if not m.get("contact_moved_m", 0.0) <= tolerance.contact_distance_m:
+            bad.append(f"contact_moved_m={m['contact_moved_m']:.3g} > {tolerance.contact_distance_m:g}")
         out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
-        if post.get("unload") is not None:
+        if post.get("unload") is not None and post["name"] not in as_transition:  # not checked as a transition
             ahead = unload_posture(post)
             m = check_posture(robot, env, ahead, plan.get("torque_limits"))
             m["contact_moved_m"] = contact_moved(robot, post, ahead)

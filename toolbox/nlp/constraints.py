@@ -15,7 +15,7 @@ import numpy as np
 from ..collision import CollisionBox, CollisionSphere
 from .term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Flat", "Upright", "InsideSurface", "FrictionCone",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface"]
 
@@ -155,6 +155,34 @@ class Coincident(Held):
             rows.append(ca.dot(knot.rotation(frame)[:, 0], self.anchor.rotation(frame)[:, 1]))
         g = ca.vertcat(*rows)
         return ca.vertcat(g - tol, g + tol), [-np.inf] * len(rows) + [0.0] * len(rows), [0.0] * len(rows) + [np.inf] * len(rows)
+
+
+class Lifted(ConstraintTerm):
+    """A contact the stance before had and this stance breaks stays clear of its old surface: every
+    force point of the site ``lift_clearance`` [m] or more above that surface's plane (a limb left
+    just above the floor touches it again under the slightest tracking error)."""
+
+    doc = "n . (p - p0) >= lift_clearance for the force points of a site no longer in contact"
+
+    def __init__(self, site, surface: str):
+        self.site, self.surface = site, surface
+        self.name = f"lifted.{site.name}"
+        self.point = ParameterSpec(f"lifted.{site.name}.surface_point", 3, doc="a point of the old surface [m]")
+        self.normal = ParameterSpec(f"lifted.{site.name}.normal", 3, doc="the old surface's normal")
+        self.h = ParameterSpec("lift_clearance", 1, doc="clearance above the old surface [m]")
+
+    def parameters(self):
+        return [self.point, self.normal, self.h]
+
+    def bind(self, inputs):
+        s = inputs.surfaces[self.surface]
+        return {self.point.name: s.point, self.normal.name: s.normal, self.h.name: inputs.lift_clearance}
+
+    def constraint(self, knot):
+        n, p0, h = knot.param(self.normal), knot.param(self.point), knot.param(self.h)
+        frames = list(self.site.force_frames) or [self.site.frame]
+        g = ca.vertcat(*[ca.dot(n, knot.position(f) - p0) - h for f in frames])
+        return g, 0.0, np.inf, frames
 
 
 class Flat(_SurfaceTerm):

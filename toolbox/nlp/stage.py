@@ -111,12 +111,14 @@ class StageStructure:
     cop_margin: bool = False  # the centre-of-pressure margin term on surface contacts
     rows: RowsKey | None = None  # collision rows kept (None: all)
     unload: tuple[str, ...] = ()  # look-ahead: a second knot with these contacts unloaded in place
+    lifted: tuple[tuple[str, str], ...] = ()  # (site, surface) broken since the stance before: kept clear
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["contacts"] = [[s, bool(h)] for s, h in self.contacts]
         d["surfaces"], d["boxes"] = list(self.surfaces), list(self.boxes)
         d["unload"] = list(self.unload)
+        d["lifted"] = [list(x) for x in self.lifted]
         d["rows"] = None if self.rows is None else {
             item[0]: ([list(p) for p in item[1]] if item[0] == "self"
                       else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]]})
@@ -134,15 +136,16 @@ class StageStructure:
                 rows = rows_key(sel)
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
-                       rows, tuple(str(u) for u in d.get("unload", ())))
+                       rows, tuple(str(u) for u in d.get("unload", ())),
+                       tuple((str(a), str(b)) for a, b in d.get("lifted", ())))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
         return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin,
-                              unload=self.unload)
+                              unload=self.unload, lifted=self.lifted)
 
     def unloaded(self) -> "StageStructure":
         """The look-ahead knot's structure: the contacts that keep a load (none held to a
@@ -309,6 +312,7 @@ def stage_terms(robot, st: StageStructure, geometry: C.CollisionGeometry) -> lis
     then the costs (stability, tracking per group with the priority constraint, posture, force)."""
     sites = [robot.contact_site(s) for s, _ in st.contacts]
     terms = constraint_terms(robot, st, geometry)
+    terms += [C.Lifted(robot.contact_site(s), surface) for s, surface in st.lifted]
     free = [site for (_, held), site in zip(st.contacts, sites) if not held]
     legs = costs.Tracking("legs", [s for s in free if robot.group_of_site(s.name) == "leg"])
     arms = costs.Tracking("arms", [s for s in free if robot.group_of_site(s.name) != "leg"])
@@ -375,7 +379,7 @@ class StageBuilder:
     # ------------------------------------------------------------------
     def build(self, st: StageStructure) -> BuiltStage:
         P = StageProblem("stance")
-        knot = self.knot(P, st)
+        knot = self.knot(P, st, extra_sites=[site for site, _ in st.lifted])
         terms = stage_terms(self.robot, st, self.geometry)
         for t in terms:
             t.build(knot)

@@ -51,7 +51,8 @@ class StageInputs:
     bounds; ``torque_limits`` [N m] per joint (the effective ones); ``priority``: the
     lexicographic bound ``{"group", "bound"}`` or None; ``stability_margin`` [m]: centre of pressure
     of each surface contact kept this far inside its corners; ``torque_margin``: the share of
-    every torque limit the planner leaves unused."""
+    every torque limit the planner leaves unused; ``lift_clearance`` [m]: how far a contact the
+    stance before had (and this one does not) stays above its old surface."""
 
     robot: Any
     environment: Any
@@ -66,6 +67,7 @@ class StageInputs:
     priority: dict | None = None
     stability_margin: float = 0.0
     torque_margin: float = 0.0
+    lift_clearance: float = 0.0
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()

@@ -93,9 +93,11 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
     unload = ()
     if planner.options.lookahead and state.next is not None:  # the contacts the next stage breaks
         unload = tuple(c.site for c in stage.contacts if not _same(c, state.next))
+    lifted = tuple((c.site, c.surface) for c in state.contacts if not _same(c, stage.contacts)
+                   and not any(d.site == c.site for d in stage.contacts))  # broken since the stance before
     post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts,
                          state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"), phase=phase,
-                         unload=unload)
+                         unload=unload, lifted=lifted)
     post.phase = phase
     yield post
 

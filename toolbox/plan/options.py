@@ -94,6 +94,10 @@ class PlannerOptions:
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "
                           "limb lifts); false plans the stance alone", (bool,))
+    lift_clearance: float = opt(0.03, "lift_clearance",
+                                "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
+                                "far above its old surface, every force point [m]; 0 turns the term off", _NUM,
+                                minimum=0.0)
     collision_rows: str = opt("all", "collision_rows",
                               "collision rows in a posture's NLP: all, or near (only those nearer than "
                               "collision_rows_near at the start point; every row is checked after the solve, the "

@@ -97,13 +97,15 @@ class Planner:
         return np.array(p).ravel(), np.array(R)
 
     def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True,
-                  unload: tuple[str, ...] = ()) -> StageStructure:
+                  unload: tuple[str, ...] = (), lifted: tuple = ()) -> StageStructure:
         """The structure of a posture's NLP; ``unload``: the contacts the look-ahead knot unloads
-        in place (none: no look-ahead knot)."""
+        in place (none: no look-ahead knot); ``lifted``: (site, surface) of contacts broken since
+        the stance before, kept ``lift_clearance`` above that surface (if the option is on)."""
         o = self.options
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
-                              statics and o.stability_margin > 0, unload=tuple(unload) if statics else ())
+                              statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
+                              lifted=tuple(lifted) if o.lift_clearance > 0 else ())
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
@@ -114,7 +116,7 @@ class Planner:
         return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
-                           o.margin, priority, o.stability_margin, o.torque_margin)
+                           o.margin, priority, o.stability_margin, o.torque_margin, o.lift_clearance)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
         return built.bind(self.inputs(contacts, held_from, q_ref, **kw))
@@ -159,7 +161,7 @@ class Planner:
 
     # ------------------------------------------------------------------
     def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-              phase: int | None = None, unload: tuple[str, ...] = ()) -> Posture:
+              phase: int | None = None, unload: tuple[str, ...] = (), lifted: tuple = ()) -> Posture:
         """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
         soft (one solve) or hard (lexicographic: the higher group first, then both with the
         higher group's optimum kept)."""
@@ -167,17 +169,18 @@ class Planner:
 
         if phase is None or not tracking:
             return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
-                               unload=unload)
+                               unload=unload, lifted=lifted)
         high, soft = phase_weights(phase)
         groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
         if self.options.priorities != "hard" or len(groups) < 2:
             return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
-                               group_weights=soft if self.options.priorities == "soft" else None, unload=unload)
+                               group_weights=soft if self.options.priorities == "soft" else None, unload=unload,
+                               lifted=lifted)
 
         def one(gw, priority, start):
             return self._solve(name, kind, stage_index, contacts, held_state, q_start if start is None else start,
                                q_ref, tracking, hint if start is None else None, group_weights=gw, priority=priority,
-                               unload=unload)
+                               unload=unload, lifted=lifted)
 
         first, second = lexicographic(one, high, solution_of=lambda r: r.solution)
         if second is None:
@@ -252,12 +255,12 @@ class Planner:
         return sol, built, p, rounds
 
     def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-               group_weights=None, priority=None, unload: tuple[str, ...] = ()) -> Posture:
+               group_weights=None, priority=None, unload: tuple[str, ...] = (), lifted: tuple = ()) -> Posture:
         """Solve through the options' initialisation strategies (in order, until one succeeds);
         keep the best solution (a success, or the smallest violation); record every attempt.
         Each solve keeps the collision rows near its start point (:meth:`_solve_rows`)."""
         held = set(held_state)
-        base = self.structure(contacts, held, unload=unload)
+        base = self.structure(contacts, held, unload=unload, lifted=lifted)
         built = self.builder.get(self.near_rows(base, q_start))
         kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
 
