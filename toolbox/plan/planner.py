@@ -215,7 +215,7 @@ class Planner:
         return st.with_rows(rows)
 
     def _solve_rows(self, st: StageStructure, x0, name, parameters_of, tolerance: float = 1e-6,
-                    max_rounds: int = 6):
+                    max_rounds: int = 6, extra: dict | None = None):
         """Solve the stage keeping the collision rows near contact at x0; check every row at the
         solution, add the violated ones and solve again from x0, until none is violated. Returns
         (solution, built, p, rounds); the solution's ``meta`` holds the rows kept and the worst
@@ -224,7 +224,8 @@ class Planner:
         rounds, t, it = 0, 0.0, 0
         while True:
             p = parameters_of(built)
-            sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance, jit=self.options.jit)
+            sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance, jit=self.options.jit,
+                              extra=extra or None)
             rounds += 1
             t, it = t + sol.time_s, it + sol.iterations
             if built.structure.rows is None:
@@ -271,7 +272,7 @@ class Planner:
         ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), hint, name, parameters_of)
         attempts: list[Attempt] = []
         best: StageSolution | None = None
-        best_x0, best_i, best_built, best_p = None, -1, built, p
+        best_x0, best_i, best_built, best_p, best_extra = None, -1, built, p, {}
         total_t, total_it = 0.0, 0
         for strategy in self.options.attempts:
             if best is not None and best.success:
@@ -283,7 +284,7 @@ class Planner:
                 total_t += start.time_s
                 total_it += start.iterations
                 continue
-            sol, used, p_used, rounds = self._solve_rows(base, start.x0, name, parameters_of)
+            sol, used, p_used, rounds = self._solve_rows(base, start.x0, name, parameters_of, extra=start.solver_options)
             note = start.note
             if rounds > 1:
                 note = (note + "; " if note else "") + f"{rounds} collision-row rounds"
@@ -293,13 +294,14 @@ class Planner:
             total_it += sol.iterations + start.iterations
             if best is None or sol.success or sol.max_violation < best.max_violation:
                 best, best_x0, best_i, best_built, best_p = sol, start.x0, len(attempts) - 1, used, p_used
+                best_extra = dict(start.solver_options or {})
         if best is None:
             raise ToolboxError(f"{kind} '{name}': no initialisation strategy applies "
                                f"({'; '.join(f'{a.strategy}: {a.note}' for a in attempts)})")
         attempts[best_i].used = True
         best.time_s, best.iterations = total_t, total_it
         post = Posture(name, kind, stage_index, tuple(contacts), best, attempts=attempts,
-                       problem=self.record(best_built, best_p, best_x0, self.options.solver))
+                       problem=self.record(best_built, best_p, best_x0, self.options.solver, best_extra))
         return post
 
     def forces_for(self, post: Posture, held_state) -> StageSolution:

@@ -8,6 +8,8 @@
 | ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
 | ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
 | ``margin_free`` | the same stage solved without the stability-margin terms first, then with them from there; skipped when the margin is off |
+| ``adaptive_mu`` | the current start point (after ``demonstrator_base``: the demonstrator's base) solved with Ipopt's adaptive barrier update instead of the monotone one (recorded in the posture's ``problem.solver_options``); skipped for other solvers |
+| ``lookahead_free`` | the stance solved without its look-ahead knot first, then with it (both knots starting from that solution); skipped for a stance without one |
 
 A strategy may move the configuration later strategies start from (``AttemptContext.q``): after
 ``demonstrator_base`` ran and failed, ``collision_free`` starts from the demonstrator's base.
@@ -20,7 +22,8 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "demonstrator_base",
-           "collision_free", "margin_free"]
+           "collision_free", "margin_free", "lookahead_free",
+           "adaptive_mu"]
 
 
 @dataclass
@@ -45,6 +48,7 @@ class Start:
     time_s: float = 0.0
     iterations: int = 0
     note: str = ""
+    solver_options: dict | None = None  # extra options of the solve from x0 (recorded for the rebuild)
 
 
 @dataclass
@@ -114,7 +118,34 @@ def margin_free(ctx: AttemptContext):
                  f"pre-solve without the stability margin: {pre.iterations} it")
 
 
+def adaptive_mu(ctx: AttemptContext):
+    if not ctx.planner.options.solver.startswith("ipopt"):
+        return Skip("the solver is not Ipopt")
+    return Start(ctx.planner.initial_guess(ctx.built, ctx.q), note="Ipopt with mu_strategy adaptive",
+                 solver_options={"ipopt.mu_strategy": "adaptive"})
+
+
+def lookahead_free(ctx: AttemptContext):
+    st = ctx.built.structure
+    if not st.unload:
+        return Skip("the stance has no look-ahead knot")
+    from dataclasses import replace
+
+    from ..solvers import solve_stage
+
+    alone = ctx.planner.builder.get(replace(st, unload=()))
+    pre = solve_stage(alone, ctx.inputs_for(alone), ctx.planner.initial_guess(alone, ctx.q),
+                      ctx.planner.options.solver, name=ctx.name, jit=ctx.planner.options.jit)
+    if not pre.success:
+        return Skip(f"the pre-solve without the look-ahead knot failed ({pre.status}, {pre.iterations} it)",
+                    pre.time_s, pre.iterations)
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
+                 f"pre-solve without the look-ahead knot: {pre.iterations} it")
+
+
 register_strategy("warm", warm)
 register_strategy("demonstrator_base", demonstrator_base)
 register_strategy("collision_free", collision_free)
 register_strategy("margin_free", margin_free)
+register_strategy("lookahead_free", lookahead_free)
+register_strategy("adaptive_mu", adaptive_mu)
