@@ -13,9 +13,10 @@ environment:
 planner:
   solver: ipopt
   transitions: true
-# The motion between the stances is off here: planned, it stops at stage2->stage3/swing:l_knee (the
-# left knee cannot come up past the table edge with the right elbow kept on the table; docs/motion.md).
-# climb run shift_weight and climb run hands_on_table plan and execute theirs.
+# The motion between the stances is planned in full (18 segments) but off here: executed in PyBullet
+# it stays within 5 mm of the plan up to stage 3 and falls in stage3->stage4, when the left knee on
+# the table edge slides off it (docs/motion.md). climb run shift_weight and climb run hands_on_table
+# plan and execute theirs.
 motion:
   enabled: false
 outputs:

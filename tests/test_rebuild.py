@@ -34,7 +34,8 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 def test_attempts_and_start_points_are_recorded(default_plan):
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    assert data["planner"]["attempts"] == ["warm", "demonstrator_base", "margin_free", "collision_free"]
+    assert data["planner"]["attempts"] == ["warm", "demonstrator_base", "adaptive_mu", "lookahead_free", "margin_free",
+                                          "collision_free"]
     for post, live in zip(data["postures"], plan.postures):
         att = post["attempts"]
         assert att and sum(a["used"] for a in att) == 1, post["name"]
@@ -45,8 +46,9 @@ def test_attempts_and_start_points_are_recorded(default_plan):
             assert (a["ran"] and not a["success"]) or (not a["ran"] and a["note"]), (post["name"], a)
         assert len(post["problem"]["x0"]) == len(live.problem.x0)
         assert np.allclose(post["problem"]["x0"], live.problem.x0)
-    # at least one posture of the default climb needs a fallback (transition 3 -> 4)
-    assert any(not post["attempts"][0]["used"] for post in data["postures"])
+    # the transitions after the stances that break contacts are their look-ahead knots
+    assert [p["name"] for p in data["postures"] if p["attempts"][0]["strategy"] == "lookahead"] == [
+        "transition2_3", "transition3_4", "transition4_5", "transition5_6"]
 
 
 def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
@@ -83,6 +85,8 @@ def test_default_plan_matches_the_reference(tmp_path):
         warnings.simplefilter("ignore")
         scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path, overrides={
             "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.lookahead": False,
+            "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003,
+            "planner.attempts": ["warm", "demonstrator_base", "margin_free", "collision_free"],
             "motion.enabled": False})
     ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]
     data = read_plan_json(paths["plan.json"])["postures"]

@@ -147,12 +147,39 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
                 targets[s] = state_b[s]
         q_b = _align(posture_q(robot.model, b), q_prev)
         t_k = transitions.get(a["stage"])
-        for spec in pair_segments(robot, a["name"], A, b["name"], B):
+        specs = pair_segments(robot, a["name"], A, b["name"], B)
+        solved_ahead: dict = {}  # index -> (result, dt) of a place segment solved before its swing
+        for i, spec in enumerate(specs):
             q_end = q_b if spec.end is not None else None
+            f_end = None
+            if i in solved_ahead:
+                result, dt = solved_ahead.pop(i)
+                if progress:
+                    progress(result)
+                motion.segments.append(result)
+                motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
+                t_now = float(motion.times[-1][-1])
+                q_prev = result.q[-1].copy()
+                f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
+                continue
+            nxt = specs[i + 1] if i + 1 < len(specs) else None
+            if spec.kind == "swing" and nxt is not None and nxt.kind == "place":
+                # the place first, from a free first knot (the new contact touching, unloaded) to
+                # stance b; the swing then ends in that knot
+                place, pdt = _place_first(builder, env, nxt, b, q_b, _limb_from(robot, q_prev, q_b, spec.moving),
+                                          options, settings, limits, targets, rows_fn)
+                if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
+                    solved_ahead[i + 1] = (place, pdt)
+                    q_end = place.q[0].copy()
+                    f_end = {pt: v[0].copy() for pt, v in place.forces.items() if pt[0] in spec.sites}
             ahead = a.get("unload") if spec.kind == "shift" else None  # the stance's look-ahead knot
             guess_end = q_b if (spec.kind != "shift" or t_k is None) else _align(posture_q(robot.model, t_k), q_prev)
             if spec.end is None and spec.kind == "shift" and t_k is None:
                 guess_end = q_prev
+            if spec.kind == "swing" and spec.end is None and spec.moving is not None:
+                # a swing before a place: the body stays where the shift left it (the weight moves in
+                # the place segment, once the new contact can take it); the moving limb as in stance b
+                guess_end = _limb_from(robot, q_prev, q_b, spec.moving)
             if ahead is not None and set(ahead["sites"]) == set(spec.unload):
                 guess_end = _align(posture_q(robot.model, ahead), q_prev)
             else:
@@ -165,8 +192,10 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
                 lift_point = targets[spec.lift[0]][0]
             qs = _line(q_prev, guess_end, n)
             fs = _force_guess(f_prev, spec, b, n, ahead)
+            if q_end is not None and spec.end is None:  # ends in the place solved first
+                qs = _line(q_prev, q_end, n)
             result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
-                                        qs, fs, q_prev, f_prev, q_end, lift_point)
+                                        qs, fs, q_prev, f_prev, q_end, lift_point, f_end)
             motion.segments.append(result)
             if progress:
                 progress(result)
@@ -188,8 +217,31 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     return motion
 
 
+def _limb_from(robot, q_body: np.ndarray, q_limb: np.ndarray, site: str) -> np.ndarray:
+    """``q_body`` with the joints of ``site``'s chain taken from ``q_limb``."""
+    q = np.array(q_body, float)
+    for j in robot.chains[robot.contact_site(site).chain].joints:
+        i = robot.joint_index_q(j)
+        q[i] = q_limb[i]
+    return q
+
+
+def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, limits, targets, rows_fn):
+    """A place segment solved before the swing that leads into it: its first knot free (the new
+    contact touching with no load), its last stance b's posture; the guess goes from ``q_start``
+    (the body where the swing starts, the moving limb as in stance b) to stance b, the new
+    contact's load rising from zero."""
+    f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]
+           if c["site"] not in spec.load}
+    load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
+    q_start = _align(q_start, q_b)
+    n = _knots_for(q_start, q_b, load_b, spec.kind, settings)
+    return _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, _line(q_start, q_b, n),
+                          _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None)
+
+
 def _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                   lift_point):
+                   lift_point, f_end=None):
     """Solve a segment with the collision rows near contact along the guess; add every row found
     violated at the solution and solve again; re-solve with more knots while the time scaling
     needs a spacing above max_knot_dt. A swing of more than ``settings.coarse_knots`` knots is
@@ -205,14 +257,14 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
         qc, fc = _resample(qs, fs, settings.coarse_knots)
         coarse = _solve_with_rows(builder, env, spec, settings.coarse_knots, options, free, limits, targets, rows_fn,
-                                  qc, fc, q0, f0, q_end, lift_point)
+                                  qc, fc, q0, f0, q_end, lift_point, f_end)
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
         if coarse.success:
             qs, fs = _resample(coarse.q, coarse.forces, n)
     for rnd in range(settings.max_rounds):
         result = _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0,
-                                  q_end, lift_point)
+                                  q_end, lift_point, f_end)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
@@ -235,7 +287,7 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
 
 
 def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                     lift_point):
+                     lift_point, f_end=None):
     """One segment with ``n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves). Iterations and times are summed over the solves."""
@@ -248,10 +300,18 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     structure_links = links_per_knot(builder.robot, st, spec, n)
     rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
     it, t, build = 0, 0.0, 0.0
+    adaptive = False
     for check in range(settings.max_row_rounds):
         problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
-        result = problem.solve(qs, fs, q0, f0, q_end, lift_point)
+        problem.adaptive_mu = adaptive
+        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
         it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
+        if not result.success and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
+            adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
+            problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
+            problem.adaptive_mu = True
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
+            it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break
         bad = rows_fn.violated(result.q, env, structure_links)
@@ -262,7 +322,7 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
         result.success = False
         result.status = f"collision rows violated after {check + 1} round(s)"
     result.iterations, result.time_s, result.build_s = it, t, build
-    result.meta = {"collision_rows": CollisionRows.count(rows)}
+    result.meta = {"collision_rows": CollisionRows.count(rows), "adaptive_mu": adaptive}
     return result
 
 

@@ -230,6 +230,7 @@ class SegmentProblem(_Segment):
     ``settings.solver`` picks Ipopt or fatrop."""
 
     drop_fixed_first = False  # True: leave out knot 0's rows when it is fixed (constants; another Ipopt path)
+    adaptive_mu = False  # True: Ipopt's adaptive barrier update (the planner's retry after a failed solve)
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
                  torque_limits: dict, targets: dict, rows: dict | None = None):
@@ -258,26 +259,28 @@ class SegmentProblem(_Segment):
         return knot_p, clear_p, np.array([st.w_velocity, st.w_acceleration, st.w_force_rate, cv["step_joint"],
                                           cv["step_base"], cv["step_force"]])
 
-    def bounds(self, q0, f0: dict | None, q_end) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, q0, f0: dict | None, q_end, f_end: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of the knot matrix Z (nq + 3 n_points, n): joint limits; the first knot's
-        q and forces, the last knot's q (if the segment ends in a stance), zero forces of the
-        loaded / unloaded sites."""
+        q and forces (if given: None leaves the first knot free), the last knot's q (if the segment
+        ends in a stance or in the next segment's first knot) and forces (``f_end``), zero forces
+        of the loaded / unloaded sites."""
         m, spec, n = self.mapped, self.spec, self.n
         P = m.types[0].problem
         lo = np.repeat(P.lbx[:, None], n, axis=1)
         up = np.repeat(P.ubx[:, None], n, axis=1)
         nq, w = m.nq, self.builder.weight
-        lo[:nq, 0] = up[:nq, 0] = q0
+        if q0 is not None:
+            lo[:nq, 0] = up[:nq, 0] = q0
         if q_end is not None:
             lo[:nq, n - 1] = up[:nq, n - 1] = q_end
         for k, zero in ((0, spec.load), (n - 1, spec.unload)):
             for i, (site, _) in enumerate(self.points):
                 if site in zero:
                     lo[nq + 3 * i:nq + 3 * i + 3, k] = up[nq + 3 * i:nq + 3 * i + 3, k] = 0.0
-        if f0 is not None:
+        for k, given in ((0, f0), (n - 1, f_end)):
             for i, pt in enumerate(self.points):
-                if pt in f0:
-                    lo[nq + 3 * i:nq + 3 * i + 3, 0] = up[nq + 3 * i:nq + 3 * i + 3, 0] = f0[pt] / w
+                if given is not None and pt in given:
+                    lo[nq + 3 * i:nq + 3 * i + 3, k] = up[nq + 3 * i:nq + 3 * i + 3, k] = given[pt] / w
         return lo, up
 
     def guess(self, qs: np.ndarray, fs: dict | None) -> np.ndarray:
@@ -297,12 +300,14 @@ class SegmentProblem(_Segment):
     def _solver(self, include_first: bool):
         from ..solvers import solver_options
 
-        key = (self.solver_name, include_first)
+        key = (self.solver_name, include_first, self.adaptive_mu)
         if key not in self._solvers:
             nlp = self.mapped.nlp(self.solver_name, include_first)
             if self.solver_name == "ipopt":
                 plugin, opts = solver_options("ipopt")
                 opts = {**opts, "ipopt.max_iter": 1500, "ipopt.tol": 1e-6}
+                if self.adaptive_mu:
+                    opts["ipopt.mu_strategy"] = "adaptive"
             else:
                 nx, nu, ng = nlp.stages
                 plugin, opts = "fatrop", {"structure_detection": "manual", "N": self.n - 1, "nx": nx, "nu": nu,
@@ -314,9 +319,9 @@ class SegmentProblem(_Segment):
             self._solvers[key] = (S, nlp)
         return self._solvers[key]
 
-    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
+    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point, f_end: dict | None = None) -> SegmentResult:
         m, n = self.mapped, self.n
-        lo, up = self.bounds(q0, f0, q_end)
+        lo, up = self.bounds(q0, f0, q_end, f_end)
         # knot 0 fixed by bounds: its rows and costs are constants and may be left out (evaluated after
         # the solve); fatrop keeps fixed variables as equality rows, so constant rows there are
         # linearly dependent ones: always left out

@@ -21,7 +21,8 @@ Constraints (names as reported after a solve):
 - ``collision.<box>`` / ``collision.floor``: every collision sphere outside every box (a smoothed
   box distance >= radius) and above the floor; box corners of links not in contact with that
   surface outside it by ``clearance`` (5 mm); spheres of a link in contact with a surface may
-  come ``contact_slack`` (3 mm) closer to it, so they do not duplicate the contact constraints.
+  come ``contact_slack`` (``planner.contact_slack``, 5 mm) closer to it, so they do not duplicate the
+  contact constraints.
 - ``self_collision``: spheres of different limbs (legs vs legs, arms vs arms, arms vs legs) apart.
 
 Costs (weights are parameters):

@@ -95,6 +95,12 @@ class PlannerOptions:
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "
                           "limb lifts); false plans the stance alone", (bool,))
+    contact_slack: float = opt(0.005, "contact_slack",
+                               "collision spheres of a link in contact with a surface may come this much closer to "
+                               "it than their radius [m] (the contact constraints hold that link; the spheres are a "
+                               "crude cover of its shape). At 0.003 the default climb's stage 3 (left knee on the "
+                               "table edge) needs 1900 iterations and its motion's knee arrival is infeasible by "
+                               "0.1 mm", _NUM, minimum=0.0)
     lift_clearance: float = opt(0.03, "lift_clearance",
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
                                 "far above its old surface, every force point [m]; 0 turns the term off", _NUM,

@@ -85,7 +85,7 @@ class Planner:
         self.robot, self.kin, self.env = robot, kin, environment
         self.options = options or PlannerOptions()
         self.torque_limits = effective_torque_limits(robot, self.options)
-        self.builder = StageBuilder(robot, kin)
+        self.builder = StageBuilder(robot, kin, contact_slack=self.options.contact_slack)
         self.surfaces = environment.surfaces()
         self._frame_fn = {}
 

@@ -47,9 +47,16 @@ class ExecuteSettings:
     final_window_s: float = 0.1          # the last contacts must touch in >= half of this window
     lost_fraction: float = 0.9           # reported: a planned contact touching in fewer of its steps is "lost"
     unplanned_min_s: float = 0.02        # reported: unplanned touching shorter than this is ignored
-    fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or upside down
+    fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or its z-axis
+                                         # more than 90 degrees from the planned one
     trace_rate_hz: float = 50.0          # rate of the executed trace in the result (for plots)
 
+
+
+def _z_axis(quat) -> np.ndarray:
+    """The z-axis of the rotation of a quaternion (x, y, z, w), normalised."""
+    x, y, z, w = np.asarray(quat, float) / np.linalg.norm(quat)
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
 
 def _site_links(robot) -> dict[str, str]:
     return {name: collision_link(robot, site.frame) for name, site in robot.contact_sites.items()}
@@ -209,8 +216,9 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 acc[:] = 0.0
                 touch_acc[:] = 0.0
                 acc_n = 0
-            up_z = 1 - 2 * (quat[0] ** 2 + quat[1] ** 2)
-            if base[2] < settings.fallen_height_ratio * q_ref[2] or up_z < 0.0:
+            # tilted more than 90 degrees away from the plan (the base itself may pitch past the
+            # horizontal on purpose: the waist bent over the table)
+            if base[2] < settings.fallen_height_ratio * q_ref[2] or _z_axis(quat) @ _z_axis(q_ref[3:7]) < 0.0:
                 fallen, fell_at = True, s
                 break
             world.apply_torques(np.clip(tau, -limits, limits))
