@@ -13,10 +13,11 @@ environment:
 planner:
   solver: ipopt
   transitions: true
-# The motion between the stances is planned in full (18 segments) but off here: executed in PyBullet
-# it stays within 5 mm of the plan up to stage 3 and falls in stage3->stage4, when the left knee on
-# the table edge slides off it (docs/motion.md). climb run shift_weight and climb run hands_on_table
-# plan and execute theirs.
+# The motion between the stances is off here: planned, it stops at stage2->stage3/swing:l_knee (the
+# right elbow would have to leave the table while the left knee comes up onto the table edge). With
+# planner.contact_slack: 0.005 all 18 segments plan, but then the knees sink into the table edge, four
+# postures slip in the PyBullet hold and the executed motion falls in stage3->stage4 (docs/motion.md).
+# climb run shift_weight and climb run hands_on_table plan and execute theirs.
 motion:
   enabled: false
 outputs:

@@ -298,3 +298,23 @@ def test_check_plan_executes_a_motion_block(stance, robot):
     assert result["execution"]["executed"] is True and "replay" not in result
     assert result["settings"]["controller"] == "motion.controller"  # the hold uses the motion's gains
     assert "execution" not in check_plan({**one, "motion": None}, robot, CheckSettings(duration_s=0.2, replay=False))
+
+
+def test_fall_test_is_relative_to_the_planned_tilt(rng):
+    """The execution's fall test compares the base's z-axis with the planned one: a base pitched
+    past the horizontal as planned (the waist bent over the table) has not fallen; the same tilt
+    against an upright plan has. The z-axis against Pinocchio's rotation matrix."""
+    import pinocchio as pin
+
+    from toolbox.sim.execute import _z_axis
+
+    for _ in range(5):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        R = pin.Quaternion(q[3], q[0], q[1], q[2]).toRotationMatrix()
+        np.testing.assert_allclose(_z_axis(q), R[:, 2], atol=1e-12)
+    pitch = np.deg2rad(100.0)
+    bent = np.array([0.0, np.sin(pitch / 2), 0.0, np.cos(pitch / 2)])
+    upright = np.array([0.0, 0.0, 0.0, 1.0])
+    assert _z_axis(bent)[2] < 0  # the old rule (z-axis pointing down) called this a fall
+    assert _z_axis(bent) @ _z_axis(bent) > 0 and _z_axis(bent) @ _z_axis(upright) < 0

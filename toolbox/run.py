@@ -49,15 +49,15 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
 def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
     """The motion between the stances of DIR/plan.json: {"motion": block (absent if a segment
     failed), "motion_plan": per-segment solve records, failure, planning time}."""
-    from .motion.planner import plan_motion
+    from .motion.planner import motion_builder, plan_motion
     from .motion.sampling import sample_motion
     from .motion_io import motion_block
     from .plan_io import read_plan_json
 
     data = read_plan_json(plan_json)
     settings = scenario.motion
-    motion = plan_motion(data, scenario.robot, planner.builder, scenario.environment, scenario.options, settings,
-                         progress)
+    motion = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
+                         scenario.options, settings, progress)
     record = {**motion.record(), "settings": options_to_dict(settings)}
     out = {"motion_plan": record}
     if motion.success:

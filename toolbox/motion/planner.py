@@ -19,7 +19,18 @@ from .problem import SegmentProblem, SegmentResult, _line
 from .settings import MotionSettings
 from .segments import pair_segments
 
-__all__ = ["Motion", "plan_motion", "knot_times", "stance_states"]
+__all__ = ["Motion", "plan_motion", "knot_times", "stance_states", "motion_builder"]
+
+
+def motion_builder(planner, settings: MotionSettings):
+    """The StageBuilder of the segment NLPs: the planner's, or one with ``settings.contact_slack``
+    when that differs from the planner's (the same robot, kinematics and other constants)."""
+    b = planner.builder
+    if abs(b.geometry.contact_slack - settings.contact_slack) < 1e-12:
+        return b
+    from ..nlp.stage import StageBuilder
+
+    return StageBuilder(b.robot, b.kin, b.geometry.beta, b.geometry.clearance, settings.contact_slack)
 
 
 @dataclass

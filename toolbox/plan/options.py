@@ -95,12 +95,13 @@ class PlannerOptions:
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "
                           "limb lifts); false plans the stance alone", (bool,))
-    contact_slack: float = opt(0.005, "contact_slack",
+    contact_slack: float = opt(0.003, "contact_slack",
                                "collision spheres of a link in contact with a surface may come this much closer to "
-                               "it than their radius [m] (the contact constraints hold that link; the spheres are a "
-                               "crude cover of its shape). At 0.003 the default climb's stage 3 (left knee on the "
-                               "table edge) needs 1900 iterations and its motion's knee arrival is infeasible by "
-                               "0.1 mm", _NUM, minimum=0.0)
+                               "it than their radius in a posture's NLP [m] (the contact constraints hold that link; "
+                               "the spheres are a crude cover of its shape). Larger values let the knee sink into the "
+                               "table edge: at 0.004 the default climb's stage4 slips 10.9 mm in the PyBullet hold, "
+                               "at 0.005 four postures slip 13-26 mm; motion.contact_slack is the segments' own", _NUM,
+                               minimum=0.0)
     lift_clearance: float = opt(0.03, "lift_clearance",
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
                                 "far above its old surface, every force point [m]; 0 turns the term off", _NUM,
