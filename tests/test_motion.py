@@ -134,3 +134,20 @@ def test_lookahead_transition_unloads_the_right_foot_in_place(shifted):
     moved = json.loads(json.dumps(data))
     moved["postures"][1]["base"]["position"][0] += 0.01
     assert not {r["name"]: r for r in check_plan_statics(moved, robot)}[tr["name"]]["passed"]
+
+
+def test_the_motion_ends_in_the_last_stance_with_its_forces(shifted):
+    """The last knot of the last segment is the last stance: its q and its planned forces (the
+    hold after the motion is the posture the honest PyBullet hold checks)."""
+    scenario, data = shifted[0], shifted[2]
+    last = data["postures"][-1]
+    seg = data["motion_plan"]["segments"][-1]
+    planned = {(c["site"], p["frame"]): p["force"] for c in last["contacts"] for p in c["points"]}
+    got = {(f["site"], f["frame"]): f["force"][-1] for f in seg["knots"]["forces"]}
+    assert set(got) == set(planned)
+    for pt, f in planned.items():
+        np.testing.assert_allclose(got[pt], f, atol=1e-6, err_msg=str(pt))
+    from toolbox.plan_io import posture_q
+
+    np.testing.assert_allclose(np.asarray(seg["knots"]["q"][-1])[7:], posture_q(scenario.robot.model, last)[7:],
+                               atol=1e-9)

@@ -157,12 +157,13 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
             if not any(c.site == s for c in A):
                 targets[s] = state_b[s]
         q_b = _align(posture_q(robot.model, b), q_prev)
+        f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
         t_k = transitions.get(a["stage"])
         specs = pair_segments(robot, a["name"], A, b["name"], B)
         solved_ahead: dict = {}  # index -> (result, dt) of a place segment solved before its swing
         for i, spec in enumerate(specs):
             q_end = q_b if spec.end is not None else None
-            f_end = None
+            f_end = f_b if spec.end is not None else None  # a segment ending in stance b: its q and forces
             if i in solved_ahead:
                 result, dt = solved_ahead.pop(i)
                 if progress:
@@ -247,8 +248,12 @@ def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, l
     load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
     q_start = _align(q_start, q_b)
     n = _knots_for(q_start, q_b, load_b, spec.kind, settings)
+    f_end = None
+    if spec.end is not None:  # ends in stance b: its posture and its forces
+        f_end = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
     return _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, _line(q_start, q_b, n),
-                          _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None)
+                          _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None,
+                          f_end)
 
 
 def _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
