@@ -34,7 +34,7 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 def test_attempts_and_start_points_are_recorded(default_plan):
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    assert data["planner"]["attempts"] == ["warm", "demonstrator_base", "adaptive_mu", "lookahead_free", "margin_free",
+    assert data["planner"]["attempts"] == ["warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free",
                                           "collision_free"]
     for post, live in zip(data["postures"], plan.postures):
         att = post["attempts"]

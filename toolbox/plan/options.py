@@ -76,11 +76,11 @@ class PlannerOptions:
     collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
     self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
     phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
-    attempts: list = opt(["warm", "demonstrator_base", "adaptive_mu", "lookahead_free", "margin_free", "collision_free"],
+    attempts: list = opt(["warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free", "collision_free"],
                          "attempts",
                          "initialisation strategies tried in order until a solve succeeds: warm (from the posture "
-                         "before), demonstrator_base (base placed as the demonstrator's; later strategies start "
-                         "from there), adaptive_mu (the same start with Ipopt's adaptive barrier strategy), lookahead_free (the stance without its look-ahead knot first), margin_free (a solve without the stability margin first), collision_free (a "
+                         "before), adaptive_mu (the same start with Ipopt's adaptive barrier strategy), demonstrator_base "
+                         "(base placed as the demonstrator's; later strategies start from there), lookahead_free (the stance without its look-ahead knot first), margin_free (a solve without the stability margin first), collision_free (a "
                          "solve without collision terms first)",
                          (list,), each=_strategies)
     stability_margin: float = opt(0.01, "stability_margin",

@@ -8,7 +8,7 @@
 | ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
 | ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
 | ``margin_free`` | the same stage solved without the stability-margin terms first, then with them from there; skipped when the margin is off |
-| ``adaptive_mu`` | the current start point (after ``demonstrator_base``: the demonstrator's base) solved with Ipopt's adaptive barrier update instead of the monotone one (recorded in the posture's ``problem.solver_options``); skipped for other solvers |
+| ``adaptive_mu`` | the current start point (the chain's warm start, or after ``demonstrator_base`` the demonstrator's base) solved with Ipopt's adaptive barrier update instead of the monotone one (recorded in the posture's ``problem.solver_options``); skipped for other solvers |
 | ``lookahead_free`` | the stance solved without its look-ahead knot first, then with it (both knots starting from that solution); skipped for a stance without one |
 
 A strategy may move the configuration later strategies start from (``AttemptContext.q``): after
