@@ -151,3 +151,28 @@ def test_the_motion_ends_in_the_last_stance_with_its_forces(shifted):
 
     np.testing.assert_allclose(np.asarray(seg["knots"]["q"][-1])[7:], posture_q(scenario.robot.model, last)[7:],
                                atol=1e-9)
+
+
+def test_default_climb_first_pair_statics_at_every_knot(default_plan):
+    """The default climb's first stance pair (standing -> both hands on the table: 4 segments)
+    planned from its plan.json: every knot passes the independent Pinocchio statics check with its
+    planned forces (contacts on their surfaces, force and moment balance, friction, torque limits)."""
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.plan import Planner
+    from toolbox.statics import check_motion_statics
+
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    sub = {**data, "postures": [p for p in data["postures"] if p["name"] in ("stage0", "transition0_1", "stage1")]}
+    assert len(sub["postures"]) == 3
+    planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
+    motion = plan_motion(sub, scenario.robot, motion_builder(planner, scenario.motion), scenario.environment,
+                         scenario.options, scenario.motion)
+    assert motion.success, motion.failure
+    assert [s.spec.name.split("/")[1] for s in motion.segments] == ["swing:l_hand", "place:l_hand", "swing:r_hand",
+                                                                  "place:r_hand"]
+    checks = check_motion_statics({**data, "motion_plan": motion.record()}, scenario.robot)
+    assert len(checks) == sum(s.knots for s in motion.segments) > 20
+    bad = [(c["name"], c["failures"]) for c in checks if not c["passed"]]
+    assert not bad, bad[:3]
