@@ -28,6 +28,7 @@ class RebuiltStage:
     extra: dict
     posture: dict
     knot: str = ""
+    robot: object = None  # the Robot (a look-ahead transition's forces are laid out by its contact sites)
 
     def solve(self, solver: str | None = None):
         """Solve from the stored start (``solver`` overrides the stored backend). For a transition
@@ -39,7 +40,7 @@ class RebuiltStage:
         if self.knot == "unload":
             from .chain import lookahead_solution
 
-            sol = lookahead_solution(self.built.problem_robot, sol, self.posture["name"],
+            sol = lookahead_solution(self.robot, sol, self.posture["name"],
                                      [c["site"] for c in self.posture["contacts"]])
         return sol
 
@@ -93,5 +94,5 @@ def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
     knot = rec.get("knot", "")
     if knot not in ("", "unload"):
         raise ToolboxError(f"{where}: posture '{posture}': problem.knot: expected 'unload' or absent, got {knot!r}")
-    built.problem_robot = builder.robot
-    return RebuiltStage(built, p, x0, rec["solver"], dict(rec.get("solver_options") or {}), post, knot)
+    return RebuiltStage(built, p, x0, rec["solver"], dict(rec.get("solver_options") or {}), post, knot,
+                        builder.robot)
