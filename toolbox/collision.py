@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CollisionSphere", "CollisionBox", "collision_model"]
+__all__ = ["CollisionSphere", "CollisionBox", "collision_model", "pad_sphere"]
 
 
 @dataclass(frozen=True)
@@ -38,3 +38,28 @@ def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
                 signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
                 boxes.append(CollisionBox(link.name, (T[:3, :3] @ (signs * h).T).T + T[:3, 3], limb))
     return spheres, boxes
+
+
+def pad_sphere(robot, spheres: list[CollisionSphere], site, tol: float = 1e-3) -> CollisionSphere | None:
+    """The collision sphere a point contact site sits on (its "pad"): a sphere of the site frame's
+    link, or of a link it is fixed to, whose surface passes through the frame's origin (within
+    ``tol`` [m]) with the centre along the frame's z-axis (the site's inward normal). In simulation
+    the limb touches a surface with that sphere. None if the site has no such sphere."""
+    import pinocchio as pin
+
+    if site.kind != "point":
+        return None
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    frame = data.oMf[robot.frame_id(site.frame)]
+    links = robot.fixed_ancestors(robot.link_of_frame(site.frame))
+    for s in spheres:
+        if s.link not in links:
+            continue
+        link = data.oMf[robot.frame_id(s.link)]
+        centre = link.translation + link.rotation @ s.center
+        expected = frame.translation + s.radius * frame.rotation[:, 2]
+        if np.linalg.norm(centre - expected) <= tol:
+            return s
+    return None

@@ -43,11 +43,11 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             pts = []
             for frame in site.force_frames:
                 force = sol.forces[k] if k < len(sol.forces) else np.zeros(3)  # no forces for a failed baseline
-                pts.append({"frame": frame, "position": _f(data.oMf[robot.frame_id(frame)].translation),
+                pts.append({"frame": frame, "position": _f(robot.contact_position(data, frame)),
                             "force": _f(force)})
                 k += 1
             entry = {"frame": site.frame, "site": c.site, "surface": c.surface,
-                     "position": _f(data.oMf[robot.frame_id(site.frame)].translation),
+                     "position": _f(robot.contact_position(data, site.frame)),
                      "normal": _f(surfaces[c.surface].normal), "points": pts}
             if c.reference is not None:
                 entry["reference"] = _f(c.reference)
@@ -98,7 +98,7 @@ def _unload_dict(model, data, robot, unload: dict) -> dict:
     quat = q[3:7] / np.linalg.norm(q[3:7])
     return {"sites": list(unload["sites"]), "base": {"position": _f(q[:3]), "quaternion": _f(quat)},
             "joints": joint_dict(model, q),
-            "points": [{"site": site, "frame": frame, "position": _f(data.oMf[robot.frame_id(frame)].translation),
+            "points": [{"site": site, "frame": frame, "position": _f(robot.contact_position(data, frame)),
                         "force": _f(f)} for (site, frame), f in zip(unload["force_points"], unload["forces"])]}
 
 
@@ -233,7 +233,7 @@ def _write_motion(w, plan_dict: dict, robot, links, t0: float) -> None:
         pin.framesForwardKinematics(model, data, m.q[k])
         _write_tf(w, robot, data, links, t)
         if m.vectors is not None:
-            pf = [(data.oMf[robot.frame_id(frame)].translation, m.vectors[k, i])
+            pf = [(robot.contact_position(data, frame), m.vectors[k, i])
                   for i, (_, frame) in enumerate(m.points)]
             w.write("/motion/forces", "foxglove.SceneUpdate", t, {"deletions": [], "entities": [{
                 "timestamp": time_dict(t), "frame_id": "world", "id": "forces", "lifetime": {"sec": 0, "nsec": 0},

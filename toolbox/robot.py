@@ -91,6 +91,7 @@ class Robot:
         self._links = {link.name for link in self.urdf.robot.links}
         self.chains = {n: self._chain(n, c) for n, c in self._mapping(config, "chains").items()}
         self.contact_sites = {n: self._site(n, s) for n, s in self._mapping(config, "contact_sites").items()}
+        self._pads = None
         self.torque_limits = self._torque_limits(config.get("torque_limits") or {})
         self.q_home = self._home(config.get("home") or {})
         self.demonstration_markers = self._markers(config.get("demonstration_markers") or {})
@@ -147,6 +148,45 @@ class Robot:
         if not joints:
             raise ChainError(self.config_path, name, spec["root"], spec["tip"], "it has no movable joint")
         return Chain(name, spec["root"], spec["tip"], tuple(reversed(path)), tuple(reversed(joints)), str(spec["group"]))
+
+    # ---------------------------------------------------------------- contact points
+    @property
+    def pads(self) -> dict:
+        """Point contact frame -> the collision sphere it sits on (:func:`toolbox.collision.pad_sphere`):
+        such a site touches a surface with that sphere, at the sphere's lowest point (the knees)."""
+        if self._pads is None:
+            from .collision import collision_model, pad_sphere
+
+            spheres, _ = collision_model(self)
+            self._pads = {site.frame: pad for site in self.contact_sites.values()
+                          if (pad := pad_sphere(self, spheres, site)) is not None}
+        return self._pads
+
+    def contact_position(self, data, frame: str) -> np.ndarray:
+        """World position [m] of the point where a contact frame's force acts, from Pinocchio
+        ``data`` after ``framesForwardKinematics``: the frame itself, or for a frame on a pad
+        sphere that sphere's lowest point (centre - r z_world)."""
+        pad = self.pads.get(frame)
+        if pad is None:
+            return data.oMf[self.frame_id(frame)].translation.copy()
+        M = data.oMf[self.frame_id(pad.link)]
+        return M.translation + M.rotation @ pad.center - np.array([0.0, 0.0, pad.radius])
+
+    def contact_point(self, data, frame: str) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`contact_position` and the translational Jacobian (3 x nv, LOCAL_WORLD_ALIGNED) of
+        the body point there (``data`` after ``computeJointJacobians`` too): for a pad, the point of
+        the sphere's link now lowest."""
+        import pinocchio as pin
+
+        x = self.contact_position(data, frame)
+        pad = self.pads.get(frame)
+        fid = self.frame_id(frame if pad is None else pad.link)
+        J = pin.getFrameJacobian(self.model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        if pad is None:
+            return x, J[:3]
+        d = x - data.oMf[fid].translation
+        skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+        return x, J[:3] - skew @ J[3:]
 
     # ---------------------------------------------------------------- tree queries
     def parent(self, link: str) -> ParentJoint | None:

@@ -97,8 +97,8 @@ def contact_moved(robot, a: dict, b: dict) -> float:
     pin.framesForwardKinematics(model, db, posture_q(model, b))
     worst = 0.0
     for c in a["contacts"]:
-        fid = robot.frame_id(robot.contact_site(c["site"]).frame)
-        worst = max(worst, float(np.linalg.norm(da.oMf[fid].translation - db.oMf[fid].translation)))
+        frame = robot.contact_site(c["site"]).frame
+        worst = max(worst, float(np.linalg.norm(robot.contact_position(da, frame) - robot.contact_position(db, frame))))
     return worst
 
 
@@ -140,7 +140,8 @@ def cop_margins(robot, posture: dict, min_load: float = 0.01) -> dict[str, float
 def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
     """Generalised forces tau = g(q) - sum_i J_i(q)^T f_i [N m] (length nv, base rows first) with
     Pinocchio numerics: g from ``computeGeneralizedGravity``, J_i the translational frame Jacobian
-    (LOCAL_WORLD_ALIGNED) of point frame i, ``points`` an iterable of (frame name, world force [N]).
+    (LOCAL_WORLD_ALIGNED) of point frame i (of the body point at its pad sphere's lowest point for a
+    frame on a pad, :meth:`toolbox.robot.Robot.contact_point`), ``points`` an iterable of (frame name, world force [N]).
 
     The joint rows ``tau[6:]`` are the feed-forward torques that hold q with those contact forces;
     the base rows ``tau[:6]`` are the unbalanced base wrench (0 when the forces balance gravity)."""
@@ -152,7 +153,7 @@ def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
     pin.framesForwardKinematics(model, data, q)
     tau = pin.computeGeneralizedGravity(model, data, q).copy()
     for frame, force in points:
-        J = pin.getFrameJacobian(model, data, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3]
+        J = robot.contact_point(data, frame)[1]
         tau -= J.T @ np.asarray(force, float)
     return tau
 
@@ -190,8 +191,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     for c in posture["contacts"]:
         s = surfaces[c["surface"]]
         for p in c["points"]:
-            fid = robot.frame_id(p["frame"])
-            x = data.oMf[fid].translation
+            x, J = robot.contact_point(data, p["frame"])
             f = np.asarray(p["force"], float)
             u, v, h = s.local(x)
             on_surface = max(on_surface, abs(h))
@@ -202,7 +202,6 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
                 cone = max(cone, np.inf if fn <= 0 else ft / (s.friction * fn))
             force_sum += f
             moment += np.cross(x - com, f)
-            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
             tau -= J.T @ f
     limits = dict(robot.torque_limits)
     limits.update(torque_limits or {})  # the plan's effective limits (plan.json "torque_limits")

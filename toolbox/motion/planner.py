@@ -82,9 +82,10 @@ def stance_states(robot, env, posture: dict) -> dict:
     surfaces = env.surfaces()
     out = {}
     for c in posture["contacts"]:
-        M = data.oMf[robot.frame_id(robot.contact_site(c["site"]).frame)]
+        frame = robot.contact_site(c["site"]).frame
+        M = data.oMf[robot.frame_id(frame)]
         s = surfaces[c["surface"]]
-        out[c["site"]] = (M.translation.copy(), np.array([M.rotation[:, 0] @ s.t1, M.rotation[:, 0] @ s.t2]))
+        out[c["site"]] = (robot.contact_position(data, frame), np.array([M.rotation[:, 0] @ s.t1, M.rotation[:, 0] @ s.t2]))
     return out
 
 

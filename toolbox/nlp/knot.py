@@ -1,6 +1,7 @@
 """A knot: one configuration q and its contact forces inside a problem, with the kinematics the
 terms need evaluated once (frame positions and rotations, potential energy, the map from
-velocities to dq), and the joint torques tau = g(q) - sum_k J_k^T f_k built on first use.
+velocities to dq), and the joint torques tau = g(q) - sum_k J_k^T f_k built on first use. A contact
+frame that sits on a pad sphere (``pads``) is that sphere's lowest point.
 
 Names the terms add get the knot's ``suffix`` (``""`` for a stance, ``"@k3"`` for knot 3 of a
 segment); parameters are shared by every knot unless their spec says ``per_knot``.
@@ -22,7 +23,7 @@ class Knot:
     ``points`` [(site, frame)] in the order of the force variables."""
 
     def __init__(self, problem: StageProblem, builder, q: ca.SX, f: ca.SX, points: list[tuple[str, str]],
-                 frames: list[str], suffix: str = ""):
+                 frames: list[str], suffix: str = "", pads: dict | None = None):
         self.problem, self.builder, self.q, self.f, self.points = problem, builder, q, f, list(points)
         self.suffix = suffix
         self.robot, self.kin = builder.robot, builder.kin
@@ -35,6 +36,13 @@ class Knot:
         self.U = res[-2]
         self.Q = ca.reshape(res[-1], nq, nv)
         self._cache: dict = {}
+        # a contact frame on a pad sphere (a knee) is its sphere's lowest point: where it touches a
+        # horizontal surface whatever the limb's tilt (Robot.contact_point is the same in numpy)
+        self.pads = {fr: pad for fr, pad in (pads or {}).items() if fr in self._pos and pad.link in self._pos}
+        self._pad_centre = {}
+        for fr, pad in self.pads.items():
+            self._pad_centre[fr] = self._pos[pad.link] + self._rot[pad.link] @ ca.DM(pad.center)
+            self._pos[fr] = self._pad_centre[fr] - ca.DM([0.0, 0.0, pad.radius])
 
     # ---------------------------------------------------------------- kinematics
     def position(self, frame: str) -> ca.SX:
@@ -59,10 +67,24 @@ class Knot:
         """Generalised forces g(q) - sum_k J_k^T f_k [N, N m] (nv), from the virtual work of gravity
         and the contact forces."""
         def make():
-            work = self.U
+            work, frozen = self.U, []
             for k, (_, frame) in enumerate(self.points):
-                work -= ca.dot(self.F[3 * k:3 * k + 3], self._pos[frame])
-            return (ca.jacobian(work, self.q) @ self.Q).T
+                F = self.F[3 * k:3 * k + 3]
+                pad = self.pads.get(frame)
+                if pad is None:
+                    work -= ca.dot(F, self._pos[frame])
+                    continue
+                # the force acts on the sphere's link at the point now lowest: its virtual work is
+                # that of the link point at R_bar^T (p - o) with R_bar frozen at the current R
+                R = self._rot[pad.link]
+                R_bar = ca.SX.sym(f"R_bar_{k}", 3, 3)
+                frozen.append((R_bar, R))
+                offset = ca.DM(pad.center) - R_bar.T @ ca.DM([0.0, 0.0, pad.radius])
+                work -= ca.dot(F, self._pos[pad.link] + R @ offset)
+            tau = (ca.jacobian(work, self.q) @ self.Q).T
+            for R_bar, R in frozen:
+                tau = ca.substitute(tau, ca.vec(R_bar), ca.vec(R))
+            return tau
         return self.cached("tau", make)
 
     def cached(self, key: str, make: Callable):

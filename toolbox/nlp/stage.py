@@ -113,6 +113,7 @@ class StageStructure:
     rows: RowsKey | None = None  # collision rows kept (None: all)
     unload: tuple[str, ...] = ()  # look-ahead: a second knot with these contacts unloaded in place
     lifted: tuple[tuple[str, str], ...] = ()  # (site, surface) broken since the stance before: kept clear
+    pads: bool = False  # a point contact on a collision sphere (a knee) touches with the sphere's lowest point
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -138,15 +139,15 @@ class StageStructure:
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
                        rows, tuple(str(u) for u in d.get("unload", ())),
-                       tuple((str(a), str(b)) for a, b in d.get("lifted", ())))
+                       tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
         return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin,
-                              unload=self.unload, lifted=self.lifted)
+                              unload=self.unload, lifted=self.lifted, pads=self.pads)
 
     def unloaded(self) -> "StageStructure":
         """The look-ahead knot's structure: the contacts that keep a load (none held to a
@@ -375,7 +376,8 @@ class StageBuilder:
         points = self.force_points(st)
         f = P.variable("f" + suffix, 3 * len(points))
         sites = [robot.contact_site(s) for s, _ in st.contacts] + [robot.contact_site(s) for s in extra_sites]
-        return Knot(P, self, q, f, points, stage_frames(robot, self.geometry, sites), suffix)
+        return Knot(P, self, q, f, points, stage_frames(robot, self.geometry, sites), suffix,
+                    robot.pads if st.pads else None)
 
     # ------------------------------------------------------------------
     def build(self, st: StageStructure) -> BuiltStage:

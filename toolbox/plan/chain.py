@@ -142,7 +142,7 @@ def lookahead_transition(planner: Planner, stance: Posture, name: str) -> Postur
     sol.iterations, sol.time_s = 0, 0.0
     robot = planner.robot
     off = sum((planner._frame(robot.contact_site(c.site).support_mass, sol.q)[0]
-               - planner._frame(robot.contact_site(c.site).frame, sol.q)[0])[:2] for c in stance.contacts)
+               - planner.contact_position(robot.contact_site(c.site).frame, sol.q))[:2] for c in stance.contacts)
     sol.term_costs = {"stability": float(off @ off)}
     attempt = Attempt("lookahead", True, sol.status, sol.success, 0, 0.0, sol.max_violation, True,
                       f"the look-ahead knot of {stance.name}, solved with it")

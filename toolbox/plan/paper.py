@@ -42,7 +42,7 @@ def paper_stance(planner: Planner, name, stage_index, contacts, held_state, q_st
     q1 = s1.q if s1.success else q_start
     s2 = run(planner.inputs(contacts, held_state, q1, tracking=False), q1, "ipopt-lbfgs", {"ipopt.max_iter": 300})
     q2 = s2.q if s2.max_violation <= 1e-6 else q1
-    optimised = tuple(ContactSpec(c.site, c.surface, planner._frame(planner.robot.contact_site(c.site).frame, q2)[0])
+    optimised = tuple(ContactSpec(c.site, c.surface, planner.contact_position(planner.robot.contact_site(c.site).frame, q2))
                       for c in contacts)
     s3 = run(planner.inputs(optimised, held_state, q2), q2)
     attempts = [Attempt(f"paper:{step}", True, s.status, s.success, s.iterations, s.time_s, s.max_violation,

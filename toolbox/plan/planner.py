@@ -96,6 +96,15 @@ class Planner:
         p, R = self._frame_fn[name](q)
         return np.array(p).ravel(), np.array(R)
 
+    def contact_position(self, frame: str, q) -> np.ndarray:
+        """World position [m] of a contact frame's force point at q (a pad frame: its sphere's
+        lowest point, as in the NLP and :meth:`toolbox.robot.Robot.contact_position`)."""
+        pad = self.robot.pads.get(frame)
+        if pad is None:
+            return self._frame(frame, q)[0]
+        p, R = self._frame(pad.link, q)
+        return p + R @ pad.center - np.array([0.0, 0.0, pad.radius])
+
     def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True,
                   unload: tuple[str, ...] = (), lifted: tuple = ()) -> StageStructure:
         """The structure of a posture's NLP; ``unload``: the contacts the look-ahead knot unloads
@@ -105,12 +114,19 @@ class Planner:
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
                               statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
-                              lifted=tuple(lifted) if o.lift_clearance > 0 else ())
+                              lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=True)
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
         """The stage's inputs from the options and the chain's state."""
         o = self.options
+        for c in contacts:
+            frame = self.robot.contact_site(c.site).frame
+            n = self.surfaces[c.surface].normal
+            if frame in self.robot.pads and abs(n[2] - 1.0) > 1e-9:
+                raise ToolboxError(f"contact '{c.site}' on surface '{c.surface}': the site touches with its pad sphere "
+                                   f"({self.robot.pads[frame].link}), modelled on horizontal surfaces only (normal +z); "
+                                   f"this surface's normal is {np.round(n, 3).tolist()}")
         w = {"stability": o.w_stability, "tracking": o.w_tracking if tracking else 0.0, "posture": o.w_posture,
              "force": o.w_force}
         return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
@@ -127,9 +143,9 @@ class Planner:
         out = {}
         for c in contacts:
             frame = self.robot.contact_site(c.site).frame
-            p, R = self._frame(frame, q)
+            R = self._frame(frame, q)[1]
             s = self.surfaces[c.surface]
-            out[c.site] = (p, np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2]))
+            out[c.site] = (self.contact_position(frame, q), np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2]))
         return out
 
     def initial_guess(self, built, q, forces=None, unload: dict | None = None) -> np.ndarray:

@@ -80,7 +80,7 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     window = int(round(settings.window_s / settings.time_step))
     frames = [p["frame"] for c in post["contacts"] for p in c["points"]]
     pin.framesForwardKinematics(model, data, q)
-    start = {f: data.oMf[robot.frame_id(f)].translation.copy() for f in frames}
+    start = {f: robot.contact_position(data, f) for f in frames}
     p0 = world.base()[0]
     ratio, ratio_window, saturated_steps = np.zeros(len(limits)), 0.0, 0
     forces: dict[tuple[str, str], float] = {}
@@ -101,7 +101,7 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     q_end = world.q()
     pin.framesForwardKinematics(model, data, q_end)
     drift = float(np.linalg.norm(world.base()[0] - p0))
-    slip = max((float(np.linalg.norm(data.oMf[robot.frame_id(f)].translation - start[f])) for f in frames), default=0.0)
+    slip = max((float(np.linalg.norm(robot.contact_position(data, f) - start[f])) for f in frames), default=0.0)
     weight = robot.total_mass * 9.81
     contacts, weak = [], []
     for c in post["contacts"]:
