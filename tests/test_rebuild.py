@@ -76,7 +76,7 @@ def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
 
 def test_default_plan_matches_the_reference(tmp_path):
     """tests/data/reference_plan.json: the default plan before the term-object redesign, with the
-    options of then (no stability or torque margin)."""
+    options of then (no stability or torque margin, knees at their frames)."""
     import warnings
 
     from toolbox.run import plan_scenario
@@ -85,7 +85,7 @@ def test_default_plan_matches_the_reference(tmp_path):
         warnings.simplefilter("ignore")
         scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path, overrides={
             "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.lookahead": False,
-            "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003,
+            "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003, "planner.pads": False,
             "planner.attempts": ["warm", "demonstrator_base", "margin_free", "collision_free"],
             "motion.enabled": False})
     ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]

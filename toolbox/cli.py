@@ -247,13 +247,13 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plan_io import read_plan_json
+    from .plan_io import read_plan_json, robot_for_plan
     from .report import make_figures
     from .robot import Robot
 
     out = Path(args.dir)
     plan = read_plan_json(out / "plan.json")
-    robot = Robot.load((out / plan["robot"]["urdf"]).resolve().parent)
+    robot = robot_for_plan(Robot.load((out / plan["robot"]["urdf"]).resolve().parent), plan)
     for path in make_figures(out, robot, tuple(args.formats)):
         print(f"wrote {path}")
     return 0

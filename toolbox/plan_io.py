@@ -241,3 +241,9 @@ def _write_motion(w, plan_dict: dict, robot, links, t0: float) -> None:
         seg = next((s for s in segs if s["t0"] <= tk < s["t1"]), segs[-1])
         w.write("/motion/segment", "toolbox.MotionSegment", t, {"t": float(tk), **seg},
                 {"title": "toolbox.MotionSegment", "type": "object"})
+
+
+def robot_for_plan(robot, plan: dict):
+    """``robot`` as a plan.json's postures were planned with it: without pads if its planner had
+    ``pads: false`` or predates the option (the knee contact at its frame)."""
+    return robot if (plan.get("planner") or {}).get("pads", False) else robot.without_pads()

@@ -69,12 +69,12 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
 
 
 def _plan_and_robot(plan_path: Path):
-    from .plan_io import read_plan_json
+    from .plan_io import read_plan_json, robot_for_plan
     from .robot import Robot
 
     plan = read_plan_json(plan_path)
     urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
-    return plan, Robot.load(urdf.parent)
+    return plan, robot_for_plan(Robot.load(urdf.parent), plan)
 
 
 def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:

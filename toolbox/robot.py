@@ -162,6 +162,14 @@ class Robot:
                           if (pad := pad_sphere(self, spheres, site)) is not None}
         return self._pads
 
+    def without_pads(self) -> "Robot":
+        """The same robot with every point contact at its frame (``planner.pads: false``)."""
+        import copy
+
+        other = copy.copy(self)
+        other._pads = {}
+        return other
+
     def contact_position(self, data, frame: str) -> np.ndarray:
         """World position [m] of the point where a contact frame's force acts, from Pinocchio
         ``data`` after ``framesForwardKinematics``: the frame itself, or for a frame on a pad

@@ -272,6 +272,8 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         if given is not None:  # the value came from an override (a CLI flag, a sweep point), not the file
             raise ScenarioError(path, f"{exc.key} (override {given}={overrides[given]!r})", exc.reason) from None
         raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key)) from None
+    if not options.pads:
+        robot = robot.without_pads()
     return Scenario(path, cfg, robot, env, stages, options, demo, packaged, motion)
 
 

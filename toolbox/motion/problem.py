@@ -69,7 +69,7 @@ class _Segment:
         self.torque_limits, self.targets = torque_limits, targets
         self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
-                                        options.stability_margin > 0, pads=True)
+                                        options.stability_margin > 0, pads=options.pads)
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
 

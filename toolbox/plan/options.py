@@ -106,6 +106,10 @@ class PlannerOptions:
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
                                 "far above its old surface, every force point [m]; 0 turns the term off", _NUM,
                                 minimum=0.0)
+    pads: bool = opt(True, "pads",
+                     "a point contact site on a collision sphere (the knees) touches with that sphere's lowest "
+                     "point, as in PyBullet, whatever the limb's tilt; false: at the site's frame (the model "
+                     "before, under which the default climb's knees rested beyond the table edge)", (bool,))
     collision_rows: str = opt("all", "collision_rows",
                               "collision rows in a posture's NLP: all, or near (only those nearer than "
                               "collision_rows_near at the start point; every row is checked after the solve, the "

@@ -114,7 +114,7 @@ class Planner:
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
                               statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
-                              lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=True)
+                              lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads)
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:

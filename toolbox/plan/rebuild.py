@@ -51,7 +51,9 @@ def robot_of_plan(plan: dict):
 
     base = Path(plan.get("_path", ".")).parent
     rel = plan["robot"].get("config") or plan["robot"]["urdf"]
-    return Robot.load((base / rel).resolve().parent if rel.endswith(".urdf") else (base / rel).resolve())
+    from ..plan_io import robot_for_plan
+
+    return robot_for_plan(Robot.load((base / rel).resolve().parent if rel.endswith(".urdf") else (base / rel).resolve()), plan)
 
 
 def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
