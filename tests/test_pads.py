@@ -105,3 +105,19 @@ def test_pad_on_a_side_face_is_rejected(robot):
     with pytest.raises(ToolboxError, match=r"l_knee.*table\.front.*horizontal"):
         planner.inputs(contacts, {}, robot.q_home)
     planner.inputs((ContactSpec("l_knee", "table", np.array([0.4, 0.1, 0.22])),), {}, robot.q_home)  # the top is fine
+
+
+def test_a_plan_is_checked_with_the_contact_model_it_was_planned_with(robot):
+    """plan.json's planner.pads decides where the numeric checks put the knee contact: plans made
+    with pads off (or before the option) at the knee frame."""
+    from toolbox.plan_io import robot_for_plan
+
+    assert set(robot_for_plan(robot, {"planner": {"pads": True}}).pads) == {"l_knee", "r_knee"}
+    for plan in ({"planner": {"pads": False}}, {"planner": {}}):
+        other = robot_for_plan(robot, plan)
+        data = other.model.createData()
+        q = robot.q_home.copy()
+        pin.framesForwardKinematics(other.model, data, q)
+        assert other.pads == {}
+        assert np.allclose(other.contact_position(data, "l_knee"), data.oMf[robot.frame_id("l_knee")].translation)
+    assert set(robot.pads) == {"l_knee", "r_knee"}  # the original is untouched
