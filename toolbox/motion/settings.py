@@ -42,9 +42,9 @@ class MotionSettings:
                             "limits, and that solution resampled is its initial guess (0: off)", (int,), minimum=0)
     contact_slack: float = opt(0.005, "contact_slack",
                                "collision slack of links in contact in the segment NLPs [m] (planner.contact_slack "
-                               "in the postures; the segments' end postures satisfy any larger value): at the "
-                               "postures' 0.003 the default climb's left knee cannot arrive on the table edge by "
-                               "0.1 mm", _NUM, minimum=0.0)
+                               "in the postures; the segments' end postures satisfy any larger value; "
+                               "scenarios/table_climb.yaml uses 0.008, for the shin hanging against the table edge "
+                               "while the other knee swings)", _NUM, minimum=0.0)
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,

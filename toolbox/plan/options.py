@@ -98,9 +98,10 @@ class PlannerOptions:
     contact_slack: float = opt(0.003, "contact_slack",
                                "collision spheres of a link in contact with a surface may come this much closer to "
                                "it than their radius in a posture's NLP [m] (the contact constraints hold that link; "
-                               "the spheres are a crude cover of its shape). Larger values let the knee sink into the "
-                               "table edge: at 0.004 the default climb's stage4 slips 10.9 mm in the PyBullet hold, "
-                               "at 0.005 four postures slip 13-26 mm; motion.contact_slack is the segments' own", _NUM,
+                               "the spheres are a crude cover of its shape): a shin hanging against a table edge "
+                               "presses its spheres into the edge by up to this much (scenarios/table_climb.yaml "
+                               "uses 0.005; with planner.pads off, 0.005 let the knees slip 13-26 mm in the PyBullet "
+                               "hold); motion.contact_slack is the segments' own", _NUM,
                                minimum=0.0)
     lift_clearance: float = opt(0.03, "lift_clearance",
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
