@@ -121,3 +121,38 @@ def test_a_plan_is_checked_with_the_contact_model_it_was_planned_with(robot):
         assert other.pads == {}
         assert np.allclose(other.contact_position(data, "l_knee"), data.oMf[robot.frame_id("l_knee")].translation)
     assert set(robot.pads) == {"l_knee", "r_knee"}  # the original is untouched
+
+
+def test_default_plan_knees_rest_on_the_table_top_not_its_edge(default_plan):
+    """Every kneeling posture of the default plan, by Pinocchio and the URDF's collision sphere
+    (not the NLP): the knee sphere's centre at its radius above the table top and over the face,
+    at least the planner's margin inside its edges; and the contact point plan.json reports is that
+    sphere's lowest point, not the knee frame (the knee frame of a tilted shin is above the table)."""
+    from toolbox.plan_io import posture_q, read_plan_json
+
+    scenario, _, paths, _ = default_plan
+    robot, env = scenario.robot, scenario.environment
+    data = read_plan_json(paths["plan.json"])
+    table = env.box("table")
+    lo, hi = table.center - table.size / 2, table.center + table.size / 2
+    margin = data["planner"]["margin"]
+    pdata = robot.model.createData()
+    kneeling, frame_above = 0, 0.0
+    for post in data["postures"]:
+        pin.framesForwardKinematics(robot.model, pdata, posture_q(robot.model, post))
+        for c in post["contacts"]:
+            if c["site"] not in ("l_knee", "r_knee"):
+                continue
+            kneeling += 1
+            pad = robot.pads[c["frame"]]
+            M = pdata.oMf[robot.frame_id(pad.link)]
+            centre = M.translation + M.rotation @ pad.center
+            assert centre[2] - hi[2] == pytest.approx(pad.radius, abs=1e-5), (post["name"], c["site"])
+            # a transition (the stance's look-ahead knot) holds each contact within the 0.5 mm hold tolerance
+            inset = margin - (5e-4 if post["kind"] == "transition" else 0.0) - 1e-6
+            assert np.all(centre[:2] >= lo[:2] + inset) and np.all(centre[:2] <= hi[:2] - inset), \
+                (post["name"], c["site"], centre)
+            assert np.allclose(c["position"], centre - [0.0, 0.0, pad.radius], atol=1e-9)
+            frame_above = max(frame_above, pdata.oMf[robot.frame_id(c["frame"])].translation[2] - hi[2])
+    assert frame_above > 0.005  # the shin tilts: the knee frame itself is well above the table
+    assert kneeling >= 8  # stages 3-6 and their transitions kneel on one or both knees

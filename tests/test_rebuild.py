@@ -20,7 +20,8 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model))
+    # the builder the plan records (the scenario's planner.contact_slack)
+    builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model), **data["postures"][0]["problem"]["builder"])
     for post in data["postures"]:
         rb = rebuild_stage(paths["plan.json"], post["name"], builder)
         sol = rb.solve()
