@@ -39,10 +39,8 @@ class Knot:
         # a contact frame on a pad sphere (a knee) is its sphere's lowest point: where it touches a
         # horizontal surface whatever the limb's tilt (Robot.contact_point is the same in numpy)
         self.pads = {fr: pad for fr, pad in (pads or {}).items() if fr in self._pos and pad.link in self._pos}
-        self._pad_centre = {}
         for fr, pad in self.pads.items():
-            self._pad_centre[fr] = self._pos[pad.link] + self._rot[pad.link] @ ca.DM(pad.center)
-            self._pos[fr] = self._pad_centre[fr] - ca.DM([0.0, 0.0, pad.radius])
+            self._pos[fr] = self._pos[pad.link] + self._rot[pad.link] @ ca.DM(pad.center) - ca.DM([0.0, 0.0, pad.radius])
 
     # ---------------------------------------------------------------- kinematics
     def position(self, frame: str) -> ca.SX:

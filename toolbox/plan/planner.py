@@ -82,8 +82,9 @@ def _bodies_on(st: StageStructure) -> set:
 
 class Planner:
     def __init__(self, robot, kin, environment: Environment, options: PlannerOptions | None = None):
-        self.robot, self.kin, self.env = robot, kin, environment
         self.options = options or PlannerOptions()
+        robot = robot if self.options.pads else robot.without_pads()  # every knee contact at its frame
+        self.robot, self.kin, self.env = robot, kin, environment
         self.torque_limits = effective_torque_limits(robot, self.options)
         self.builder = StageBuilder(robot, kin, contact_slack=self.options.contact_slack)
         self.surfaces = environment.surfaces()
