@@ -176,3 +176,36 @@ def test_default_climb_first_pair_statics_at_every_knot(default_plan):
     assert len(checks) == sum(s.knots for s in motion.segments) > 20
     bad = [(c["name"], c["failures"]) for c in checks if not c["passed"]]
     assert not bad, bad[:3]
+
+
+def test_stance_pairs_in_worker_processes_equal_the_sequential_motion(shifted):
+    """Stance pairs planned in forked worker processes (motion.workers 2) give the motion planned
+    in this process: the same segments, knots and times. Two pairs: the shift-weight stances
+    there and back (the right foot put down again)."""
+    import copy
+    import dataclasses
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.planner import motion_builder, motion_workers, plan_motion
+    from toolbox.plan import Planner
+
+    scenario, plan, data, paths = shifted
+    stances = [p for p in data["postures"] if p["kind"] == "stance"]
+    back = copy.deepcopy(stances[0])
+    back["name"], back["stage"] = "back", stances[-1]["stage"] + 1
+    there_and_back = {**data, "postures": data["postures"] + [back]}
+    planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
+    runs = {}
+    for workers in (1, 2):
+        settings = dataclasses.replace(scenario.motion, workers=workers)
+        assert motion_workers(settings, 2) == workers
+        runs[workers] = plan_motion(there_and_back, scenario.robot, motion_builder(planner, settings),
+                                    scenario.environment, scenario.options, settings)
+    one, two = runs[1], runs[2]
+    assert one.success and two.success, (one.failure, two.failure)
+    assert [s.spec.name for s in one.segments] == [s.spec.name for s in two.segments]
+    assert any(s.spec.from_stance == "back" or s.spec.to_stance == "back" for s in two.segments)
+    for a, b, ta, tb in zip(one.segments, two.segments, one.times, two.times):
+        np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+        np.testing.assert_allclose(ta, tb, atol=1e-9)
+        assert a.forces.keys() == b.forces.keys()

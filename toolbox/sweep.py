@@ -87,7 +87,8 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            scenario, plan, paths = plan_scenario(scenario_path, pdir, overrides=params)
+            # the sweep's workers are the parallelism: each point plans its motion in one process
+            scenario, plan, paths = plan_scenario(scenario_path, pdir, overrides={"motion.workers": 1, **params})
         rec["status"] = plan.status
         rec["failure"] = plan.failure
         rec["stages_ok"] = [bool(p.solution.success) for p in plan.postures if p.kind == "stance"]

@@ -196,12 +196,12 @@ class MappedSegment:
             self.knots[self.type_of(k).name].append(k)
         # lift-off / approach rows: functions of one knot's q
         self.clearance = []
-        m = seg.clearance_knot
+        m_lift, m_approach = seg.clearance_knots
         terms = []
         if spec.lift is not None and n >= 3:
-            terms.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m))
+            terms.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m_lift))
         if spec.arrive is not None and n >= 3:
-            terms.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], n - 1 - m))
+            terms.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], m_approach))
         for t in terms:
             P = StageProblem(t.name.replace(".", "_"))
             kn = b.knot(P, seg.structure, "", extra)

@@ -15,11 +15,11 @@ import numpy as np
 
 from ..contacts import ContactSpec
 from ..errors import ToolboxError
-from .problem import SegmentProblem, SegmentResult, _line
+from .problem import SegmentProblem, SegmentResult, _line, clearance_knot
 from .settings import MotionSettings
 from .segments import pair_segments
 
-__all__ = ["Motion", "plan_motion", "knot_times", "stance_states", "motion_builder"]
+__all__ = ["Motion", "plan_motion", "knot_times", "stance_states", "motion_builder", "motion_workers"]
 
 
 def motion_builder(planner, settings: MotionSettings):
@@ -111,28 +111,74 @@ def _align(q, ref):
     return q
 
 
+# segments solved coarse first, and above how many coarse_knots' worth of knots: every long swing;
+# a place only when long (measured on the default climb: a 42-knot place from its straight line
+# took 107 iterations and 28 s, 3.6 s coarse first; shorter places solved coarse first left their
+# swings harder, stage3->stage4's r_knee swing 658 instead of 310 iterations)
+_COARSE_KINDS = ("swing", "place")
+_COARSE_MIN = {"swing": 1, "place": 2}
+_SPACING = 0.8  # knots are planned at this share of max_knot_dt, room for the fine solve to deviate
+
+
 def _knots_for(q_a, q_b, dforce, kind, settings) -> int:
     span = max(np.abs(q_b[7:] - q_a[7:]).max() / settings.joint_speed,
                np.linalg.norm(q_b[:3] - q_a[:3]) / settings.base_speed, dforce / settings.force_rate)
-    n = int(np.ceil(span / (0.8 * settings.max_knot_dt) * (1.3 if kind == "swing" else 1.0))) + 1 + (2 if kind == "swing" else 0)
+    n = int(np.ceil(span / (_SPACING * settings.max_knot_dt) * (1.3 if kind == "swing" else 1.0))) + 1 + (2 if kind == "swing" else 0)
     return int(np.clip(n, settings.min_knots + (1 if kind == "swing" else 0), settings.max_knots))
 
 
-def _resample(qs, fs, n):
-    """qs (m, nq) and forces resampled to n knots along the knot index."""
+def _resample(qs, fs, n, times=None):
+    """qs (m, nq) and forces resampled to n knots: evenly along the knot index, or (``times``: the
+    m knot times [s]) evenly in time, so that each new interval covers the same duration of the
+    time-scaled motion."""
     m = len(qs)
-    s_old, s_new = np.linspace(0, 1, m), np.linspace(0, 1, n)
+    s_old = np.linspace(0, 1, m) if times is None else (np.asarray(times, float) - times[0]) / (times[-1] - times[0])
+    s_new = np.linspace(0, 1, n)
     q = np.array([np.interp(s_new, s_old, qs[:, j]) for j in range(qs.shape[1])]).T
     q[:, 3:7] /= np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
     f = {pt: np.array([np.interp(s_new, s_old, v[:, i]) for i in range(3)]).T for pt, v in fs.items()}
     return q, f
 
 
+@dataclass
+class _Context:
+    """What every stance pair's segments need (inherited by forked workers)."""
+
+    robot: object
+    builder: object
+    env: object
+    options: object
+    settings: MotionSettings
+    limits: dict
+    rows_fn: object
+    stances: list
+    transitions: dict
+    starts: list  # stance i's q, its quaternion's sign following the stances before it
+
+
+_WORKER_CONTEXT: _Context | None = None
+
+
+def motion_workers(settings: MotionSettings, n_pairs: int) -> int:
+    """Processes that plan stance pairs at once: ``settings.workers`` (0: one per CPU core), at
+    most ``n_pairs``; 1 inside a daemonic process (a sweep worker), which may not have children."""
+    import multiprocessing
+    import os
+
+    if multiprocessing.current_process().daemon:
+        return 1
+    n = settings.workers or (os.cpu_count() or 1)
+    return int(max(1, min(n, n_pairs)))
+
+
 def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettings | None = None,
                 progress=None) -> Motion:
     """Segments between consecutive stances of a plan.json dict (``builder``: a StageBuilder of
-    the robot; ``options``: the PlannerOptions). Stops at the first segment that fails (the
-    segments before it kept, ``failure`` says why)."""
+    the robot; ``options``: the PlannerOptions). Every stance pair starts in its first stance's
+    posture and forces and ends in the next one's, so the pairs are independent: with
+    ``settings.workers`` != 1 they are planned in forked processes, several at once. The result
+    does not depend on it. Stops at the first segment that fails (the segments before it kept,
+    ``failure`` says why); ``progress(result)`` is called per segment, in order."""
     from ..plan_io import posture_q
 
     settings = settings or MotionSettings()
@@ -142,92 +188,139 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     if len(stances) < 2:
         raise ToolboxError(f"{plan.get('_path', 'plan')}: a motion needs at least two stances, got {len(stances)}")
     limits = {j: float(v) for j, v in plan["torque_limits"].items()}
-    motion = Motion(settings=settings)
     from .rows import CollisionRows
 
-    rows_fn = CollisionRows(builder)
-    q_prev = posture_q(robot.model, stances[0])
-    f_prev = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in stances[0]["contacts"] for p in c["points"]}
+    starts = [posture_q(robot.model, stances[0])]
+    for st in stances[1:]:
+        starts.append(_align(posture_q(robot.model, st), starts[-1]))
+    ctx = _Context(robot, builder, env, options, settings, limits, CollisionRows(builder), stances, transitions,
+                   starts)
+    motion = Motion(settings=settings)
+    n_pairs = len(stances) - 1
+    workers = motion_workers(settings, n_pairs)
     t_now = 0.0
-    for a, b in zip(stances, stances[1:]):
-        A = tuple(ContactSpec(c["site"], c["surface"]) for c in a["contacts"])
-        B = tuple(ContactSpec(c["site"], c["surface"]) for c in b["contacts"])
-        state_a, state_b = stance_states(robot, env, a), stance_states(robot, env, b)
-        targets = {**{s: v for s, v in state_b.items()}, **{s: v for s, v in state_a.items()}}
-        for s in state_b:  # contacts made in b are held where b has them
-            if not any(c.site == s for c in A):
-                targets[s] = state_b[s]
-        q_b = _align(posture_q(robot.model, b), q_prev)
-        f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
-        t_k = transitions.get(a["stage"])
-        specs = pair_segments(robot, a["name"], A, b["name"], B)
-        solved_ahead: dict = {}  # index -> (result, dt) of a place segment solved before its swing
-        for i, spec in enumerate(specs):
-            q_end = q_b if spec.end is not None else None
-            f_end = f_b if spec.end is not None else None  # a segment ending in stance b: its q and forces
-            if i in solved_ahead:
-                result, dt = solved_ahead.pop(i)
-                if progress:
-                    progress(result)
-                motion.segments.append(result)
-                motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
-                t_now = float(motion.times[-1][-1])
-                q_prev = result.q[-1].copy()
-                f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
-                continue
-            nxt = specs[i + 1] if i + 1 < len(specs) else None
-            if spec.kind == "swing" and nxt is not None and nxt.kind == "place":
-                # the place first, from a free first knot (the new contact touching, unloaded) to
-                # stance b; the swing then ends in that knot
-                place, pdt = _place_first(builder, env, nxt, b, q_b, _limb_from(robot, q_prev, q_b, spec.moving),
-                                          options, settings, limits, targets, rows_fn)
-                if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
-                    solved_ahead[i + 1] = (place, pdt)
-                    q_end = place.q[0].copy()
-                    f_end = {pt: v[0].copy() for pt, v in place.forces.items() if pt[0] in spec.sites}
-            ahead = a.get("unload") if spec.kind == "shift" else None  # the stance's look-ahead knot
-            guess_end = q_b if (spec.kind != "shift" or t_k is None) else _align(posture_q(robot.model, t_k), q_prev)
-            if spec.end is None and spec.kind == "shift" and t_k is None:
-                guess_end = q_prev
-            if spec.kind == "swing" and spec.end is None and spec.moving is not None:
-                # a swing before a place: the body stays where the shift left it (the weight moves in
-                # the place segment, once the new contact can take it); the moving limb as in stance b
-                guess_end = _limb_from(robot, q_prev, q_b, spec.moving)
-            if ahead is not None and set(ahead["sites"]) == set(spec.unload):
-                guess_end = _align(posture_q(robot.model, ahead), q_prev)
-            else:
-                ahead = None
-            load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
-            load_a = sum(f[2] for (site, _), f in f_prev.items() if site in spec.unload)
-            n = _knots_for(q_prev, guess_end, max(load_a, load_b), spec.kind, settings)
-            lift_point = None
-            if spec.lift is not None:
-                lift_point = targets[spec.lift[0]][0]
-            qs = _line(q_prev, guess_end, n)
-            fs = _force_guess(f_prev, spec, b, n, ahead)
-            if q_end is not None and spec.end is None:  # ends in the place solved first
-                qs = _line(q_prev, q_end, n)
-            result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
-                                        qs, fs, q_prev, f_prev, q_end, lift_point, f_end)
+
+    def collect(segments, failure) -> bool:
+        nonlocal t_now
+        for result, dt in segments:
             motion.segments.append(result)
             if progress:
                 progress(result)
-            if not result.success:
-                motion.failure = (f"segment '{spec.name}' failed: solver status {result.status}; worst-violated "
-                                  f"constraints: {', '.join(f'{k} ({v:.2e})' for k, v in result.worst) or 'none'}")
+            if dt is None:
                 motion.times.append(np.full(len(result.q), t_now))
+            else:
+                motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
+                t_now = float(motion.times[-1][-1])
+        if failure:
+            motion.failure = failure
+            return False
+        return True
+
+    if workers == 1:
+        for i in range(n_pairs):
+            if not collect(*_plan_pair(ctx, i)):
                 break
-            if dt.max() > settings.max_knot_dt + 1e-9:
-                motion.failure = (f"segment '{spec.name}': knot spacing {dt.max():.3f} s > {settings.max_knot_dt} s "
-                                  f"with {result.knots} knots after {result.rounds} round(s)")
-            motion.times.append(t_now + np.concatenate([[0.0], np.cumsum(dt)]))
-            t_now = float(motion.times[-1][-1])
-            q_prev = result.q[-1].copy()
-            f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
-        if motion.failure:
-            break
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        global _WORKER_CONTEXT
+        _WORKER_CONTEXT = ctx
+        try:
+            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+                futures = [pool.submit(_plan_pair_in_worker, i) for i in range(n_pairs)]
+                for k, fut in enumerate(futures):
+                    if not collect(*fut.result()):
+                        for later in futures[k + 1:]:
+                            later.cancel()
+                        break
+        finally:
+            _WORKER_CONTEXT = None
     motion.plan_s = time.perf_counter() - t_start
     return motion
+
+
+def _plan_pair_in_worker(i: int):
+    return _plan_pair(_WORKER_CONTEXT, i)
+
+
+def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
+    """The segments from stance i to stance i+1: ([(result, interval durations or None)], failure
+    ("" if every segment was solved))."""
+    from ..plan_io import posture_q
+
+    robot, builder, env, options, settings = ctx.robot, ctx.builder, ctx.env, ctx.options, ctx.settings
+    limits, rows_fn = ctx.limits, ctx.rows_fn
+    a, b = ctx.stances[i], ctx.stances[i + 1]
+    q_prev = ctx.starts[i].copy()
+    f_prev = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in a["contacts"] for p in c["points"]}
+    out: list = []
+    A = tuple(ContactSpec(c["site"], c["surface"]) for c in a["contacts"])
+    B = tuple(ContactSpec(c["site"], c["surface"]) for c in b["contacts"])
+    state_a, state_b = stance_states(robot, env, a), stance_states(robot, env, b)
+    targets = {**{s: v for s, v in state_b.items()}, **{s: v for s, v in state_a.items()}}
+    for s in state_b:  # contacts made in b are held where b has them
+        if not any(c.site == s for c in A):
+            targets[s] = state_b[s]
+    q_b = ctx.starts[i + 1]
+    f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
+    t_k = ctx.transitions.get(a["stage"])
+    specs = pair_segments(robot, a["name"], A, b["name"], B)
+    solved_ahead: dict = {}  # index -> (result, dt) of a place segment solved before its swing
+    for i_seg, spec in enumerate(specs):
+        q_end = q_b if spec.end is not None else None
+        f_end = f_b if spec.end is not None else None  # a segment ending in stance b: its q and forces
+        if i_seg in solved_ahead:
+            result, dt = solved_ahead.pop(i_seg)
+            out.append((result, dt))
+            q_prev = result.q[-1].copy()
+            f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
+            continue
+        nxt = specs[i_seg + 1] if i_seg + 1 < len(specs) else None
+        if spec.kind == "swing" and nxt is not None and nxt.kind == "place":
+            # the place first, from a free first knot (the new contact touching, unloaded) to
+            # stance b; the swing then ends in that knot
+            place, pdt = _place_first(builder, env, nxt, b, q_b, _limb_from(robot, q_prev, q_b, spec.moving),
+                                      options, settings, limits, targets, rows_fn)
+            if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
+                solved_ahead[i_seg + 1] = (place, pdt)
+                q_end = place.q[0].copy()
+                f_end = {pt: v[0].copy() for pt, v in place.forces.items() if pt[0] in spec.sites}
+        ahead = a.get("unload") if spec.kind == "shift" else None  # the stance's look-ahead knot
+        guess_end = q_b if (spec.kind != "shift" or t_k is None) else _align(posture_q(robot.model, t_k), q_prev)
+        if spec.end is None and spec.kind == "shift" and t_k is None:
+            guess_end = q_prev
+        if spec.kind == "swing" and spec.end is None and spec.moving is not None:
+            # a swing before a place: the body stays where the shift left it (the weight moves in
+            # the place segment, once the new contact can take it); the moving limb as in stance b
+            guess_end = _limb_from(robot, q_prev, q_b, spec.moving)
+        if ahead is not None and set(ahead["sites"]) == set(spec.unload):
+            guess_end = _align(posture_q(robot.model, ahead), q_prev)
+        else:
+            ahead = None
+        load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
+        load_a = sum(f[2] for (site, _), f in f_prev.items() if site in spec.unload)
+        n = _knots_for(q_prev, guess_end, max(load_a, load_b), spec.kind, settings)
+        lift_point = None
+        if spec.lift is not None:
+            lift_point = targets[spec.lift[0]][0]
+        qs = _line(q_prev, guess_end, n)
+        fs = _force_guess(f_prev, spec, b, n, ahead)
+        if q_end is not None and spec.end is None:  # ends in the place solved first
+            qs = _line(q_prev, q_end, n)
+        result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
+                                    qs, fs, q_prev, f_prev, q_end, lift_point, f_end)
+        if not result.success:
+            out.append((result, None))
+            return out, (f"segment '{spec.name}' failed: solver status {result.status}; worst-violated "
+                         f"constraints: {', '.join(f'{k} ({v:.2e})' for k, v in result.worst) or 'none'}")
+        out.append((result, dt))
+        if dt.max() > settings.max_knot_dt + 1e-9:
+            return out, (f"segment '{spec.name}': knot spacing {dt.max():.3f} s > {settings.max_knot_dt} s "
+                         f"with {result.knots} knots after {result.rounds} round(s)")
+        q_prev = result.q[-1].copy()
+        f_prev = {pt: v[-1].copy() for pt, v in result.forces.items()}
+    return out, ""
 
 
 def _limb_from(robot, q_body: np.ndarray, q_limb: np.ndarray, site: str) -> np.ndarray:
@@ -254,21 +347,25 @@ def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, l
         f_end = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
     return _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, _line(q_start, q_b, n),
                           _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None,
-                          f_end)
+                          f_end, optional=True)
 
 
 def _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                   lift_point, f_end=None):
+                   lift_point, f_end=None, optional: bool = False):
     """Solve a segment with the collision rows near contact along the guess; add every row found
     violated at the solution and solve again; re-solve with more knots while the time scaling
-    needs a spacing above max_knot_dt. A swing of more than ``settings.coarse_knots`` knots is
-    first solved with that many knots and no step limits; its solution, resampled, is the guess
-    (a path around the obstacles that the straight line in joint space runs through). Returns
+    needs a spacing above max_knot_dt. A swing of more than ``settings.coarse_knots`` knots (a
+    place of more than twice that) is first solved with that many knots and no step limits (a path around the obstacles
+    that the straight line in joint space runs through); that path's duration under the speed
+    limits sets the knot count, its knots resampled evenly in time are the guess, and a swing's
+    lift-off and approach knots go where the coarse path has them in time (so the guess takes
+    equal steps and lifts off when it can). ``optional``: a solve the caller can do without (a
+    place solved before its swing): one round, no retry with the adaptive barrier. Returns
     (result, interval durations or None)."""
     result, dt = None, None
     total_it, total_t, total_build = 0, 0.0, 0.0
-    coarse_note = None
-    if spec.kind == "swing" and settings.coarse_knots and n > settings.coarse_knots:
+    coarse_note, clearance = None, None
+    if spec.kind in _COARSE_KINDS and settings.coarse_knots and n > _COARSE_MIN[spec.kind] * settings.coarse_knots:
         from dataclasses import replace
 
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
@@ -278,33 +375,60 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
         if coarse.success:
-            qs, fs = _resample(coarse.q, coarse.forces, n)
-    for rnd in range(settings.max_rounds):
+            # the coarse path's duration under the real speed limits sets the knot count; its
+            # knots resampled evenly in time then take equal steps, within the step limits
+            dt_c = knot_times(coarse.q, coarse.forces, settings, builder.robot)
+            n_time = int(np.ceil(dt_c.sum() / (_SPACING * settings.max_knot_dt))) + 1
+            n = int(np.clip(n_time, settings.min_knots + 1, settings.max_knots))
+            t_c = np.concatenate([[0.0], np.cumsum(dt_c)])
+            coarse_note["duration_s"] = float(t_c[-1])
+            qs, fs = _resample(coarse.q, coarse.forces, n, t_c)
+            if spec.lift is not None or spec.arrive is not None:
+                # the lift-off and approach knots where the coarse path has them in time
+                m_c = clearance_knot(settings.coarse_knots)
+                lift = int(np.clip(round(t_c[m_c] / t_c[-1] * (n - 1)), 1, n - 2))
+                approach = int(np.clip(round(t_c[-1 - m_c] / t_c[-1] * (n - 1)), 1, n - 2))
+                clearance = (lift, max(approach, lift))
+    rounds = 1 if optional else settings.max_rounds
+    for rnd in range(rounds):
         result = _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0,
-                                  q_end, lift_point, f_end)
+                                  q_end, lift_point, f_end, clearance, retry=not optional)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
         result.rounds = rnd + 1
         result.iterations, result.time_s, result.build_s = total_it, total_t, total_build
         if coarse_note is not None:
-            result.meta["coarse"] = coarse_note
+            result.meta["coarse"] = {**coarse_note, "clearance_knots": list(clearance) if clearance else None}
         if not result.success:
-            if n >= settings.max_knots or rnd == settings.max_rounds - 1:
+            if n >= settings.max_knots or rnd == rounds - 1:
                 break
-            n = int(min(settings.max_knots, np.ceil(n * 1.5)))  # the step limits may need more knots
+            n_new = int(min(settings.max_knots, np.ceil(n * 1.5)))  # the step limits may need more knots
+            clearance = _rescale_clearance(clearance, n, n_new)
+            n = n_new
             qs, fs = _resample(qs, fs, n)
             continue
         dt = knot_times(result.q, result.forces, settings, builder.robot)
         if dt.max() <= settings.max_knot_dt + 1e-9 or n >= settings.max_knots:
             break
-        n = int(min(settings.max_knots, np.ceil((n - 1) * dt.max() / settings.max_knot_dt * 1.15) + 1))
-        qs, fs = _resample(result.q, result.forces, n)
+        n_new = int(min(settings.max_knots, np.ceil((n - 1) * dt.max() / settings.max_knot_dt * 1.15) + 1))
+        t = np.concatenate([[0.0], np.cumsum(dt)])
+        if clearance is not None:  # the lift-off and approach knots stay at their times
+            clearance = tuple(int(np.clip(round(t[k] / t[-1] * (n_new - 1)), 1, n_new - 2)) for k in clearance)
+        n = n_new
+        qs, fs = _resample(result.q, result.forces, n, t)
     return result, dt
 
 
+def _rescale_clearance(clearance, n_old: int, n_new: int):
+    """Lift-off and approach knots at the same share of a segment resampled from n_old to n_new knots."""
+    if clearance is None:
+        return None
+    return tuple(int(np.clip(round(k / (n_old - 1) * (n_new - 1)), 1, n_new - 2)) for k in clearance)
+
+
 def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                     lift_point, f_end=None):
+                     lift_point, f_end=None, clearance=None, retry: bool = True):
     """One segment with ``n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves). Iterations and times are summed over the solves."""
@@ -319,13 +443,13 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     it, t, build = 0, 0.0, 0.0
     adaptive = False
     for check in range(settings.max_row_rounds):
-        problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
+        problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
         problem.adaptive_mu = adaptive
         result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
         it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
-        if not result.success and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
+        if retry and not result.success and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
-            problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows)
+            problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True
             result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s

@@ -31,7 +31,8 @@ from .segments import SegmentSpec
 from .settings import MotionSettings
 from .terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
 
-__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot"]
+__all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
+           "clearance_knot"]
 
 
 @dataclass
@@ -62,8 +63,14 @@ class _Segment:
     each knot, the clearance knot, the parameters' inputs."""
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
-                 torque_limits: dict, targets: dict):
+                 torque_limits: dict, targets: dict, clearance: tuple[int, int] | None = None):
         self.builder, self.env, self.spec, self.n = builder, env, spec, int(n)
+        self._clearance = None
+        if clearance is not None:
+            lift, approach = (int(k) for k in clearance)
+            if not (1 <= lift <= self.n - 2 and 1 <= approach <= self.n - 2):
+                raise ToolboxError(f"segment {spec.name}: clearance knots {clearance} outside 1..{self.n - 2}")
+            self._clearance = (lift, approach)
         self.robot = robot = builder.robot
         self.options, self.settings = options, settings
         self.torque_limits, self.targets = torque_limits, targets
@@ -78,7 +85,16 @@ class _Segment:
         """The knot (from either end) where a leaving contact must be lifted / an arriving one
         still be above its target: 15 % into the segment, at least the second knot, so the lift
         is spread over several intervals when the segment has many."""
-        return int(max(1, min(round(0.15 * (self.n - 1)), (self.n - 1) // 2 - 1 if self.n > 4 else 1)))
+        return clearance_knot(self.n)
+
+    @property
+    def clearance_knots(self) -> tuple[int, int]:
+        """(the lift-off knot, the approach knot): ``clearance`` if given (e.g. where a coarse
+        solution of the segment has them, in time), else :attr:`clearance_knot` from either end."""
+        if self._clearance is not None:
+            return self._clearance
+        m = self.clearance_knot
+        return m, self.n - 1 - m
 
     def links_per_knot(self) -> list[dict]:
         """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
@@ -114,8 +130,9 @@ class SegmentProblemSX(_Segment):
     :class:`SegmentProblem` builds the same NLP per knot type; tests compare the two."""
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
-                 torque_limits: dict, targets: dict, rows: dict | None = None):
-        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets)
+                 torque_limits: dict, targets: dict, rows: dict | None = None,
+                 clearance: tuple[int, int] | None = None):
+        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets, clearance)
         robot, touching = self.robot, self.touching
         P = self.problem = StageProblem(self.name)
         self.knots, self.knot_terms = [], []
@@ -130,11 +147,11 @@ class SegmentProblemSX(_Segment):
             self.knots.append(knot)
             self.knot_terms.append(terms)
         self.coupling = [Smoothness(), ForceSmoothness(), StepLimits(robot, self.knots[0].points)]
-        m = self.clearance_knot
+        m_lift, m_approach = self.clearance_knots
         if spec.lift is not None and self.n >= 3:
-            self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m))
+            self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m_lift))
         if spec.arrive is not None and self.n >= 3:
-            self.coupling.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], self.n - 1 - m))
+            self.coupling.append(Approach(robot.contact_site(spec.arrive[0]), spec.arrive[1], m_approach))
         for t in self.coupling:
             t.build(self.knots)
         self.points = self.knots[0].points
@@ -233,16 +250,18 @@ class SegmentProblem(_Segment):
     adaptive_mu = False  # True: Ipopt's adaptive barrier update (the planner's retry after a failed solve)
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
-                 torque_limits: dict, targets: dict, rows: dict | None = None):
+                 torque_limits: dict, targets: dict, rows: dict | None = None,
+                 clearance: tuple[int, int] | None = None):
         """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
         contact of the segment (and an arriving one) is held; ``rows``: the collision rows kept
-        (toolbox.motion.rows; None: all)."""
+        (toolbox.motion.rows; None: all); ``clearance``: the lift-off and approach knots (None:
+        15 % from either end, :attr:`clearance_knots`)."""
         from .mapped import MappedSegment
 
         solver = getattr(settings, "solver", "ipopt")
         if solver not in SOLVERS:
             raise ToolboxError(f"motion.solver: unknown value {solver!r}; allowed: {', '.join(SOLVERS)}")
-        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets)
+        super().__init__(builder, env, spec, n, options, settings, torque_limits, targets, clearance)
         self.solver_name = solver
         self.mapped = MappedSegment(self, rows)
         self.points = self.mapped.points
@@ -354,6 +373,11 @@ class SegmentProblem(_Segment):
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
                              int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
                              meta={"solver": self.solver_name})
+
+
+def clearance_knot(n: int) -> int:
+    """The default lift-off knot of an ``n``-knot swing (the approach knot: as far from the end)."""
+    return int(max(1, min(round(0.15 * (n - 1)), (n - 1) // 2 - 1 if n > 4 else 1)))
 
 
 def touching_links(robot, spec: SegmentSpec, n: int) -> dict:

@@ -38,8 +38,9 @@ class MotionSettings:
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "
                       "optimal-control form; slower here and fails on some segments: for comparison)", (str,),
                       ("ipopt", "fatrop"))
-    coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots is first solved with this many and no step "
-                            "limits, and that solution resampled is its initial guess (0: off)", (int,), minimum=0)
+    coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots (a place with more than twice as many) is "
+                            "first solved with this many and no step limits; that path's duration sets the knot "
+                            "count and, resampled evenly in time, it is the initial guess (0: off)", (int,), minimum=0)
     contact_slack: float = opt(0.005, "contact_slack",
                                "collision slack of links in contact in the segment NLPs [m] (planner.contact_slack "
                                "in the postures; the segments' end postures satisfy any larger value; "
@@ -49,6 +50,8 @@ class MotionSettings:
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
                            minimum=0.0)
+    workers: int = opt(0, "workers", "processes planning stance pairs at once (0: one per CPU core; 1: in this "
+                       "process; sweep points use 1)", (int,), minimum=0)
     max_row_rounds: int = opt(4, "max_row_rounds", "re-solves adding collision rows found violated", (int,), minimum=1)
 
     def __post_init__(self):
