@@ -54,3 +54,17 @@ def test_packaged_scenarios_by_name(capsys, tmp_path, monkeypatch):
     from toolbox.scenario import load_scenario
 
     assert load_scenario("hands_on_table").output_dir == tmp_path / "out" / "hands_on_table"
+
+
+def test_run_timings_split_the_motion_from_the_stances():
+    """climb run's phase times: the motion's planning time (plan.json's motion_plan) is taken out
+    of the first phase; the total is the sum of the phases."""
+    from types import SimpleNamespace
+
+    from toolbox.report import run_timings
+
+    clock = {"start": 0.0, "last": 9.0, "plan_and_motion_s": 70.0, "checks_s": 30.0, "execution_video_s": 50.0,
+             "figures_s": 8.0}
+    t = run_timings(clock, SimpleNamespace(motion_plan={"plan_s": 52.0}))
+    assert t["plan_s"] == 18.0 and t["motion_s"] == 52.0 and t["total_s"] == 158.0
+    assert run_timings({"plan_and_motion_s": 5.0}, SimpleNamespace(motion_plan=None))["motion_s"] == 0.0

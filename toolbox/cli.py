@@ -219,6 +219,10 @@ def _cmd_run(args) -> int:
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
     print(format_run(res["plan"], res["check"], res["statics"]))
+    t = res["check"].get("run_timings")
+    if t:
+        print(f"wall time {t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
+              f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, figures {t['figures_s']:.0f} s")
     for kind, path in res["paths"].items():
         if kind != "figures":
             print(f"wrote {path}")

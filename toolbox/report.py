@@ -202,6 +202,20 @@ def format_execution(ex: dict) -> str:
     return "\n".join(lines)
 
 
+def run_timings(clock: dict, plan) -> dict:
+    """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
+    (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
+    (``checks_s``, with the execution when there is no video), the filmed execution
+    (``execution_video_s``), convergence record and figures (``figures_s``), ``total_s``."""
+    first = clock.get("plan_and_motion_s", 0.0)
+    motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
+    out = {"plan_s": first - motion_s, "motion_s": motion_s}
+    for k in ("checks_s", "execution_video_s", "figures_s"):
+        out[k] = float(clock.get(k, 0.0))
+    out["total_s"] = float(sum(v for k, v in clock.items() if k.endswith("_s")))
+    return out
+
+
 def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
                  check_progress=None):
     """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
@@ -211,16 +225,28 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
     from .sim.pybullet_check import CheckSettings
     from .statics import check_plan_statics
 
+    import time
+
+    clock = {"start": time.perf_counter()}
+
+    def lap(name):
+        now = time.perf_counter()
+        clock[name] = now - clock.pop("last", clock["start"])
+        clock["last"] = now
+
     scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
+    lap("plan_and_motion_s")
     out = paths["plan.json"].parent
     data = read_plan_json(paths["plan.json"])
     statics = check_plan_statics(data, scenario.robot)
     film = figures and data.get("motion") is not None
     # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
     result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
+    lap("checks_s")
     if film:
         result["execution"], written = execute_plan_file(paths["plan.json"], video=True, figures=False)
         paths["climb.mp4"] = written[-1]
+        lap("execution_video_s")
     paths["check.json"] = check_path
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(paths["plan.json"])
@@ -228,6 +254,12 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["convergence.json"] = out / "convergence.json"
     if figures:
         paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
+    lap("figures_s")
+    timings = run_timings(clock, plan)
+    check = json.loads(check_path.read_text())
+    check["run_timings"] = timings  # the wall times of this climb run [s]
+    check_path.write_text(json.dumps(check, indent=1))
+    result["run_timings"] = timings
     motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
     wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
     executed = result.get("execution", {}).get("executed", not wanted)
