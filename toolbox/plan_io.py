@@ -31,6 +31,7 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
     data = model.createData()
     surfaces = env.surfaces()
     postures = []
+    adapted_of = {int(s.index): s.meta["adapted_from"] for s in plan.stages if "adapted_from" in s.meta}
     for post in plan.postures:
         sol = post.solution
         q = sol.q
@@ -71,6 +72,9 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
         })
         if sol.unload is not None:
             postures[-1]["unload"] = _unload_dict(model, data, robot, sol.unload)
+        adapted = adapted_of.get(int(post.stage)) if post.kind == "stance" else None
+        if adapted is not None:
+            postures[-1]["adapted_from"] = adapted
     out_dir = Path(out_dir).resolve()
     from .plan.options import options_to_dict
 
@@ -83,8 +87,10 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
             "planner": options_to_dict(plan.options),
             "torque_limits": {j: float(limits[j]) for j in robot.joint_names},
             "environment": {"floor_z": env_d["floor_z"], "friction": env_d["friction"], "boxes": env_d["boxes"]},
-            "stages": [{"index": s.index, "name": s.name, "contacts": [c.to_dict() for c in s.contacts]}
+            "stages": [{"index": s.index, "name": s.name, "contacts": [c.to_dict() for c in s.contacts],
+                        **({"adapted_from": s.meta["adapted_from"]} if "adapted_from" in s.meta else {})}
                        for s in plan.stages],
+            "adaptations": list(getattr(plan, "adaptations", [])),
             "postures": postures}
 
 

@@ -258,10 +258,18 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
     A = tuple(ContactSpec(c["site"], c["surface"]) for c in a["contacts"])
     B = tuple(ContactSpec(c["site"], c["surface"]) for c in b["contacts"])
     state_a, state_b = stance_states(robot, env, a), stance_states(robot, env, b)
-    targets = {**{s: v for s, v in state_b.items()}, **{s: v for s, v in state_a.items()}}
-    for s in state_b:  # contacts made in b are held where b has them
-        if not any(c.site == s for c in A):
-            targets[s] = state_b[s]
+    in_a = {(c.site, c.surface) for c in A}
+
+    def targets_of(spec) -> dict:
+        """Where the segment holds its contacts (stance a's place, or b's for a contact made in b)
+        and where its arriving contact goes (b's): by contact, so a site moving from one surface
+        to another (a foot stepping up) is held on the old one before and on the new one after."""
+        out = {c.site: state_a[c.site] if (c.site, c.surface) in in_a else state_b[c.site] for c in spec.contacts}
+        if spec.arrive is not None:
+            out[spec.arrive[0]] = state_b[spec.arrive[0]]
+        if spec.lift is not None:
+            out.setdefault(spec.lift[0], state_a[spec.lift[0]])
+        return out
     q_b = ctx.starts[i + 1]
     f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
     t_k = ctx.transitions.get(a["stage"])
@@ -281,7 +289,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
             # the place first, from a free first knot (the new contact touching, unloaded) to
             # stance b; the swing then ends in that knot
             place, pdt = _place_first(builder, env, nxt, b, q_b, _limb_from(robot, q_prev, q_b, spec.moving),
-                                      options, settings, limits, targets, rows_fn)
+                                      options, settings, limits, targets_of(nxt), rows_fn)
             if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
                 solved_ahead[i_seg + 1] = (place, pdt)
                 q_end = place.q[0].copy()
@@ -301,9 +309,10 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
         load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
         load_a = sum(f[2] for (site, _), f in f_prev.items() if site in spec.unload)
         n = _knots_for(q_prev, guess_end, max(load_a, load_b), spec.kind, settings)
+        targets = targets_of(spec)
         lift_point = None
         if spec.lift is not None:
-            lift_point = targets[spec.lift[0]][0]
+            lift_point = state_a[spec.lift[0]][0]
         qs = _line(q_prev, guess_end, n)
         fs = _force_guess(f_prev, spec, b, n, ahead)
         if q_end is not None and spec.end is None:  # ends in the place solved first

@@ -171,27 +171,57 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     plan = Plan(robot, environment, stages, options=options, torque_limits=dict(planner.torque_limits))
     from ..nlp.priorities import stage_phases
 
+    from .adapt import adapt_stages
+
+    stages = list(stages)
     phases = stage_phases(robot, stages, options.phases)
     state = _State(_start_posture(robot, stages[0]))
     pipeline = PIPELINES[options.mode]
+    tried: dict = {}  # stage -> the adaptation rules tried there
+    k = 0
     try:
-        for k, stage in enumerate(stages):
+        while k < len(stages):
+            stage = stages[k]
             state.next = stages[k + 1].contacts if k + 1 < len(stages) else None
+            before = (len(plan.postures), state.q, state.stance)
+            failed = None
             for post in pipeline(planner, k, stage, phases[k], state):
                 plan.postures.append(post)
                 if progress:
                     progress(plan, post)
                 if not post.solution.success:
-                    return _fail(plan, post)
+                    failed = post
+                    break
                 state.q = post.q
                 if post.kind == "stance":
                     state.stance = post
+            if failed is not None:
+                alternative = None
+                if options.adaptation and options.mode == "nlp" and len(tried.get(k, ())) < options.adaptation_attempts:
+                    alternative = adapt_stages(robot, stages, k, _failure_text(failed), tried.setdefault(k, set()))
+                if alternative is None:
+                    return _fail(plan, failed)
+                stages, adaptation = alternative
+                plan.stages = stages
+                plan.adaptations.append({**adaptation.to_dict(), "failed_posture": failed.name,
+                                         "failed_status": failed.solution.status})
+                validate_stages(robot, environment, stages, options.workspace)
+                phases = stage_phases(robot, stages, options.phases)
+                del plan.postures[before[0]:]  # the stage planned again from the same state
+                state.q, state.stance = before[1], before[2]
+                continue
             state.contacts = stage.contacts
             state.where = planner.contact_state(stage.contacts, state.q)
+            k += 1
     except ToolboxError as exc:  # keep what was computed; report the failure
         plan.status = "partial"
         plan.failure = f"planning stopped after {len(plan.postures)} posture(s): {type(exc).__name__}: {exc}"
     return plan
+
+
+def _failure_text(post: Posture) -> str:
+    worst = ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
+    return f"{post.kind} '{post.name}': {post.solution.status}; worst-violated constraints: {worst}"
 
 
 def _fail(plan: Plan, post: Posture) -> Plan:

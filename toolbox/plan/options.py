@@ -91,6 +91,12 @@ class PlannerOptions:
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
+    adaptation: bool = opt(True, "adaptation.enabled",
+                           "when a stage's postures cannot be planned, try the adaptation rules of "
+                           "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "
+                           "foot) and plan the stage again", (bool,))
+    adaptation_attempts: int = opt(2, "adaptation.max_attempts", "alternatives tried per stage, at most", (int,),
+                                   minimum=0)
     lookahead: bool = opt(True, "lookahead",
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "

@@ -87,6 +87,7 @@ class Plan:
     options: PlannerOptions = field(default_factory=PlannerOptions)
     torque_limits: dict = field(default_factory=dict)  # the effective limits [N m] (robot.yaml + scenario)
     motion_plan: dict | None = None  # the motion planner's record (plan.json "motion_plan"), when planned
+    adaptations: list = field(default_factory=list)  # toolbox.plan.adapt records, in the order applied
 
     @property
     def success(self) -> bool:

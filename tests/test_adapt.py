@@ -1,0 +1,124 @@
+"""Adapting the contact sequence (toolbox.plan.adapt): the step_up rule on its own, and a stance
+made infeasible on purpose (a knee onto a box) that gets the documented alternative (the foot of
+that leg steps onto the box), recorded in plan.json, the adapted posture checked with Pinocchio."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from toolbox.contacts import ContactSpec, StageSpec
+
+from conftest import REPO
+
+SCENARIO = f"""
+name: knee_on_box
+robot: {REPO / 'robots' / 'coman'}
+environment:
+  friction: 0.8
+  boxes:
+    - {{name: box, center: [0.33, 0.0, 0.05], size: [0.26, 0.6, 0.10]}}
+planner: {{transitions: true}}
+motion: {{enabled: false}}
+stages:
+  - name: stand
+    contacts:
+      - {{site: l_foot, surface: floor, reference: [0.05, 0.08, 0.0]}}
+      - {{site: r_foot, surface: floor, reference: [0.05, -0.08, 0.0]}}
+  - name: knee_up
+    contacts:
+      - {{site: r_foot, surface: floor, reference: null}}
+      - {{site: l_knee, surface: box, reference: [0.27, 0.08, 0.10]}}
+"""
+
+
+def _c(site, surface, ref=None):
+    return ContactSpec(site, surface, None if ref is None else np.asarray(ref, float))
+
+
+def test_step_up_replaces_the_knee_made_and_its_later_uses(robot):
+    from toolbox.plan.adapt import adapt_stages, step_up
+
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, (_c("l_knee", "table", [0.4, 0.1, 0.36]), _c("r_foot", "floor")), made=("l_knee",)),
+              StageSpec(2, (_c("l_knee", "table"), _c("r_knee", "table")), made=("r_knee",)),
+              StageSpec(3, (_c("l_knee", "floor"), _c("r_knee", "table")))]
+    out, a = step_up(robot, stages, 1, "stance 'stage1': Infeasible")
+    assert a.rule == "step_up" and a.stage == 1 and a.replaced == {"l_knee": "l_foot"}
+    assert out[0] is stages[0]
+    assert [c.site for c in out[1].contacts] == ["l_foot", "r_foot"] and out[1].made == ("l_foot",)
+    np.testing.assert_allclose(out[1].contacts[0].reference, [0.4, 0.1, 0.36])
+    assert [c.site for c in out[2].contacts] == ["l_foot", "r_knee"]  # later stages keep the foot up there
+    assert [c.site for c in out[3].contacts] == ["l_knee", "r_knee"]  # another surface: not this knee's move
+    rec = out[2].meta["adapted_from"]
+    assert rec["rule"] == "step_up" and rec["stage"] == 1 and [c["site"] for c in rec["contacts"]] == ["l_knee", "r_knee"]
+    assert "adapted_from" not in out[3].meta
+    # no knee made in stage 0: no rule applies; every rule is tried once per stage
+    tried = set()
+    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"step_up"}
+    assert adapt_stages(robot, stages, 1, "why", tried) is None  # already tried
+
+
+@pytest.fixture(scope="module")
+def forced(tmp_path_factory):
+    """The knee_on_box scenario with the knee stance forced to fail (its real solve, then marked
+    failed), adaptation on and off."""
+    from toolbox.plan.planner import Planner
+    from toolbox.plan_io import read_plan_json
+    from toolbox.run import plan_scenario
+
+    real = Planner.solve
+
+    def failing_knee(self, name, kind, stage_index, contacts, *args, **kw):
+        post = real(self, name, kind, stage_index, contacts, *args, **kw)
+        if kind == "stance" and any(c.site.endswith("_knee") for c in contacts):
+            post.solution = dataclasses.replace(post.solution, success=False, status="Infeasible_Problem_Detected",
+                                                worst=[("forced.by.the.test", 1.0)])
+        return post
+
+    out = {}
+    mp = pytest.MonkeyPatch()
+    mp.setattr(Planner, "solve", failing_knee)
+    try:
+        for on in (True, False):
+            d = tmp_path_factory.mktemp(f"adapt_{on}")
+            (d / "knee_on_box.yaml").write_text(SCENARIO)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                scenario, plan, paths = plan_scenario(d / "knee_on_box.yaml", d / "out",
+                                                      overrides={"planner.adaptation.enabled": on})
+            out[on] = (scenario, plan, read_plan_json(paths["plan.json"]), paths)
+    finally:
+        mp.undo()
+    return out
+
+
+def test_forced_failure_gets_the_step_up_recorded_in_plan_json(forced):
+    from toolbox.statics import check_plan_statics
+
+    scenario, plan, data, paths = forced[True]
+    assert plan.success, plan.failure
+    assert [a["rule"] for a in data["adaptations"]] == ["step_up"]
+    a = data["adaptations"][0]
+    assert a["replaced"] == {"l_knee": "l_foot"} and a["failed_posture"] == "knee_up"
+    assert "forced.by.the.test" in a["why"]
+    stage = data["stages"][1]
+    assert [c["site"] for c in stage["contacts"]] == ["r_foot", "l_foot"]
+    assert [c["site"] for c in stage["adapted_from"]["contacts"]] == ["r_foot", "l_knee"]
+    post = next(p for p in data["postures"] if p["name"] == "knee_up")
+    assert post["adapted_from"]["rule"] == "step_up"
+    foot = next(c for c in post["contacts"] if c["site"] == "l_foot")
+    assert foot["surface"] == "box" and abs(foot["position"][2] - 0.10) < 2e-3
+    # the adapted posture, checked independently (Pinocchio statics with its planned forces)
+    checks = {r["name"]: r for r in check_plan_statics(data, scenario.robot)}
+    assert checks["knee_up"]["passed"], checks["knee_up"]
+    json.dumps(data["adaptations"])  # plain JSON
+
+
+def test_without_adaptation_the_forced_failure_ends_the_plan(forced):
+    scenario, plan, data, paths = forced[False]
+    assert not plan.success and "knee_up" in plan.failure and "forced.by.the.test" in plan.failure
+    assert data["adaptations"] == [] and "adapted_from" not in data["stages"][1]
