@@ -58,8 +58,26 @@ def test_step_up_replaces_the_knee_made_and_its_later_uses(robot):
     assert "adapted_from" not in out[3].meta
     # no knee made in stage 0: no rule applies; every rule is tried once per stage
     tried = set()
-    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"step_up"}
+    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"step_up", "elbows_up"}
     assert adapt_stages(robot, stages, 1, "why", tried) is None  # already tried
+
+
+def test_elbows_up_lifts_the_elbows_whose_hand_holds_the_surface(robot):
+    from toolbox.plan.adapt import adapt_stages, elbows_up
+
+    arms = (_c("l_hand", "table"), _c("l_elbow", "table"), _c("r_hand", "table"), _c("r_elbow", "floor"))
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, arms + (_c("l_foot", "table"), _c("r_foot", "floor")), made=("l_elbow", "l_foot")),
+              StageSpec(2, arms + (_c("l_knee", "table"), _c("r_foot", "floor")))]
+    out, a = elbows_up(robot, stages, 1, "why")
+    assert a.replaced == {"l_elbow": None}  # r_elbow is on another surface than its hand
+    assert [c.site for c in out[1].contacts] == ["l_hand", "r_hand", "r_elbow", "l_foot", "r_foot"]
+    assert out[1].made == ("l_foot",) and out[2] is stages[2]
+    assert elbows_up(robot, stages, 0, "why") is None
+    # the order: step_up first (no knee made in stage 1 here), then elbows_up
+    tried = set()
+    out2, a2 = adapt_stages(robot, stages, 1, "why", tried)
+    assert a2.rule == "elbows_up" and tried == {"step_up", "elbows_up"}
 
 
 @pytest.fixture(scope="module")

@@ -13,6 +13,13 @@ Rules (in order):
     fold to): that knee is replaced by the foot of the same leg on the same surface, at the knee's
     reference, in this stage and in every later one that still has the knee there: the robot
     steps up instead of kneeling. The foot is a surface contact with its sole's corners.
+``elbows_up``
+    The failed stage holds an elbow on the surface its hand holds: the elbow is lifted in this
+    stage (the hand alone holds that arm's place), which lets the trunk rise over the arms; later
+    stages put it down again as demonstrated.
+
+When a rule changes which contacts the stage before breaks (``elbows_up`` lifts elbows that
+stance held), that stance is planned again too (its look-ahead knot unloads what now breaks).
 
 Each adapted stage's ``meta["adapted_from"]`` records the rule, the original contacts, what was
 replaced, the stage where the rule was applied and why; plan.json writes it per stage and per
@@ -24,13 +31,14 @@ from dataclasses import dataclass, replace
 
 from ..contacts import ContactSpec, StageSpec
 
-__all__ = ["Adaptation", "RULES", "adapt_stages", "step_up"]
+__all__ = ["Adaptation", "RULES", "adapt_stages", "step_up", "elbows_up"]
 
 
 @dataclass(frozen=True)
 class Adaptation:
     """One adaptation: ``rule`` applied at stage ``stage`` (its index in the sequence), the sites
-    it replaced (``replaced``: {old site: new site}) and ``why`` (the failure that triggered it)."""
+    it replaced (``replaced``: {old site: new site, or None for a contact lifted}) and ``why``
+    (the failure that triggered it)."""
 
     rule: str
     stage: int
@@ -83,8 +91,31 @@ def step_up(robot, stages: list[StageSpec], k: int, why: str):
     return out, adaptation
 
 
+def elbows_up(robot, stages: list[StageSpec], k: int, why: str):
+    """The elbows of stage ``k`` whose hand also holds the table lifted (the stage without them), or
+    None when the stage has no elbow with its hand in contact."""
+    stage = stages[k]
+    hands = {robot.contact_site(c.site).chain: c for c in stage.contacts
+             if robot.contact_site(c.site).kind == "surface" and c.site.endswith("_hand")}
+    drop = [c for c in stage.contacts if c.site.endswith("_elbow") and robot.contact_site(c.site).chain in hands
+            and hands[robot.contact_site(c.site).chain].surface == c.surface]
+    if not drop:
+        return None
+    adaptation = Adaptation("elbows_up", k, {c.site: None for c in drop}, why)
+    contacts = tuple(c for c in stage.contacts if c not in drop)
+    made = tuple(s for s in stage.made if s not in {c.site for c in drop})
+    record = {**adaptation.to_dict(), "contacts": [c.to_dict() for c in stage.contacts]}
+    if "adapted_from" in stage.meta:  # adapted before: keep the first record's contacts, chain the rules
+        record = {**record, "contacts": stage.meta["adapted_from"]["contacts"],
+                  "rule": f"{stage.meta['adapted_from']['rule']}+elbows_up",
+                  "replaced": {**stage.meta["adapted_from"]["replaced"], **adaptation.replaced}}
+    out = list(stages)
+    out[k] = replace(stage, contacts=contacts, made=made, meta={**stage.meta, "adapted_from": record})
+    return out, adaptation
+
+
 #: The rules in the order they are tried: name -> function(robot, stages, k, why) -> (stages, Adaptation) | None.
-RULES = {"step_up": step_up}
+RULES = {"step_up": step_up, "elbows_up": elbows_up}
 
 
 def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set) -> tuple | None:

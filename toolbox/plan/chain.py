@@ -178,12 +178,13 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     state = _State(_start_posture(robot, stages[0]))
     pipeline = PIPELINES[options.mode]
     tried: dict = {}  # stage -> the adaptation rules tried there
+    checkpoints: dict = {}  # stage -> the chain's state before it (postures kept, q, last stance, contacts)
     k = 0
     try:
         while k < len(stages):
             stage = stages[k]
             state.next = stages[k + 1].contacts if k + 1 < len(stages) else None
-            before = (len(plan.postures), state.q, state.stance)
+            checkpoints[k] = (len(plan.postures), state.q, state.stance, state.contacts, state.where)
             failed = None
             for post in pipeline(planner, k, stage, phases[k], state):
                 plan.postures.append(post)
@@ -201,14 +202,19 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                     alternative = adapt_stages(robot, stages, k, _failure_text(failed), tried.setdefault(k, set()))
                 if alternative is None:
                     return _fail(plan, failed)
+                old = stages
                 stages, adaptation = alternative
                 plan.stages = stages
                 plan.adaptations.append({**adaptation.to_dict(), "failed_posture": failed.name,
                                          "failed_status": failed.solution.status})
                 validate_stages(robot, environment, stages, options.workspace)
                 phases = stage_phases(robot, stages, options.phases)
-                del plan.postures[before[0]:]  # the stage planned again from the same state
-                state.q, state.stance = before[1], before[2]
+                # planned again from the state before it; from the stage before when the contacts
+                # that stage breaks changed (its stance's look-ahead knot unloads them)
+                if k > 0 and options.lookahead and _breaks(old[k - 1], old[k]) != _breaks(stages[k - 1], stages[k]):
+                    k -= 1
+                n_kept, state.q, state.stance, state.contacts, state.where = checkpoints[k]
+                del plan.postures[n_kept:]
                 continue
             state.contacts = stage.contacts
             state.where = planner.contact_state(stage.contacts, state.q)
@@ -217,6 +223,11 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
         plan.status = "partial"
         plan.failure = f"planning stopped after {len(plan.postures)} posture(s): {type(exc).__name__}: {exc}"
     return plan
+
+
+def _breaks(a: StageSpec, b: StageSpec) -> set:
+    """The contacts of stage a that stage b does not have, as (site, surface)."""
+    return {(c.site, c.surface) for c in a.contacts if not _same(c, b.contacts)}
 
 
 def _failure_text(post: Posture) -> str:
