@@ -95,13 +95,22 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
         rec["stability_costs"] = [float(p.solution.stability_cost) for p in plan.postures if p.kind == "stance"]
         rec["solve_time_s"] = float(sum(p.solution.time_s for p in plan.postures))
         rec["postures"] = len(plan.postures)
+        rec["adaptations"] = [f"stage {a['stage']} {a['rule']}" for a in getattr(plan, "adaptations", [])]
         rec["stages"] = len(scenario.stages)
         if pybullet and plan.postures:
             check, _ = check_plan_file(paths["plan.json"])
             rec["check_passed"] = bool(check["passed"])
             rec["postures_passed"] = int(sum(r["passed"] for r in check["postures"]))
             if "execution" in check:  # a planned motion: climbed means executed in PyBullet
-                rec["executed"] = bool(check["execution"]["executed"])
+                ex = check["execution"]
+                rec["executed"] = bool(ex["executed"])
+                rec["max_base_deviation_mm"] = 1e3 * float(ex["max_base_deviation_m"])
+                rec["final_base_error_mm"] = 1e3 * float(ex["final_base_error_m"])
+        mp = getattr(plan, "motion_plan", None)
+        if mp is not None:
+            rec["motion_segments_planned"] = int(sum(bool(s["success"]) for s in mp["segments"]))
+            rec["motion_plan_s"] = float(mp["plan_s"])
+            rec["motion_failure"] = mp["failure"]
         read_plan_json(paths["plan.json"])
     except Exception as exc:  # recorded, never fatal to the sweep
         rec["error"] = f"{type(exc).__name__}: {exc}"
@@ -186,7 +195,8 @@ def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = 
 def write_results(results: list[dict], out: Path) -> list[Path]:
     keys = sorted({k for r in results for k in r["params"]})
     cols = keys + ["status", "climbed", "postures_hold", "check_passed", "postures_passed", "postures", "stages_completed",
-                   "max_stability_cost", "solve_time_s", "plan_time_s", "error"]
+                   "max_stability_cost", "solve_time_s", "plan_time_s", "motion_segments_planned", "motion_plan_s",
+                   "max_base_deviation_mm", "final_base_error_mm", "adaptations", "failure", "error"]
     path = out / "results.csv"
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -196,7 +206,9 @@ def write_results(results: list[dict], out: Path) -> list[Path]:
             row = [r["params"].get(k) for k in keys] + [
                 r["status"], r["climbed"], r.get("postures_hold"), r["check_passed"], r["postures_passed"], r["postures"],
                 int(sum(r.get("stages_ok", []))), float(np.nanmax(costs)), r.get("solve_time_s", np.nan),
-                r["plan_time_s"], r.get("error", "")]
+                r["plan_time_s"], r.get("motion_segments_planned"), r.get("motion_plan_s"),
+                r.get("max_base_deviation_mm"), r.get("final_base_error_mm"), "; ".join(r.get("adaptations", [])),
+                r.get("failure") or r.get("motion_failure") or "", r.get("error", "")]
             w.writerow(row)
     paths = [path]
     try:
