@@ -48,3 +48,14 @@ def test_scipy_is_imported_outside_the_timed_solve():
     import toolbox.bench.scipy_baseline as sb
 
     assert "scipy.optimize" in sys.modules and sb.minimize.__module__.startswith("scipy.optimize")
+
+
+def test_bench_motion_into_refuses_a_file_that_is_not_a_planner_record(tmp_path, capsys):
+    """`climb bench motion --into FILE` checks FILE before the run: a one-line error (exit 2)."""
+    bad = tmp_path / "bench.json"
+    bad.write_text(json.dumps({"motion": {}}))
+    assert main(["bench", "motion", "--into", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "not a planner bench record" in err and str(bad) in err
+    assert main(["bench", "motion", "--into", str(tmp_path / "missing.json")]) == 2
+    assert "expected a planner bench record" in capsys.readouterr().err

@@ -37,6 +37,18 @@ def _cmd_urdf(args) -> int:
     return 0
 
 
+def _bench_record(path) -> dict:
+    """The planner bench record at ``path`` (for ``climb bench motion --into``)."""
+    path = Path(path)
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ToolboxError(f"climb bench --into {path}: expected a planner bench record (JSON): {exc}") from None
+    if not isinstance(record, dict) or "stage_nlp" not in record:
+        raise ToolboxError(f"climb bench --into {path}: not a planner bench record (no 'stage_nlp' key)")
+    return record
+
+
 def _cmd_bench(args) -> int:
     if args.what == "kinematics":
         from .bench.kinematics import bench_kinematics, format_kinematics
@@ -46,8 +58,19 @@ def _cmd_bench(args) -> int:
     elif args.what == "motion":
         from .bench.motion import bench_motion, format_motion
 
+        record = _bench_record(args.into) if args.into else None  # checked before the (minutes long) run
         result = {"motion": bench_motion(args.scenario)}
         print(format_motion(result["motion"]))
+        if record is not None:
+            import datetime
+
+            path = Path(args.into)
+
+            record["motion"] = {**result["motion"], "measured": datetime.date.today().isoformat(),
+                                "command": f"climb bench motion --scenario {args.scenario} --into {path}"}
+            path.write_text(json.dumps(record, indent=2))
+            print(f"wrote {path} (motion keys)")
+            result = record
     else:
         from .bench.kinematics import bench_kinematics
         from .bench.planner import bench_planner, format_planner
@@ -64,7 +87,7 @@ def _cmd_bench(args) -> int:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
     if args.markdown:
-        if args.what != "planner":
+        if args.what != "planner" and not (args.what == "motion" and args.into):
             raise ToolboxError("climb bench --markdown: only the planner benchmark writes docs/performance.md")
         from .bench.docs import write_docs
 
@@ -438,6 +461,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--markdown", metavar="PERFORMANCE_MD",
                    help="rewrite the generated tables of this file (docs/performance.md) and the exact-vs-L-BFGS "
                         "sentence of the method.md beside it from this run")
+    p.add_argument("--into", metavar="BENCH_JSON",
+                   help="with `motion`: replace the motion keys of this planner record (e.g. "
+                        "docs/bench-results.json) with this run's and write it back (with --markdown: the docs "
+                        "from the updated record)")
     p.set_defaults(func=_cmd_bench)
     return parser
 

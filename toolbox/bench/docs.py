@@ -182,8 +182,39 @@ def performance_markdown(r: dict) -> str:
             for a, c in zip(pp["nlp"]["per_stance"], pp["paper"]["per_stance"]):
                 L.append(f"| {a['stage']} | {1e3 * a['time_s']:.0f} | {1e3 * c['time_s']:.0f} | "
                          f"{c['time_s'] / a['time_s']:.1f} |")
+    L += _motion_tables(r.get("motion") or {})
     L += ["", END]
     return "\n".join(L)
+
+
+def _motion_tables(mo: dict) -> list[str]:
+    """The motion between the default climb's stances (``motion`` of the bench record)."""
+    if not mo or "skipped" in mo or not mo.get("stances_complete", False):
+        return ["", "### Motion", "", f"Not measured in this run: {mo.get('skipped') or mo.get('failure') or 'no record'}."]
+    L = ["", "### Motion between the stances (all segments, `climb bench motion`)", "",
+         f"{mo['segments']} segments, {mo['knots']} knots, {_fmt(mo['duration_s'])} s of motion: planned "
+         f"{'successfully' if mo['success'] else 'with a failure'} in {_fmt(mo['plan_s'])} s "
+         f"(`motion.plan_s`; stance pairs on `motion.workers` processes)"
+         + (f", executed in PyBullet in {_fmt(mo['execute_s'])} s (`motion.execute_s`): "
+            f"{'EXECUTED' if mo['executed'] else 'not executed'}, worst base deviation "
+            f"{1e3 * mo['max_base_deviation_m']:.1f} mm, final base error {1e3 * mo['final_base_error_m']:.1f} mm"
+            if "execute_s" in mo else "") + ".", "",
+         "| segment | knots | iterations | solve [s] |", "| --- | --- | --- | --- |"]
+    for s in mo["per_segment"]:
+        L.append(f"| {s['name']} | {s['n_knots']} | {s['iterations']} | {_fmt(s['solve_s'])} |"
+                 + ("" if s["success"] else " FAILED"))
+    sv = mo.get("solvers") or {}
+    if sv:
+        pair = " → ".join(next(iter(sv.values()))["pair"])
+        L += ["", f"Ipopt and fatrop on the same segments ({pair}, one process):", "",
+              "| solver | planned | time [s] | iterations | per segment: knots / iterations / solve [s] |",
+              "| --- | --- | --- | --- | --- |"]
+        for name, v in sv.items():
+            segs = "; ".join(f"{s['name'].split('/')[-1]} {s['n_knots']} / {s['iterations']} / {_fmt(s['solve_s'])}"
+                             + ("" if s["success"] else " FAILED") for s in v["per_segment"])
+            L.append(f"| {name} | {_fmt(v['success'])} | {_fmt(v['plan_s'])} | "
+                     f"{sum(s['iterations'] for s in v['per_segment'])} | {segs} |")
+    return L
 
 
 def _baseline_tables(b: dict, ours: str) -> list[str]:

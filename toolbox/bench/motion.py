@@ -41,6 +41,7 @@ def bench_motion(scenario: str = "table_climb") -> dict:
                     "duration_s": mp["duration_s"],
                     "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
                                     for s in mp["segments"]]})
+        out["solvers"] = compare_solvers(sc, planner, path)
         if mp["success"]:
             write_plan_json(plan, tmp, blocks)
             data = read_plan_json(path)
@@ -50,6 +51,33 @@ def bench_motion(scenario: str = "table_climb") -> dict:
             out["executed"] = bool(ex["executed"])
             out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
             out["final_base_error_m"] = float(ex["final_base_error_m"])
+    return out
+
+
+def compare_solvers(sc, planner, plan_json, pair: tuple[int, int] = (0, 1)) -> dict:
+    """Ipopt and fatrop on the same segments: the motion of one stance pair (default the first)
+    planned once with each (``motion.solver``) in this process. Returns {solver: {plan_s, success,
+    failure, per_segment: [{name, n_knots, iterations, solve_s, success}]}}."""
+    import dataclasses
+
+    from ..motion.planner import motion_builder, plan_motion
+    from ..plan_io import read_plan_json
+
+    data = read_plan_json(plan_json)
+    stances = [p for p in data["postures"] if p["kind"] == "stance"][pair[0]:pair[1] + 1]
+    names = {p["name"] for p in stances}
+    keep = [p for p in data["postures"] if p["name"] in names
+            or (p["kind"] == "transition" and pair[0] <= p["stage"] < pair[1])]
+    sub = {**data, "postures": keep}
+    out = {}
+    for solver in ("ipopt", "fatrop"):
+        settings = dataclasses.replace(sc.motion, solver=solver, workers=1)
+        t0 = time.perf_counter()
+        m = plan_motion(sub, sc.robot, motion_builder(planner, settings), sc.environment, sc.options, settings)
+        out[solver] = {"plan_s": time.perf_counter() - t0, "success": m.success, "failure": m.failure,
+                       "pair": [stances[0]["name"], stances[-1]["name"]],
+                       "per_segment": [{"name": r.spec.name, "n_knots": r.knots, "iterations": r.iterations,
+                                        "solve_s": r.time_s, "success": r.success} for r in m.segments]}
     return out
 
 
@@ -64,6 +92,10 @@ def format_motion(r: dict) -> str:
         lines.append(f"  execution {'EXECUTED' if r['executed'] else 'NOT executed'}: motion.execute_s "
                      f"{r['execute_s']:.1f} s, worst base deviation {1e3 * r['max_base_deviation_m']:.1f} mm, final "
                      f"base error {1e3 * r['final_base_error_m']:.1f} mm")
+    for solver, v in r.get("solvers", {}).items():
+        lines.append(f"  {solver} on {' -> '.join(v['pair'])}: {'planned' if v['success'] else 'FAILED'} in "
+                     f"{v['plan_s']:.1f} s ({sum(s['iterations'] for s in v['per_segment'])} it)"
+                     + (f"; {v['failure'][:120]}" if v["failure"] else ""))
     for s in r["per_segment"]:
         lines.append(f"  {s['name']:44s} {'ok' if s['success'] else 'FAILED':6s} {s['n_knots']:3d} knots "
                      f"{s['iterations']:5d} it  build {s['build_s']:6.1f} s  solve {s['solve_s']:6.1f} s")
