@@ -59,7 +59,7 @@ def _cmd_bench(args) -> int:
         from .bench.motion import bench_motion, format_motion
 
         record = _bench_record(args.into) if args.into else None  # checked before the (minutes long) run
-        result = {"motion": bench_motion(args.scenario)}
+        result = {"motion": bench_motion(args.scenario, compare=args.compare_solvers)}
         print(format_motion(result["motion"]))
         if record is not None:
             import datetime
@@ -461,6 +461,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--markdown", metavar="PERFORMANCE_MD",
                    help="rewrite the generated tables of this file (docs/performance.md) and the exact-vs-L-BFGS "
                         "sentence of the method.md beside it from this run")
+    p.add_argument("--compare-solvers", action="store_true",
+                   help="with `motion`: also plan the first stance pair with Ipopt and with fatrop (slow: fatrop "
+                        "generates its own derivatives of the whole segment graph)")
     p.add_argument("--into", metavar="BENCH_JSON",
                    help="with `motion`: replace the motion keys of this planner record (e.g. "
                         "docs/bench-results.json) with this run's and write it back (with --markdown: the docs "

@@ -9,7 +9,7 @@ import warnings
 __all__ = ["bench_motion", "format_motion"]
 
 
-def bench_motion(scenario: str = "table_climb") -> dict:
+def bench_motion(scenario: str = "table_climb", compare: bool = False) -> dict:
     """Plan the scenario's stances, then time the motion planning (all segments) and its execution
     in PyBullet. Returns {scenario, segments, knots, success, failure, plan_s, execute_s, executed,
     duration_s, per_segment}."""
@@ -41,7 +41,8 @@ def bench_motion(scenario: str = "table_climb") -> dict:
                     "duration_s": mp["duration_s"],
                     "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
                                     for s in mp["segments"]]})
-        out["solvers"] = compare_solvers(sc, planner, path)
+        if compare:  # slow: fatrop differentiates the MX graph itself (over 10 minutes on the first pair)
+            out["solvers"] = compare_solvers(sc, planner, path)
         if mp["success"]:
             write_plan_json(plan, tmp, blocks)
             data = read_plan_json(path)
