@@ -194,7 +194,8 @@ def _motion_tables(mo: dict) -> list[str]:
     L = ["", "### Motion between the stances (all segments, `climb bench motion`)", "",
          f"{mo['segments']} segments, {mo['knots']} knots, {_fmt(mo['duration_s'])} s of motion: planned "
          f"{'successfully' if mo['success'] else 'with a failure'} in {_fmt(mo['plan_s'])} s "
-         f"(`motion.plan_s`; stance pairs on `motion.workers` processes)"
+         f"(`motion.plan_s`; stance pairs on `motion.workers` processes"
+         + (f"; measured {mo['measured']} by `{mo['command']}`" if mo.get("command") else "") + ")"
          + (f", executed in PyBullet in {_fmt(mo['execute_s'])} s (`motion.execute_s`): "
             f"{'EXECUTED' if mo['executed'] else 'not executed'}, worst base deviation "
             f"{1e3 * mo['max_base_deviation_m']:.1f} mm, final base error {1e3 * mo['final_base_error_m']:.1f} mm"
