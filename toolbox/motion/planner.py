@@ -253,7 +253,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
     limits, rows_fn = ctx.limits, ctx.rows_fn
     a, b = ctx.stances[i], ctx.stances[i + 1]
     q_prev = ctx.starts[i].copy()
-    f_prev = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in a["contacts"] for p in c["points"]}
+    f_prev = _stance_forces(a)
     out: list = []
     A = tuple(ContactSpec(c["site"], c["surface"]) for c in a["contacts"])
     B = tuple(ContactSpec(c["site"], c["surface"]) for c in b["contacts"])
@@ -271,7 +271,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
             out.setdefault(spec.lift[0], state_a[spec.lift[0]])
         return out
     q_b = ctx.starts[i + 1]
-    f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
+    f_b = _stance_forces(b)
     t_k = ctx.transitions.get(a["stage"])
     specs = pair_segments(robot, a["name"], A, b["name"], B)
     solved_ahead: dict = {}  # index -> (result, dt) of a place segment solved before its swing
@@ -332,6 +332,13 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
     return out, ""
 
 
+def _stance_forces(posture: dict, skip=()) -> dict:
+    """(site, frame) -> planned force [N] of every force point of a plan.json posture (the sites in
+    ``skip`` left out)."""
+    return {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in posture["contacts"] if c["site"] not in skip
+            for p in c["points"]}
+
+
 def _limb_from(robot, q_body: np.ndarray, q_limb: np.ndarray, site: str) -> np.ndarray:
     """``q_body`` with the joints of ``site``'s chain taken from ``q_limb``."""
     q = np.array(q_body, float)
@@ -346,14 +353,13 @@ def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, l
     contact touching with no load), its last stance b's posture; the guess goes from ``q_start``
     (the body where the swing starts, the moving limb as in stance b) to stance b, the new
     contact's load rising from zero."""
-    f_b = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]
-           if c["site"] not in spec.load}
+    f_b = _stance_forces(b, skip=spec.load)
     load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
     q_start = _align(q_start, q_b)
     n = _knots_for(q_start, q_b, load_b, spec.kind, settings)
     f_end = None
     if spec.end is not None:  # ends in stance b: its posture and its forces
-        f_end = {(c["site"], p["frame"]): np.asarray(p["force"], float) for c in b["contacts"] for p in c["points"]}
+        f_end = _stance_forces(b)
     return _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, _line(q_start, q_b, n),
                           _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None,
                           f_end, optional=True)

@@ -230,14 +230,16 @@ def _breaks(a: StageSpec, b: StageSpec) -> set:
     return {(c.site, c.surface) for c in a.contacts if not _same(c, b.contacts)}
 
 
+def _worst_text(post: Posture) -> str:
+    return ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
+
+
 def _failure_text(post: Posture) -> str:
-    worst = ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
-    return f"{post.kind} '{post.name}': {post.solution.status}; worst-violated constraints: {worst}"
+    return f"{post.kind} '{post.name}': {post.solution.status}; worst-violated constraints: {_worst_text(post)}"
 
 
 def _fail(plan: Plan, post: Posture) -> Plan:
     plan.status = "partial"
-    worst = ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
     plan.failure = (f"{post.kind} '{post.name}' (stage {post.stage}) failed: solver status {post.solution.status}; "
-                    f"worst-violated constraints: {worst}")
+                    f"worst-violated constraints: {_worst_text(post)}")
     return plan
