@@ -209,3 +209,26 @@ def test_stance_pairs_in_worker_processes_equal_the_sequential_motion(shifted):
         np.testing.assert_allclose(a.q, b.q, atol=1e-9)
         np.testing.assert_allclose(ta, tb, atol=1e-9)
         assert a.forces.keys() == b.forces.keys()
+
+
+def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
+    """motion.max_iterations caps the Ipopt iterations of one segment over all its solves: with a
+    budget far below what the shift needs, the motion fails at its first segment, the failure names
+    the budget, and no more iterations than the budget were spent."""
+    import dataclasses
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.plan import Planner
+
+    scenario, plan, data, paths = shifted
+    full = data["motion_plan"]["segments"][0]
+    assert full["success"] and full["iterations"] > 6
+    planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
+    settings = dataclasses.replace(scenario.motion, workers=1, max_iterations=3)
+    motion = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
+                         scenario.options, settings)
+    assert not motion.success
+    first = motion.segments[0]
+    assert not first.success and first.iterations <= 3
+    assert "motion.max_iterations = 3" in motion.failure and first.spec.name in motion.failure

@@ -386,7 +386,7 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
         qc, fc = _resample(qs, fs, settings.coarse_knots)
         coarse = _solve_with_rows(builder, env, spec, settings.coarse_knots, options, free, limits, targets, rows_fn,
-                                  qc, fc, q0, f0, q_end, lift_point, f_end)
+                                  qc, fc, q0, f0, q_end, lift_point, f_end, budget=settings.max_iterations)
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
         if coarse.success:
@@ -406,8 +406,11 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
                 clearance = (lift, max(approach, lift))
     rounds = 1 if optional else settings.max_rounds
     for rnd in range(rounds):
+        left = settings.max_iterations - total_it
+        if left <= 0:  # the coarse solve spent the segment's budget
+            break
         result = _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0,
-                                  q_end, lift_point, f_end, clearance, retry=not optional)
+                                  q_end, lift_point, f_end, clearance, retry=not optional, budget=left)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
@@ -416,7 +419,7 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         if coarse_note is not None:
             result.meta["coarse"] = {**coarse_note, "clearance_knots": list(clearance) if clearance else None}
         if not result.success:
-            if n >= settings.max_knots or rnd == rounds - 1:
+            if n >= settings.max_knots or rnd == rounds - 1 or total_it >= settings.max_iterations:
                 break
             n_new = int(min(settings.max_knots, np.ceil(n * 1.5)))  # the step limits may need more knots
             clearance = _rescale_clearance(clearance, n, n_new)
@@ -432,6 +435,12 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
             clearance = tuple(int(np.clip(round(t[k] / t[-1] * (n_new - 1)), 1, n_new - 2)) for k in clearance)
         n = n_new
         qs, fs = _resample(result.q, result.forces, n, t)
+    if result is None:  # no solve after the coarse one: it spent the budget
+        result = coarse
+        result.success = False
+    if not result.success and total_it >= settings.max_iterations:
+        result.status = (f"{result.status}; iteration budget spent (motion.max_iterations = "
+                         f"{settings.max_iterations}, used {total_it})")
     return result, dt
 
 
@@ -443,10 +452,11 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
 
 
 def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                     lift_point, f_end=None, clearance=None, retry: bool = True):
+                     lift_point, f_end=None, clearance=None, retry: bool = True, budget: int = 1500):
     """One segment with ``n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
-    ``settings.max_row_rounds`` solves). Iterations and times are summed over the solves."""
+    ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
+    most 1500). Iterations and times are summed over the solves."""
     from ..nlp.stage import StageStructure
     from .problem import links_per_knot
     from .rows import CollisionRows
@@ -460,13 +470,14 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     for check in range(settings.max_row_rounds):
         problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
         problem.adaptive_mu = adaptive
-        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
+        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(1500, budget - it))
         it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
-        if retry and not result.success and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
+        if (retry and not result.success and not adaptive and budget - it > 0
+                and getattr(problem, "solver_name", "ipopt") == "ipopt"):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True
-            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end)
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(1500, budget - it))
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break
@@ -477,6 +488,8 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
         qs, fs = result.q, result.forces
         result.success = False
         result.status = f"collision rows violated after {check + 1} round(s)"
+        if budget - it <= 0:
+            break
     result.iterations, result.time_s, result.build_s = it, t, build
     result.meta = {"collision_rows": CollisionRows.count(rows), "adaptive_mu": adaptive}
     return result

@@ -316,29 +316,31 @@ class SegmentProblem(_Segment):
         Z[m.nq:] = F.reshape(-1, self.n)
         return Z
 
-    def _solver(self, include_first: bool):
+    def _solver(self, include_first: bool, max_iter: int = 1500):
         from ..solvers import solver_options
 
-        key = (self.solver_name, include_first, self.adaptive_mu)
+        key = (self.solver_name, include_first, self.adaptive_mu, max_iter)
         if key not in self._solvers:
             nlp = self.mapped.nlp(self.solver_name, include_first)
             if self.solver_name == "ipopt":
                 plugin, opts = solver_options("ipopt")
-                opts = {**opts, "ipopt.max_iter": 1500, "ipopt.tol": 1e-6}
+                opts = {**opts, "ipopt.max_iter": max_iter, "ipopt.tol": 1e-6}
                 if self.adaptive_mu:
                     opts["ipopt.mu_strategy"] = "adaptive"
             else:
                 nx, nu, ng = nlp.stages
                 plugin, opts = "fatrop", {"structure_detection": "manual", "N": self.n - 1, "nx": nx, "nu": nu,
                                           "ng": ng, "equality": list(nlp.lbg == nlp.ubg), "print_time": False,
-                                          "fatrop": {"print_level": 0, "max_iter": 1500, "tol": 1e-6}}
+                                          "fatrop": {"print_level": 0, "max_iter": max_iter, "tol": 1e-6}}
             if plugin == "ipopt":  # fatrop's interface takes no derivative functions: it generates its own
                 opts = {**opts, **nlp.derivatives}
             S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, opts)
             self._solvers[key] = (S, nlp)
         return self._solvers[key]
 
-    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point, f_end: dict | None = None) -> SegmentResult:
+    def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point, f_end: dict | None = None,
+              max_iter: int = 1500) -> SegmentResult:
+        """Solve from the guess (``max_iter``: the solver's iteration limit)."""
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end, f_end)
         # knot 0 fixed by bounds: its rows and costs are constants and may be left out (evaluated after
@@ -347,7 +349,7 @@ class SegmentProblem(_Segment):
         drop = self.drop_fixed_first or self.solver_name == "fatrop"
         include_first = not (drop and np.array_equal(lo[:, 0], up[:, 0]))
         t0 = time.perf_counter()
-        S, nlp = self._solver(include_first)
+        S, nlp = self._solver(include_first, int(max_iter))
         build_s = time.perf_counter() - t0
         knot_p, clear_p, weights = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
         p = m.pack_p(knot_p, clear_p, weights)

@@ -53,6 +53,9 @@ class MotionSettings:
     workers: int = opt(0, "workers", "processes planning stance pairs at once (0: one per CPU core; 1: in this "
                        "process; sweep points use 1)", (int,), minimum=0)
     max_row_rounds: int = opt(4, "max_row_rounds", "re-solves adding collision rows found violated", (int,), minimum=1)
+    max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
+                              "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
+                              "retry); a segment that spends them fails", (int,), minimum=1)
 
     def __post_init__(self):
         check_fields(self, "motion")
