@@ -31,6 +31,7 @@ def test_parse_grid():
         "environment.table.height", [0.3, 0.35, 0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7])
     assert parse_grid("environment.friction=0.3,0.5,0.8") == ("environment.friction", [0.3, 0.5, 0.8])
     assert parse_grid("planner.solver=ipopt,ipopt-lbfgs")[1] == ["ipopt", "ipopt-lbfgs"]
+    assert parse_grid("planner.adaptation.enabled=false,True") == ("planner.adaptation.enabled", [False, True])
     assert len(grid_points([parse_grid(g) for g in GRID])) == 4
     for bad, msg in [("height", "expected KEY=START:STOP:STEP"), ("a=1:2", "a range is START:STOP:STEP"),
                      ("a=2:1:0.5", "STOP >= START"), ("a=x:2:1", "must be numbers")]:

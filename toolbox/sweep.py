@@ -24,6 +24,9 @@ __all__ = ["parse_grid", "grid_points", "point_id", "run_point", "run_sweep", "c
 
 
 def _number(text: str):
+    """A grid value: true/false (any case) as a bool, a number as int or float, else the text."""
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
     try:
         v = float(text)
     except ValueError:
