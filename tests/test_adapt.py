@@ -121,7 +121,7 @@ def test_forced_failure_gets_the_step_up_recorded_in_plan_json(forced):
     assert plan.success, plan.failure
     assert [a["rule"] for a in data["adaptations"]] == ["step_up"]
     a = data["adaptations"][0]
-    assert a["replaced"] == {"l_knee": "l_foot"} and a["failed_posture"] == "knee_up"
+    assert a["replaced"] == {"l_knee": "l_foot"} and a["failed_posture"] == "knee_up" and a["outcome"] == "planned"
     assert "forced.by.the.test" in a["why"]
     stage = data["stages"][1]
     assert [c["site"] for c in stage["contacts"]] == ["r_foot", "l_foot"]
@@ -140,3 +140,63 @@ def test_without_adaptation_the_forced_failure_ends_the_plan(forced):
     scenario, plan, data, paths = forced[False]
     assert not plan.success and "knee_up" in plan.failure and "forced.by.the.test" in plan.failure
     assert data["adaptations"] == [] and "adapted_from" not in data["stages"][1]
+
+
+MOTION_SCENARIO = SCENARIO.replace("motion: {enabled: false}", "motion: {enabled: true, workers: 1}").replace(
+    """  - name: knee_up""", """  - name: step
+    contacts:
+      - {site: l_foot, surface: floor, reference: null}
+      - {site: r_foot, surface: floor, reference: [0.10, -0.08, 0.0]}
+  - name: knee_up""")
+
+
+@pytest.fixture(scope="module")
+def motion_forced(tmp_path_factory):
+    """stand -> step (right foot forward) -> knee_up, with every segment that brings a knee down
+    forced to fail (solved, then marked failed): the motion fails at the knee's swing."""
+    from toolbox.motion import planner as motion_planner
+    from toolbox.plan_io import read_plan_json
+    from toolbox.run import plan_scenario
+
+    real = motion_planner._solve_segment
+
+    def failing_knee(builder, env, spec, *args, **kw):
+        result, dt = real(builder, env, spec, *args, **kw)
+        if spec.arrive is not None and spec.arrive[0].endswith("_knee"):
+            result.success, result.status, result.worst = False, "forced by the test", [("forced.knee", 1.0)]
+        return result, dt
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(motion_planner, "_solve_segment", failing_knee)
+    try:
+        d = tmp_path_factory.mktemp("adapt_motion")
+        (d / "knee_on_box.yaml").write_text(MOTION_SCENARIO)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            scenario, plan, paths = plan_scenario(d / "knee_on_box.yaml", d / "out")
+    finally:
+        mp.undo()
+    return scenario, plan, read_plan_json(paths["plan.json"])
+
+
+def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
+    """The knee's swing fails, so the stage it moves into (knee_up) gets step_up: the stances are
+    planned again, the unchanged pair stand -> step is reused, the foot steps onto the box and the
+    motion plans; plan.json records the attempt, its outcome and that it was kept; the adapted
+    stance and every knot of the motion pass the Pinocchio statics check."""
+    from toolbox.statics import check_motion_statics, check_plan_statics
+
+    scenario, plan, data = motion_forced
+    mp = data["motion_plan"]
+    assert plan.success and mp["success"], mp["failure"]
+    assert mp["reused_pairs"] == 1
+    assert [s["name"].split("/")[-1] for s in mp["segments"]][-2:] == ["swing:l_foot", "place:l_foot"]
+    [a] = data["adaptations"]
+    assert a["rule"] == "step_up" and a["replaced"] == {"l_knee": "l_foot"} and a["stage"] == 2
+    assert a["failed_segment"] == "step->knee_up/swing:l_knee" and "forced.knee" in a["why"]
+    assert a["outcome"] == "motion planned" and a["kept"] is True
+    assert data["stages"][2]["adapted_from"]["rule"] == "step_up"
+    checks = {r["name"]: r for r in check_plan_statics(data, scenario.robot)}
+    assert checks["knee_up"]["passed"], checks["knee_up"]
+    knots = check_motion_statics(data, scenario.robot)
+    assert knots and all(c["passed"] for c in knots), [c["name"] for c in knots if not c["passed"]][:3]

@@ -39,16 +39,95 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
     paths = {"plan.json": write_plan_json(plan, out)}
     motion = None
     if scenario.motion.enabled and plan.success and scenario.options.mode == "nlp":
-        motion = plan_scenario_motion(scenario, planner, paths["plan.json"], motion_progress)
-        write_plan_json(plan, out, motion)
+        plan, motion = _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture)
     paths["plan.mcap"] = write_plan_mcap(plan_to_dict(plan, out), scenario.robot, out)
     plan.motion_plan = (motion or {}).get("motion_plan")
     return scenario, plan, paths
 
 
-def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
+def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
+    """The motion of a complete plan; when a segment fails and ``planner.adaptation.enabled``, the
+    stage the failed segment moves into is adapted (the rules of toolbox.plan.adapt, in order, at
+    most ``planner.adaptation.max_attempts`` such attempts), the stances planned again and the motion
+    with them (stance pairs that did not change are reused). An adapted sequence whose stances or
+    motion get no further than before is not kept: the result is the plan whose motion got
+    furthest (every attempt recorded in ``plan.adaptations``, with its outcome). Returns (plan,
+    motion blocks); DIR/plan.json holds the returned plan."""
+    import sys
+
+    from .plan import plan_stages
+    from .plan.adapt import adapt_stages
+    from .plan_io import write_plan_json
+
+    options = scenario.options
+    path = out / "plan.json"
+    motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, keep=True)
+    write_plan_json(plan, out, motion)
+    best = (plan, motion, _progress_of(motion), 0)  # plan, motion blocks, progress, attempts it includes
+    stages, tried, history = list(plan.stages), {}, []
+    while not motion["motion_plan"]["success"] and options.adaptation:
+        failed = motion["motion_plan"]["segments"][-1]
+        k = _stage_position(stages, failed["name"].split("/")[0].split("->")[-1])
+        if k is None or len(history) >= options.adaptation_attempts:
+            break
+        why = f"motion: {motion['motion_plan']['failure']}"
+        alternative = adapt_stages(scenario.robot, stages, k, why, tried.setdefault(k, set()))
+        if alternative is None:
+            break
+        stages, adaptation = alternative
+        entry = {**adaptation.to_dict(), "failed_segment": failed["name"], "failed_status": failed["status"]}
+        history.append(entry)
+        replaced = ", ".join(f"{a} -> {b or 'lifted'}" for a, b in adaptation.replaced.items())
+        print(f"  motion failed at {failed['name']}: stage {k} adapted by {adaptation.rule} ({replaced})",
+              file=sys.stderr, flush=True)
+        candidate = plan_stages(scenario.robot, kin, scenario.environment, stages, options, on_posture,
+                                planner=planner)
+        candidate.adaptations = list(history) + candidate.adaptations
+        stages = list(candidate.stages)  # with the adaptations its own stances needed, if any
+        if not candidate.success:
+            entry["outcome"] = f"stances failed: {candidate.failure}"
+            break
+        write_plan_json(candidate, out)
+        motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, reuse=record, keep=True)
+        mp = motion["motion_plan"]
+        entry["outcome"] = "motion planned" if mp["success"] else f"motion failed: {mp['failure']}"
+        if _progress_of(motion) > best[2]:
+            best = (candidate, motion, _progress_of(motion), len(history))
+    plan, motion, _, n_kept = best
+    for i, entry in enumerate(history):
+        entry["kept"] = i < n_kept
+    plan.adaptations = _merge_records(plan.adaptations, history)
+    write_plan_json(plan, out, motion)
+    return plan, motion
+
+
+def _progress_of(motion: dict) -> tuple:
+    """How far a motion got: (planned completely, segments solved)."""
+    mp = motion["motion_plan"]
+    return (bool(mp["success"]), sum(bool(s["success"]) for s in mp["segments"]))
+
+
+def _stage_position(stages, stance_name: str):
+    for j, st in enumerate(stages):
+        if (st.name or f"stage{st.index}") == stance_name:
+            return j
+    return None
+
+
+def _merge_records(own: list, history: list) -> list:
+    """The plan's adaptation records and every motion-driven attempt (also those not kept), each once."""
+    out = list(own)
+    for h in history:
+        if not any(h is o or h == o for o in out):
+            out.append(h)
+    return out
+
+
+def plan_scenario_motion(scenario, planner, plan_json, progress=None, reuse=None, keep: bool = False):
     """The motion between the stances of DIR/plan.json: {"motion": block (absent if a segment
-    failed), "motion_plan": per-segment solve records, failure, planning time}."""
+    failed), "motion_plan": per-segment solve records, failure, planning time}. ``reuse``: the
+    planner's Motion of an earlier call (stance pairs that did not change are not planned again);
+    ``keep``: return (blocks, that Motion)."""
     from .motion.planner import motion_builder, plan_motion
     from .motion.sampling import sample_motion
     from .motion_io import motion_block
@@ -57,7 +136,7 @@ def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
     data = read_plan_json(plan_json)
     settings = scenario.motion
     motion = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
-                         scenario.options, settings, progress)
+                         scenario.options, settings, progress, reuse=reuse)
     record = {**motion.record(), "settings": options_to_dict(settings)}
     out = {"motion_plan": record}
     if motion.success:
@@ -69,7 +148,7 @@ def plan_scenario_motion(scenario, planner, plan_json, progress=None) -> dict:
                 normals.setdefault(c.site, surfaces[c.surface].normal.tolist())
         out["motion"] = motion_block(scenario.robot, s["t"], s["q"], s["segments"], s["forces"], normals,
                                      rate_hz=settings.rate_hz)
-    return out
+    return (out, motion) if keep else out
 
 
 def motion_progress(result) -> None:

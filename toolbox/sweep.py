@@ -98,7 +98,8 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
         rec["stability_costs"] = [float(p.solution.stability_cost) for p in plan.postures if p.kind == "stance"]
         rec["solve_time_s"] = float(sum(p.solution.time_s for p in plan.postures))
         rec["postures"] = len(plan.postures)
-        rec["adaptations"] = [f"stage {a['stage']} {a['rule']}" for a in getattr(plan, "adaptations", [])]
+        rec["adaptations"] = [f"stage {a['stage']} {a['rule']}" + (" (motion)" if "failed_segment" in a else "")
+                              + ("" if a.get("kept", True) else " not kept") for a in getattr(plan, "adaptations", [])]
         rec["stages"] = len(scenario.stages)
         if pybullet and plan.postures:
             check, _ = check_plan_file(paths["plan.json"])

@@ -43,6 +43,8 @@ class Motion:
     settings: MotionSettings = field(default_factory=MotionSettings)
     failure: str = ""
     plan_s: float = 0.0
+    pairs: dict = field(default_factory=dict, repr=False)  # pair key -> (segments, failure): see plan_motion's reuse
+    reused: int = 0  # stance pairs taken from ``reuse`` instead of being planned
 
     @property
     def success(self) -> bool:
@@ -67,7 +69,7 @@ class Motion:
                           "forces": [{"site": site, "frame": frame, "force": v.tolist()}
                                      for (site, frame), v in r.forces.items()]}})
         return {"success": self.success, "failure": self.failure, "plan_s": self.plan_s,
-                "duration_s": self.duration, "segments": segments}
+                "duration_s": self.duration, "reused_pairs": self.reused, "segments": segments}
 
 
 def stance_states(robot, env, posture: dict) -> dict:
@@ -171,14 +173,30 @@ def motion_workers(settings: MotionSettings, n_pairs: int) -> int:
     return int(max(1, min(n, n_pairs)))
 
 
+def _pair_key(ctx: "_Context", i: int) -> str:
+    """What stance pair i's segments depend on besides the settings: both stances (contacts and
+    forces, posture, look-ahead knot), the transition after the first, the start configurations."""
+    import json
+
+    def posture(p):
+        return None if p is None else {k: p.get(k) for k in ("name", "stage", "base", "joints", "contacts", "unload")}
+
+    a, b = ctx.stances[i], ctx.stances[i + 1]
+    return json.dumps([posture(a), posture(b), posture(ctx.transitions.get(a["stage"])), ctx.starts[i].tolist(),
+                       ctx.starts[i + 1].tolist()], sort_keys=True, default=str)
+
+
 def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettings | None = None,
-                progress=None) -> Motion:
+                progress=None, reuse: Motion | None = None) -> Motion:
     """Segments between consecutive stances of a plan.json dict (``builder``: a StageBuilder of
     the robot; ``options``: the PlannerOptions). Every stance pair starts in its first stance's
     posture and forces and ends in the next one's, so the pairs are independent: with
     ``settings.workers`` != 1 they are planned in forked processes, several at once. The result
     does not depend on it. Stops at the first segment that fails (the segments before it kept,
-    ``failure`` says why); ``progress(result)`` is called per segment, in order."""
+    ``failure`` says why); ``progress(result)`` is called per segment, in order. ``reuse``: a
+    motion planned before with the same settings (e.g. before the stances after some stage were
+    adapted): its stance pairs whose stances, transition and starts are the same are taken as
+    they are, not planned again."""
     from ..plan_io import posture_q
 
     settings = settings or MotionSettings()
@@ -200,8 +218,12 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     workers = motion_workers(settings, n_pairs)
     t_now = 0.0
 
-    def collect(segments, failure) -> bool:
+    keys = [_pair_key(ctx, i) for i in range(n_pairs)]
+    known = reuse.pairs if reuse is not None else {}
+
+    def collect(i, segments, failure) -> bool:
         nonlocal t_now
+        motion.pairs[keys[i]] = (segments, failure)
         for result, dt in segments:
             motion.segments.append(result)
             if progress:
@@ -216,9 +238,10 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
             return False
         return True
 
-    if workers == 1:
+    motion.reused = sum(k in known for k in keys)
+    if workers == 1 or n_pairs - motion.reused <= 1:
         for i in range(n_pairs):
-            if not collect(*_plan_pair(ctx, i)):
+            if not collect(i, *(known[keys[i]] if keys[i] in known else _plan_pair(ctx, i))):
                 break
     else:
         import multiprocessing
@@ -228,11 +251,12 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
         _WORKER_CONTEXT = ctx
         try:
             with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-                futures = [pool.submit(_plan_pair_in_worker, i) for i in range(n_pairs)]
+                futures = [None if keys[i] in known else pool.submit(_plan_pair_in_worker, i) for i in range(n_pairs)]
                 for k, fut in enumerate(futures):
-                    if not collect(*fut.result()):
+                    if not collect(k, *(known[keys[k]] if fut is None else fut.result())):
                         for later in futures[k + 1:]:
-                            later.cancel()
+                            if later is not None:
+                                later.cancel()
                         break
         finally:
             _WORKER_CONTEXT = None

@@ -178,6 +178,7 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     state = _State(_start_posture(robot, stages[0]))
     pipeline = PIPELINES[options.mode]
     tried: dict = {}  # stage -> the adaptation rules tried there
+    pending: dict = {}  # stage -> the record of the adaptation being planned there (its outcome unknown yet)
     checkpoints: dict = {}  # stage -> the chain's state before it (postures kept, q, last stance, contacts)
     k = 0
     try:
@@ -197,6 +198,8 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 if post.kind == "stance":
                     state.stance = post
             if failed is not None:
+                if k in pending:  # the alternative applied here failed too
+                    pending.pop(k)["outcome"] = f"failed: {_failure_text(failed)}"
                 alternative = None
                 if options.adaptation and options.mode == "nlp" and len(tried.get(k, ())) < options.adaptation_attempts:
                     alternative = adapt_stages(robot, stages, k, _failure_text(failed), tried.setdefault(k, set()))
@@ -205,8 +208,9 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 old = stages
                 stages, adaptation = alternative
                 plan.stages = stages
-                plan.adaptations.append({**adaptation.to_dict(), "failed_posture": failed.name,
-                                         "failed_status": failed.solution.status})
+                pending[k] = {**adaptation.to_dict(), "failed_posture": failed.name,
+                              "failed_status": failed.solution.status}
+                plan.adaptations.append(pending[k])
                 validate_stages(robot, environment, stages, options.workspace)
                 phases = stage_phases(robot, stages, options.phases)
                 # planned again from the state before it; from the stage before when the contacts
@@ -216,6 +220,8 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 n_kept, state.q, state.stance, state.contacts, state.where = checkpoints[k]
                 del plan.postures[n_kept:]
                 continue
+            if k in pending:
+                pending.pop(k)["outcome"] = "planned"
             state.contacts = stage.contacts
             state.where = planner.contact_state(stage.contacts, state.q)
             k += 1

@@ -95,7 +95,7 @@ class PlannerOptions:
                            "when a stage's postures cannot be planned, try the adaptation rules of "
                            "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "
                            "foot) and plan the stage again", (bool,))
-    adaptation_attempts: int = opt(2, "adaptation.max_attempts", "alternatives tried per stage, at most", (int,),
+    adaptation_attempts: int = opt(2, "adaptation.max_attempts", "alternatives tried per failed stage (and for a failed motion, in all), at most", (int,),
                                    minimum=0)
     lookahead: bool = opt(True, "lookahead",
                           "plan every stance together with a second knot in which the contacts the next stage "
