@@ -16,6 +16,15 @@ class CollisionSphere:
     radius: float
     limb: str
 
+    def lowest_point(self, p, R):
+        """The sphere's lowest point in the world (centre - r z_world) for its link at position p,
+        rotation R: numpy arrays, or CasADi expressions (the NLP's contact point on a pad)."""
+        if isinstance(R, np.ndarray):
+            return p + R @ np.asarray(self.center, float) - np.array([0.0, 0.0, self.radius])
+        import casadi as ca
+
+        return p + R @ ca.DM(self.center) - ca.DM([0.0, 0.0, self.radius])
+
 
 @dataclass(frozen=True)
 class CollisionBox:

@@ -163,8 +163,12 @@ class Robot:
         return self._pads
 
     def without_pads(self) -> "Robot":
-        """The same robot with every point contact at its frame (``planner.pads: false``)."""
+        """The same robot with every point contact at its frame (``planner.pads: false``); the
+        robot itself when it has no pads (so applying it twice copies once)."""
         import copy
+
+        if self._pads == {}:
+            return self
 
         other = copy.copy(self)
         other._pads = {}
@@ -178,7 +182,7 @@ class Robot:
         if pad is None:
             return data.oMf[self.frame_id(frame)].translation.copy()
         M = data.oMf[self.frame_id(pad.link)]
-        return M.translation + M.rotation @ pad.center - np.array([0.0, 0.0, pad.radius])
+        return pad.lowest_point(M.translation, M.rotation)
 
     def contact_point(self, data, frame: str) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`contact_position` and the translational Jacobian (3 x nv, LOCAL_WORLD_ALIGNED) of

@@ -40,7 +40,7 @@ class Knot:
         # horizontal surface whatever the limb's tilt (Robot.contact_point is the same in numpy)
         self.pads = {fr: pad for fr, pad in (pads or {}).items() if fr in self._pos and pad.link in self._pos}
         for fr, pad in self.pads.items():
-            self._pos[fr] = self._pos[pad.link] + self._rot[pad.link] @ ca.DM(pad.center) - ca.DM([0.0, 0.0, pad.radius])
+            self._pos[fr] = pad.lowest_point(self._pos[pad.link], self._rot[pad.link])
 
     # ---------------------------------------------------------------- kinematics
     def position(self, frame: str) -> ca.SX:

@@ -103,8 +103,7 @@ class Planner:
         pad = self.robot.pads.get(frame)
         if pad is None:
             return self._frame(frame, q)[0]
-        p, R = self._frame(pad.link, q)
-        return p + R @ pad.center - np.array([0.0, 0.0, pad.radius])
+        return pad.lowest_point(*self._frame(pad.link, q))
 
     def structure(self, contacts: tuple[ContactSpec, ...], held: set[str], statics: bool = True,
                   unload: tuple[str, ...] = (), lifted: tuple = ()) -> StageStructure:
