@@ -41,7 +41,7 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False) -> dict:
                     "duration_s": mp["duration_s"],
                     "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
                                     for s in mp["segments"]]})
-        if compare:  # slow: fatrop differentiates the MX graph itself (over 10 minutes on the first pair)
+        if compare:  # Ipopt and fatrop on the first pair (about 70 s)
             out["solvers"] = compare_solvers(sc, planner, path)
         if mp["success"]:
             write_plan_json(plan, tmp, blocks)

@@ -21,8 +21,10 @@ Shape ``"fatrop"`` poses the same NLP in the optimal-control form fatrop needs: 
 stage: ``f~_N-1``), the gap-closing constraints ``s_k+1 = (q_k + dq_k, dq_k, f~_k)`` first in each stage,
 and every stage's constraints and costs depend on ``(s_k, u_k)`` alone (velocity ``||dq_k||^2``,
 acceleration ``||dq_k - dq_k-1||^2``, force rate ``||f~_k - f~_k-1||^2``). fatrop's nlpsol interface
-takes no derivative functions, so it differentiates the MX graph itself (slow Hessians), and its
-Riccati recursion over the dense stages (3 nq + 2 n_f wide) costs more per iteration than MUMPS here.
+takes no derivative functions, so it differentiates the graph itself (expanded to SX: 2-8 s of setup
+per NLP), and its Riccati recursion over the dense stages (3 nq + 2 n_f wide) costs 2-3x as much per
+iteration as Ipopt's MUMPS factorisation here (measured on the default climb's first stance pair; it
+takes fewer iterations). It needs the fixed end knots' bounds relaxed (SegmentProblem.solve).
 """
 from __future__ import annotations
 

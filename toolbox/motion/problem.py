@@ -56,6 +56,7 @@ class SegmentResult:
 
 
 SOLVERS = ("ipopt", "fatrop")
+FATROP_BOUND_RELAX = 1e-8  # relative widening of the fixed variables' bounds for fatrop
 
 
 class _Segment:
@@ -329,9 +330,15 @@ class SegmentProblem(_Segment):
                     opts["ipopt.mu_strategy"] = "adaptive"
             else:
                 nx, nu, ng = nlp.stages
+                # expand: the MX graph (Function.map inside) becomes one SX graph: a few seconds more to
+                # set up, half the time per iteration
                 plugin, opts = "fatrop", {"structure_detection": "manual", "N": self.n - 1, "nx": nx, "nu": nu,
                                           "ng": ng, "equality": list(nlp.lbg == nlp.ubg), "print_time": False,
-                                          "fatrop": {"print_level": 0, "max_iter": max_iter, "tol": 1e-6}}
+                                          "expand": True,
+                                          "fatrop": {"print_level": 0, "max_iter": max_iter, "tol": 1e-6,
+                                                     # the guess closer to its bounds (default 1e-2): the
+                                                     # coarse place-first solve converges (47 it, else 1500)
+                                                     "bound_push": 1e-4, "bound_frac": 1e-4}}
             if plugin == "ipopt":  # fatrop's interface takes no derivative functions: it generates its own
                 opts = {**opts, **nlp.derivatives}
             S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, opts)
@@ -354,13 +361,24 @@ class SegmentProblem(_Segment):
         knot_p, clear_p, weights = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
         p = m.pack_p(knot_p, clear_p, weights)
         Z0 = np.clip(self.guess(qs_guess, fs_guess), lo, up)
-        lbx, ubx = nlp.bounds_of(lo.ravel(order="F"), up.ravel(order="F"))
+        lo_x, up_x = lo, up
+        if self.solver_name == "fatrop" and FATROP_BOUND_RELAX > 0:
+            # fatrop keeps a fixed variable (lbx == ubx) as a bound of zero width: with a whole knot
+            # fixed (a segment's first / last knot) the steps stall under a growing Hessian
+            # regularisation until max_iter. That knot's bounds relaxed as Ipopt's bound_relax_factor
+            # does (1e-8 relative); a knot's zero forces alone stay fixed (relaxed, they fail more)
+            whole = np.all(lo == up, axis=0)
+            tol = FATROP_BOUND_RELAX * np.maximum(1.0, np.abs(lo))
+            lo_x, up_x = np.where(whole, lo - tol, lo), np.where(whole, up + tol, up)
+        lbx, ubx = nlp.bounds_of(lo_x.ravel(order="F"), up_x.ravel(order="F"))
         x0 = nlp.x_of(Z0.ravel(order="F"))
         t1 = time.perf_counter()
         res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         solve_s = time.perf_counter() - t1
         stats = S.stats()
         Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
+        if self.solver_name == "fatrop":
+            Z = np.clip(Z, lo, up)  # the fixed variables back on their values (within the relaxation)
         viol, rows = m.evaluate(Z, knot_p, clear_p, weights)
         bx = np.maximum(np.maximum(lo - Z, Z - up), 0.0)
         viol["bounds"] = float(bx.max(initial=0.0))

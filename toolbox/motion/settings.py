@@ -36,7 +36,8 @@ class MotionSettings:
     min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
     max_knots: int = opt(80, "max_knots", "most knots of a segment", (int,), minimum=3)
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "
-                      "optimal-control form; slower here and fails on some segments: for comparison)", (str,),
+                      "optimal-control form, for comparison: on the default climb's first stance pair fewer iterations, "
+                      "each 2-3x as long as Ipopt's, and 2-8 s of setup per NLP)", (str,),
                       ("ipopt", "fatrop"))
     coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots (a place with more than twice as many) is "
                             "first solved with this many and no step limits; that path's duration sets the knot "
