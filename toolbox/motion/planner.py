@@ -15,7 +15,7 @@ import numpy as np
 
 from ..contacts import ContactSpec
 from ..errors import ToolboxError
-from .problem import SegmentProblem, SegmentResult, _line, clearance_knot
+from .problem import SOLVE_MAX_ITER, SegmentProblem, SegmentResult, _line, clearance_knot
 from .settings import MotionSettings
 from .segments import pair_segments
 
@@ -476,11 +476,11 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
 
 
 def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                     lift_point, f_end=None, clearance=None, retry: bool = True, budget: int = 1500):
+                     lift_point, f_end=None, clearance=None, retry: bool = True, budget: int = SOLVE_MAX_ITER):
     """One segment with ``n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
-    most 1500). Iterations and times are summed over the solves."""
+    most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
     from ..nlp.stage import StageStructure
     from .problem import links_per_knot
     from .rows import CollisionRows
@@ -494,14 +494,14 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     for check in range(settings.max_row_rounds):
         problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
         problem.adaptive_mu = adaptive
-        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(1500, budget - it))
+        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
         it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if (retry and not result.success and not adaptive and budget - it > 0
                 and getattr(problem, "solver_name", "ipopt") == "ipopt"):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True
-            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(1500, budget - it))
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break

@@ -56,6 +56,7 @@ class SegmentResult:
 
 
 SOLVERS = ("ipopt", "fatrop")
+SOLVE_MAX_ITER = 1500  # iteration limit of one segment solve (motion.max_iterations bounds all of a segment's)
 FATROP_BOUND_RELAX = 1e-8  # relative widening of the fixed variables' bounds for fatrop
 
 
@@ -216,7 +217,7 @@ class SegmentProblemSX(_Segment):
         P = self.problem
         t0 = time.perf_counter()
         if self._solver is None:
-            self._solver = make_solver(P, "ipopt", {"ipopt.max_iter": 1500, "ipopt.tol": 1e-6})
+            self._solver = make_solver(P, "ipopt", {"ipopt.max_iter": SOLVE_MAX_ITER, "ipopt.tol": 1e-6})
             self._terms = P.term_function()
         build_s = time.perf_counter() - t0
         p = self.parameters(_line(qs_guess[0], qs_guess[-1], self.n), lift_point)
@@ -317,7 +318,7 @@ class SegmentProblem(_Segment):
         Z[m.nq:] = F.reshape(-1, self.n)
         return Z
 
-    def _solver(self, include_first: bool, max_iter: int = 1500):
+    def _solver(self, include_first: bool, max_iter: int = SOLVE_MAX_ITER):
         from ..solvers import solver_options
 
         key = (self.solver_name, include_first, self.adaptive_mu, max_iter)
@@ -346,7 +347,7 @@ class SegmentProblem(_Segment):
         return self._solvers[key]
 
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point, f_end: dict | None = None,
-              max_iter: int = 1500) -> SegmentResult:
+              max_iter: int = SOLVE_MAX_ITER) -> SegmentResult:
         """Solve from the guess (``max_iter``: the solver's iteration limit)."""
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end, f_end)
