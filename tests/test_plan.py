@@ -169,10 +169,10 @@ def test_warm_start_needs_fewer_iterations(planned, planner):
 
     scenario, plan, paths, out = planned
     rb, post = _stage_problem(planned, planner, 3)  # transition1_2, warm-started from stage1
-    assert post.attempts[0].strategy == "warm" and post.attempts[0].used
-    warm = solve_stage(rb.built, rb.p, rb.x0, "ipopt")
+    assert post.attempts[0].strategy == "warm_small_mu" and post.attempts[0].used
+    warm = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra=rb.extra)
     cold_q = _start_posture(scenario.robot, scenario.stages[1])
-    cold = solve_stage(rb.built, rb.p, planner.initial_guess(rb.built, cold_q), "ipopt")
+    cold = solve_stage(rb.built, rb.p, planner.initial_guess(rb.built, cold_q), "ipopt", extra=rb.extra)
     assert warm.success and cold.iterations > warm.iterations, (warm.iterations, cold.iterations)
 
 

@@ -35,7 +35,7 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 def test_attempts_and_start_points_are_recorded(default_plan):
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    assert data["planner"]["attempts"] == ["warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free",
+    assert data["planner"]["attempts"] == ["warm_small_mu", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free",
                                           "collision_free"]
     for post, live in zip(data["postures"], plan.postures):
         att = post["attempts"]
@@ -73,6 +73,23 @@ def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
     # the check uses the plan's limits: tighter limits in the file make the same postures fail it
     data["torque_limits"] = {j: 1.0 for j in data["torque_limits"]}
     assert not any(r["passed"] for r in check_plan_statics(data, scenario.robot))
+
+
+def test_default_plan_agrees_with_the_plan_before_warm_small_mu(default_plan):
+    """tests/data/default_plan_51a0347.json: the default postures planned before the warm_small_mu
+    attempt (Ipopt's barrier from 1e-3 instead of 0.1, issue 15). Measured: joints within 4.0e-4
+    rad, base within 2.1e-5 m, costs within 3.7e-4 (relative); stages 0-2 within 8e-5 rad. Stage 3
+    has nearby local minima (the old path, started 1e-5 away, ends at the iteration limit), so the
+    chain does not reproduce it to the solver's 1e-5."""
+    scenario, plan, paths, out = default_plan
+    ref = json.loads((REPO / "tests" / "data" / "default_plan_51a0347.json").read_text())["postures"]
+    data = read_plan_json(paths["plan.json"])["postures"]
+    assert [p["name"] for p in data] == [p["name"] for p in ref]
+    for r, n in zip(ref, data):
+        dq = max(abs(r["joints"][j] - n["joints"][j]) for j in r["joints"])
+        db = np.max(np.abs(np.subtract(r["base"]["position"], n["base"]["position"])))
+        assert dq < 1e-3 and db < 1e-4, (n["name"], dq, db)
+        assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-3), n["name"]
 
 
 def test_default_plan_matches_the_reference(tmp_path):

@@ -76,13 +76,18 @@ class PlannerOptions:
     collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
     self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
     phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
-    attempts: list = opt(["warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free", "collision_free"],
+    attempts: list = opt(["warm_small_mu", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free", "collision_free"],
                          "attempts",
-                         "initialisation strategies tried in order until a solve succeeds: warm (from the posture "
+                         "initialisation strategies tried in order until a solve succeeds: warm_small_mu (from the "
+                         "posture before, Ipopt's barrier starting at warm_mu_init), warm (from the posture "
                          "before), adaptive_mu (the same start with Ipopt's adaptive barrier strategy), demonstrator_base "
                          "(base placed as the demonstrator's; later strategies start from there), lookahead_free (the stance without its look-ahead knot first), margin_free (a solve without the stability margin first), collision_free (a "
                          "solve without collision terms first)",
                          (list,), each=_strategies)
+    warm_mu_init: float = opt(1e-3, "warm_mu_init",
+                              "Ipopt's initial barrier parameter in the warm_small_mu attempt (Ipopt's own default "
+                              "is 0.1); measured on the default climb: the same postures within 1e-4, the stances' "
+                              "solves 33 s -> 10 s (docs/performance.md)", _NUM, minimum=1e-12)
     stability_margin: float = opt(0.01, "stability_margin",
                                   "centre of pressure of every loaded surface contact (soles, palms) kept this far "
                                   "inside its corners, in every posture and motion knot [m]; 0 turns the term off",

@@ -4,6 +4,7 @@
 
 | name | start point |
 | --- | --- |
+| ``warm_small_mu`` | the posture before, solved with Ipopt's barrier parameter starting at ``planner.warm_mu_init`` (1e-3) instead of Ipopt's 0.1: a warm start is close to a solution, and the first barrier problems at 0.1 pull it towards the centre of the 900-odd collision rows, where the default climb's stage 3 spends 540 iterations (recorded in the posture's ``problem.solver_options``); skipped for other solvers |
 | ``warm`` | the posture before (the chain's warm start) |
 | ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
 | ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
@@ -21,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "demonstrator_base",
+__all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "warm_small_mu", "demonstrator_base",
            "collision_free", "margin_free", "lookahead_free",
            "adaptive_mu"]
 
@@ -69,6 +70,14 @@ def register_strategy(name: str, fn: Callable[[AttemptContext], "Start | Skip"])
 
 def warm(ctx: AttemptContext):
     return Start(ctx.planner.initial_guess(ctx.built, ctx.q))
+
+
+def warm_small_mu(ctx: AttemptContext):
+    if not ctx.planner.options.solver.startswith("ipopt"):
+        return Skip("the solver is not Ipopt")
+    mu = float(ctx.planner.options.warm_mu_init)
+    return Start(ctx.planner.initial_guess(ctx.built, ctx.q), note=f"Ipopt with mu_init {mu:g}",
+                 solver_options={"ipopt.mu_init": mu})
 
 
 def demonstrator_base(ctx: AttemptContext):
@@ -144,6 +153,7 @@ def lookahead_free(ctx: AttemptContext):
 
 
 register_strategy("warm", warm)
+register_strategy("warm_small_mu", warm_small_mu)
 register_strategy("demonstrator_base", demonstrator_base)
 register_strategy("collision_free", collision_free)
 register_strategy("margin_free", margin_free)
