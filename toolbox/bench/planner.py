@@ -34,7 +34,10 @@ __all__ = ["bench_planner", "format_planner", "LEVERS", "SOLVER_KEYS"]
 
 QUICK_POSTURES = 2  # --quick solves and compares the first postures only (stage0, transition0_1)
 SOLVER_KEYS = {"exact": "ipopt", "lbfgs": "ipopt-lbfgs", "sqpmethod": "sqpmethod"}
-LEVERS = {"default": {}, "rows": {"planner.collision_rows": "near"},
+# "mu_0.1": the attempts without warm_small_mu (Ipopt's barrier from its default 0.1: the default before it)
+LEVERS = {"default": {}, "mu_0.1": {"planner.attempts": ["warm", "adaptive_mu", "demonstrator_base", "lookahead_free",
+                                                         "margin_free", "collision_free"]},
+          "rows": {"planner.collision_rows": "near"},
           "rows_jit": {"planner.collision_rows": "near", "planner.jit": True}}
 
 
