@@ -18,6 +18,7 @@ from conftest import REPO
     ({"transitions": "yes"}, "planner.transitions: expected bool, got str 'yes'"),
     ({"margin": True}, "planner.margin: expected number, got bool True"),
     ({"torque_limits": {"LKneeSag": 0}}, "planner.torque_limits.LKneeSag: expected a positive torque [N m], got 0"),
+    ({"warm_mu_init": 0}, "planner.warm_mu_init: expected a number >= 1e-12, got 0"),
     ({"phases": {1: 3}}, "planner.phases.1: expected a stage index >= 0 -> 1 or 2"),
 ])
 def test_bad_options_name_the_key_and_the_allowed_values(kwargs, message):
