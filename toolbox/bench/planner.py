@@ -293,7 +293,8 @@ def _paper_vs_nlp(scenario_path) -> dict:
 
 def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | None = 1) -> dict:
     """Wall, CPU and system time [s] and peak RSS [MB] (the child's VmHWM: ru_maxrss would count
-    the pages of this process it was forked from) of a new process that plans to plan.json
+    the pages of this process it was forked from) of a new process that plans the postures (motion
+    off) to plan.json
     (+ plan.mcap), median of ``runs``; ``threads`` BLAS/OpenMP threads (None: the libraries'
     default, one per core)."""
     import tempfile
@@ -303,6 +304,8 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
     if threads is not None:
         env.update(thread_environment(threads))
+    # the postures' plan only: the default scenario plans its motion too (motion.plan_s is its own key)
+    overrides = {**overrides, "motion.enabled": False}
     walls, cpus, syss, rss = [], [], [], []
     for _ in range(runs):
         with tempfile.TemporaryDirectory() as tmp:
