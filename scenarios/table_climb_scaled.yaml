@@ -1,10 +1,12 @@
 # The demonstration on its own table scaled to COMAN by leg length: 0.362 m (the paper's setting),
-# with the default scenario's settings (scenarios/table_climb.yaml). Not climbed (2026-12-14;
-# docs/method.md, docs/sweeps.md): stance 3 (left knee onto the table) does not plan as
-# demonstrated, nor adapted (planner.adaptation: step_up, then elbows_up): every attempt fails at
-# the stance's look-ahead knot, which unloads the right foot in place. With planner.lookahead false
-# every posture plans and passes the statics check, but stance 3 slips 9.3 mm in the PyBullet hold,
-# transition3_4 (right foot lifted) falls and the motion's stage3->stage4 shift is infeasible.
+# with the default scenario's settings (scenarios/table_climb.yaml). Not climbed (2026-12-17,
+# docs/method.md): all 13 postures plan as demonstrated (kneeling included, since the planner's
+# warm_small_mu attempt), pass the statics check and hold in PyBullet; the motion plans its first
+# 12 segments (standing to kneeling on the left knee, then the weight shift off the right foot) and
+# stops at stage3->stage4/swing:r_knee (the right knee onto the table): iteration budget spent
+# (motion.max_iterations 2000), worst row collision.table@k39[RLowLeg#2] 1e-3 m. Motion-driven
+# adaptation: step_up (the right foot instead) spends the budget in swing:r_foot; with elbows_up as
+# well the motion fails earlier (stage2->stage3/swing:l_knee); the original attempt is kept.
 name: table_climb_scaled
 robot: ../robots/coman
 demonstration:
