@@ -82,14 +82,21 @@ def test_default_plan_agrees_with_the_plan_before_warm_small_mu(default_plan):
     has nearby local minima (the old path, started 1e-5 away, ends at the iteration limit), so the
     chain does not reproduce it to the solver's 1e-5."""
     scenario, plan, paths, out = default_plan
-    ref = json.loads((REPO / "tests" / "data" / "default_plan_51a0347.json").read_text())["postures"]
-    data = read_plan_json(paths["plan.json"])["postures"]
+    for r, n in _postures_beside(paths["plan.json"], "default_plan_51a0347.json", q_tol=1e-3, base_tol=1e-4):
+        assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-3), n["name"]
+
+
+def _postures_beside(plan_json, reference: str, q_tol: float, base_tol: float):
+    """(stored, planned) posture pairs of a plan and tests/data/<reference>, after checking the
+    names match and every joint [rad] and base position [m] agree within the tolerances."""
+    ref = json.loads((REPO / "tests" / "data" / reference).read_text())["postures"]
+    data = read_plan_json(plan_json)["postures"]
     assert [p["name"] for p in data] == [p["name"] for p in ref]
     for r, n in zip(ref, data):
         dq = max(abs(r["joints"][j] - n["joints"][j]) for j in r["joints"])
         db = np.max(np.abs(np.subtract(r["base"]["position"], n["base"]["position"])))
-        assert dq < 1e-3 and db < 1e-4, (n["name"], dq, db)
-        assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-3), n["name"]
+        assert dq < q_tol and db < base_tol, (n["name"], dq, db)
+    return list(zip(ref, data))
 
 
 def test_default_plan_matches_the_reference(tmp_path):
@@ -106,13 +113,7 @@ def test_default_plan_matches_the_reference(tmp_path):
             "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003, "planner.pads": False,
             "planner.attempts": ["warm", "demonstrator_base", "margin_free", "collision_free"],
             "motion.enabled": False})
-    ref = json.loads((REPO / "tests" / "data" / "reference_plan.json").read_text())["postures"]
-    data = read_plan_json(paths["plan.json"])["postures"]
-    assert [p["name"] for p in data] == [p["name"] for p in ref]
-    for r, n in zip(ref, data):
-        dq = max(abs(r["joints"][j] - n["joints"][j]) for j in r["joints"])
-        db = np.max(np.abs(np.subtract(r["base"]["position"], n["base"]["position"])))
-        assert dq < 1e-5 and db < 1e-5, (n["name"], dq, db)
+    for r, n in _postures_beside(paths["plan.json"], "reference_plan.json", q_tol=1e-5, base_tol=1e-5):
         assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-6, abs=1e-9)
         for k, v in r["terms"].items():
             assert n["terms"][k] == pytest.approx(v, rel=1e-5, abs=1e-9), (n["name"], k)
