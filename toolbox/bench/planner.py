@@ -45,21 +45,25 @@ _TIMERS = {"f_ms": ("t_wall_nlp_f", "t_wall_nlp_grad_f"), "g_ms": ("t_wall_nlp_g
            "hess_ms": ("t_wall_nlp_hess_l",)}
 
 
-def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None = None):
+def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None = None, extra: dict | None = None):
     """Median wall time [ms] of ``repeats`` solves (after one that builds the solver if
-    repeats > 1) and the last solution; ``profile``: Ipopt's timers of the last solve added in [ms]."""
+    repeats > 1) and the last solution; ``profile``: Ipopt's timers of the last solve added in [ms];
+    ``extra``: the posture's recorded Ipopt options (e.g. the warm_small_mu attempt's mu_init), used
+    by the Ipopt backends only."""
     from ..solvers import solve_stage
 
-    solve_stage(built, p, x0, solver, jit=jit) if repeats > 1 else None  # first call builds the solver
+    extra = (extra or None) if solver.startswith("ipopt") else None
+    solve_stage(built, p, x0, solver, jit=jit, extra=extra) if repeats > 1 else None  # first call builds the solver
     sols, cpu = [], []
     for _ in range(repeats):
         c0 = time.process_time()
-        sols.append(solve_stage(built, p, x0, solver, jit=jit))
+        sols.append(solve_stage(built, p, x0, solver, jit=jit, extra=extra))
         cpu.append(time.process_time() - c0)
     ms = float(np.median([s.time_s for s in sols])) * 1e3
     sols[-1].meta["cpu_ms"] = float(np.median(cpu)) * 1e3  # CPU time of this process (less sensitive to other load)
     if profile is not None:
-        stats = built.functions[f"solver:{solver}" + (":jit" if jit else "")].stats()
+        stats = built.functions[f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "")
+                                + (":jit" if jit else "")].stats()
         evals = 0.0
         for k, names in _TIMERS.items():
             v = 1e3 * sum(float(stats.get(n, 0.0)) for n in names)
@@ -112,7 +116,8 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
     rows, per, profile, problems = [], [], {}, {}
     for post in postures:
         rb = problems[post.name] = rebuild_stage(data, post.name, planner.builder)
-        ms, sol = _median_solve(rb.built, rb.p, rb.x0, "ipopt", repeats, jit=sc.options.jit, profile=profile)
+        ms, sol = _median_solve(rb.built, rb.p, rb.x0, "ipopt", repeats, jit=sc.options.jit, profile=profile,
+                                extra=rb.extra)
         per.append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
         row = {"posture": post.name, "ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
                "cost": sol.cost, "collision_rows": post.solution.meta.get("collision_rows")}
@@ -168,7 +173,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         problems[post.name] = rb
         row = {"posture": post.name}
         for key, solver in SOLVER_KEYS.items():
-            ms, sol = _median_solve(rb.built, rb.p, rb.x0, solver, 1 if key == "sqpmethod" else repeats)
+            ms, sol = _median_solve(rb.built, rb.p, rb.x0, solver, 1 if key == "sqpmethod" else repeats, extra=rb.extra)
             per[key].append((ms, sol.iterations, sol.success, sol.cost, sol.meta["cpu_ms"]))
             row[key] = {"ms": ms, "cpu_ms": sol.meta["cpu_ms"], "iterations": sol.iterations, "success": sol.success,
                         "cost": sol.cost}
@@ -198,9 +203,9 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
 
         first = problems[postures[0].name]
         t0 = time.perf_counter()
-        jit_library(first.built.problem, "ipopt")
+        jit_library(first.built.problem, "ipopt", first.extra or None)
         compile_s = time.perf_counter() - t0
-        ms, sol = _median_solve(first.built, first.p, first.x0, "ipopt", repeats, jit=True)
+        ms, sol = _median_solve(first.built, first.p, first.x0, "ipopt", repeats, jit=True, extra=first.extra)
         stage_nlp["exact_jit"] = {"median_ms": ms, "iterations": sol.iterations, "success": sol.success,
                                   "compile_s": compile_s, "stage": postures[0].name,
                                   "without_jit_ms": rows[0]["exact"]["ms"],
