@@ -86,8 +86,8 @@ class PlannerOptions:
                          (list,), each=_strategies)
     warm_mu_init: float = opt(1e-3, "warm_mu_init",
                               "Ipopt's initial barrier parameter in the warm_small_mu attempt (Ipopt's own default "
-                              "is 0.1); measured on the default climb: the same postures within 1e-4, the stances' "
-                              "solves 33 s -> 10 s (docs/performance.md)", _NUM, minimum=1e-12)
+                              "is 0.1); measured on the default climb: postures within 4e-4 rad of the plan without "
+                              "it, the stances' solves 35 s -> 10 s (docs/performance.md)", _NUM, minimum=1e-12)
     stability_margin: float = opt(0.01, "stability_margin",
                                   "centre of pressure of every loaded surface contact (soles, palms) kept this far "
                                   "inside its corners, in every posture and motion knot [m]; 0 turns the term off",
