@@ -28,15 +28,15 @@ import warnings
 
 import numpy as np
 
+from ..plan.options import PlannerOptions
 from . import machine_info
 
 __all__ = ["bench_planner", "format_planner", "LEVERS", "SOLVER_KEYS"]
 
 QUICK_POSTURES = 2  # --quick solves and compares the first postures only (stage0, transition0_1)
 SOLVER_KEYS = {"exact": "ipopt", "lbfgs": "ipopt-lbfgs", "sqpmethod": "sqpmethod"}
-# "mu_0.1": the attempts without warm_small_mu (Ipopt's barrier from its default 0.1: the default before it)
-LEVERS = {"default": {}, "mu_0.1": {"planner.attempts": ["warm", "adaptive_mu", "demonstrator_base", "lookahead_free",
-                                                         "margin_free", "collision_free"]},
+# "mu_0.1": the default attempts without warm_small_mu (Ipopt's barrier from its default 0.1: the default before it)
+LEVERS = {"default": {}, "mu_0.1": {"planner.attempts": [a for a in PlannerOptions().attempts if a != "warm_small_mu"]},
           "rows": {"planner.collision_rows": "near"},
           "rows_jit": {"planner.collision_rows": "near", "planner.jit": True}}
 
