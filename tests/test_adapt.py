@@ -58,7 +58,7 @@ def test_step_up_replaces_the_knee_made_and_its_later_uses(robot):
     assert "adapted_from" not in out[3].meta
     # no knee made in stage 0: no rule applies; every rule is tried once per stage
     tried = set()
-    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"step_up", "elbows_up"}
+    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"arrive_unloaded", "step_up", "elbows_up"}
     assert adapt_stages(robot, stages, 1, "why", tried) is None  # already tried
 
 
@@ -77,7 +77,60 @@ def test_elbows_up_lifts_the_elbows_whose_hand_holds_the_surface(robot):
     # the order: step_up first (no knee made in stage 1 here), then elbows_up
     tried = set()
     out2, a2 = adapt_stages(robot, stages, 1, "why", tried)
-    assert a2.rule == "elbows_up" and tried == {"step_up", "elbows_up"}
+    assert a2.rule == "elbows_up" and tried == {"arrive_unloaded", "step_up", "elbows_up"}
+
+
+def test_arrive_unloaded_applies_to_a_failed_arrival_only(robot):
+    """The rule needs a motion segment that brings a contact the stage makes; it keeps the
+    contacts, marks the stage's look-ahead to unload that contact, and applies once per stage."""
+    from toolbox.plan.adapt import adapt_stages, arrive_unloaded
+
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, (_c("l_knee", "table", [0.4, 0.1, 0.36]), _c("r_foot", "floor")), made=("l_knee",))]
+    assert arrive_unloaded(robot, stages, 1, "stance failed") is None  # a stance failure: no segment
+    assert arrive_unloaded(robot, stages, 1, "why", "stage0->stage1/shift") is None  # not an arrival
+    assert arrive_unloaded(robot, stages, 1, "why", "stage0->stage1/swing:r_foot") is None  # not made here
+    out, a = arrive_unloaded(robot, stages, 1, "motion: knee", "stage0->stage1/swing:l_knee")
+    assert a.rule == "arrive_unloaded" and a.stage == 1 and a.replaced == {}
+    assert out[0] is stages[0] and out[1].contacts == stages[1].contacts and out[1].made == ("l_knee",)
+    assert out[1].meta["arrive_unloaded"] == ["l_knee"]
+    rec = out[1].meta["adapted_from"]
+    assert rec["rule"] == "arrive_unloaded" and rec["unloaded"] == ["l_knee"] and rec["why"] == "motion: knee"
+    assert arrive_unloaded(robot, out, 1, "why", "stage0->stage1/place:l_knee") is None  # applied there already
+    # first in the order for a failed arrival; a stance failure skips it
+    tried = set()
+    assert adapt_stages(robot, stages, 1, "why", tried, segment="stage0->stage1/swing:l_knee")[1].rule == "arrive_unloaded"
+    assert adapt_stages(robot, stages, 1, "why", set())[1].rule == "step_up"
+
+
+def test_a_stance_marked_arrive_unloaded_unloads_the_arriving_contact(robot, tmp_path):
+    """plan_stages with the knee_on_box stages, the knee stance marked by arrive_unloaded: its
+    look-ahead knot has the knee on the box with no load, the independent statics check
+    (Pinocchio) passes it as ``stage1@unload``, and the transition into the next stage is solved on
+    its own (not that knot)."""
+    from toolbox.environment import Box, Environment
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+    from toolbox.plan.options import PlannerOptions
+    from toolbox.plan_io import read_plan_json, write_plan_json
+    from toolbox.statics import check_plan_statics
+
+    env = Environment(friction=0.8, boxes=[Box("box", np.array([0.33, 0.0, 0.05]), np.array([0.26, 0.6, 0.10]), 0.8)])
+    stages = [StageSpec(0, (_c("l_foot", "floor", [0.05, 0.08, 0.0]), _c("r_foot", "floor", [0.05, -0.08, 0.0]))),
+              StageSpec(1, (_c("r_foot", "floor"), _c("l_knee", "box", [0.27, 0.08, 0.10])), made=("l_knee",),
+                        meta={"arrive_unloaded": ["l_knee"]}),
+              StageSpec(2, (_c("l_knee", "box"), _c("r_foot", "floor", [0.12, -0.08, 0.0])), made=("r_foot",))]
+    plan = plan_stages(robot, SymbolicKinematics(robot.model), env, stages, PlannerOptions())
+    assert plan.success, plan.failure
+    data = read_plan_json(write_plan_json(plan, tmp_path))
+    stance = next(p for p in data["postures"] if p["name"] == "stage1")
+    assert stance["unload"]["sites"] == ["l_knee"]
+    assert all(abs(f) < 1e-6 for p in stance["unload"]["points"] if p["site"] == "l_knee" for f in p["force"])
+    transition = next(p for p in data["postures"] if p["name"] == "transition1_2")
+    assert transition["solver"].get("lookahead_of") is None and transition["solver"]["iterations"] > 0
+    checks = {r["name"]: r for r in check_plan_statics(data, robot)}
+    assert checks["stage1@unload"]["passed"], checks["stage1@unload"]
+    assert checks["stage1"]["passed"] and checks["transition1_2"]["passed"]
 
 
 @pytest.fixture(scope="module")
@@ -180,10 +233,10 @@ def motion_forced(tmp_path_factory):
 
 
 def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
-    """The knee's swing fails, so the stage it moves into (knee_up) gets step_up: the stances are
-    planned again, the unchanged pair stand -> step is reused, the foot steps onto the box and the
-    motion plans; plan.json records the attempt, its outcome and that it was kept; the adapted
-    stance and every knot of the motion pass the Pinocchio statics check."""
+    """The knee's swing fails, so the stage it moves into (knee_up) is adapted: first
+    arrive_unloaded (the contacts kept; the swing, forced, fails again), then step_up on top of it
+    (the knee it unloaded is no contact any more): the stances are planned again, the unchanged pair stand -> step is reused, the foot steps
+    onto the box and the motion plans; plan.json records both attempts and their outcomes; the adapted stance and every knot of the motion pass the Pinocchio statics check."""
     from toolbox.statics import check_motion_statics, check_plan_statics
 
     scenario, plan, data = motion_forced
@@ -191,7 +244,11 @@ def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
     assert plan.success and mp["success"], mp["failure"]
     assert mp["reused_pairs"] == 1
     assert [s["name"].split("/")[-1] for s in mp["segments"]][-2:] == ["swing:l_foot", "place:l_foot"]
-    [a] = data["adaptations"]
+    first, a = data["adaptations"]
+    assert first["rule"] == "arrive_unloaded" and first["replaced"] == {} and first["stage"] == 2
+    # the attempts are cumulative (step_up applied on the stages arrive_unloaded returned): both kept
+    assert first["failed_segment"] == "step->knee_up/swing:l_knee" and first["kept"] is True
+    assert first["outcome"].startswith("motion failed") and "forced.knee" in first["outcome"]
     assert a["rule"] == "step_up" and a["replaced"] == {"l_knee": "l_foot"} and a["stage"] == 2
     assert a["failed_segment"] == "step->knee_up/swing:l_knee" and "forced.knee" in a["why"]
     assert a["outcome"] == "motion planned" and a["kept"] is True

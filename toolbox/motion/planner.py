@@ -312,8 +312,14 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
         if spec.kind == "swing" and nxt is not None and nxt.kind == "place":
             # the place first, from a free first knot (the new contact touching, unloaded) to
             # stance b; the swing then ends in that knot
-            place, pdt = _place_first(builder, env, nxt, b, q_b, _limb_from(robot, q_prev, q_b, spec.moving),
-                                      options, settings, limits, targets_of(nxt), rows_fn)
+            start = _limb_from(robot, q_prev, q_b, spec.moving)
+            arrival = b.get("unload")
+            if arrival is not None and nxt.moving in arrival["sites"]:
+                # stance b's look-ahead knot with this contact unloaded (adapt.arrive_unloaded): a
+                # posture where it touches with no load, the place's first knot
+                start = _align(posture_q(robot.model, arrival), q_prev)
+            place, pdt = _place_first(builder, env, nxt, b, q_b, start, options, settings, limits, targets_of(nxt),
+                                      rows_fn)
             if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
                 solved_ahead[i_seg + 1] = (place, pdt)
                 q_end = place.q[0].copy()
@@ -491,11 +497,26 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
     it, t, build = 0, 0.0, 0.0
     adaptive = False
+    small_mu = {"tries": 0, "solved": 0}
     for check in range(settings.max_row_rounds):
         problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
         problem.adaptive_mu = adaptive
-        result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
-        it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
+        result = None
+        if settings.mu_init > 0 and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
+            # a first try with a small initial barrier (the guess is near a solution: the coarse path,
+            # the previous round's), capped; a failed try is solved again at Ipopt's 0.1 below
+            problem.mu_init = settings.mu_init
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end,
+                                   max_iter=min(settings.mu_init_iterations, SOLVE_MAX_ITER, budget - it))
+            it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
+            small_mu["tries"] += 1
+            small_mu["solved"] += int(result.success)
+            problem.mu_init = None
+            if not result.success and budget - it > 0:
+                result = None
+        if result is None:
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
+            it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if (retry and not result.success and not adaptive and budget - it > 0
                 and getattr(problem, "solver_name", "ipopt") == "ipopt"):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
@@ -516,6 +537,8 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
             break
     result.iterations, result.time_s, result.build_s = it, t, build
     result.meta = {"collision_rows": CollisionRows.count(rows), "adaptive_mu": adaptive}
+    if small_mu["tries"]:
+        result.meta["small_mu"] = small_mu
     return result
 
 

@@ -250,6 +250,7 @@ class SegmentProblem(_Segment):
 
     drop_fixed_first = False  # True: leave out knot 0's rows when it is fixed (constants; another Ipopt path)
     adaptive_mu = False  # True: Ipopt's adaptive barrier update (the planner's retry after a failed solve)
+    mu_init = None  # Ipopt's initial barrier parameter (None: Ipopt's 0.1); motion.mu_init's first try
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
                  torque_limits: dict, targets: dict, rows: dict | None = None,
@@ -321,7 +322,7 @@ class SegmentProblem(_Segment):
     def _solver(self, include_first: bool, max_iter: int = SOLVE_MAX_ITER):
         from ..solvers import solver_options
 
-        key = (self.solver_name, include_first, self.adaptive_mu, max_iter)
+        key = (self.solver_name, include_first, self.adaptive_mu, self.mu_init, max_iter)
         if key not in self._solvers:
             nlp = self.mapped.nlp(self.solver_name, include_first)
             if self.solver_name == "ipopt":
@@ -329,6 +330,8 @@ class SegmentProblem(_Segment):
                 opts = {**opts, "ipopt.max_iter": max_iter, "ipopt.tol": 1e-6}
                 if self.adaptive_mu:
                     opts["ipopt.mu_strategy"] = "adaptive"
+                if self.mu_init is not None:
+                    opts["ipopt.mu_init"] = float(self.mu_init)
             else:
                 nx, nu, ng = nlp.stages
                 # expand: the MX graph (Function.map inside) becomes one SX graph: a few seconds more to

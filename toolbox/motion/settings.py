@@ -54,6 +54,12 @@ class MotionSettings:
     workers: int = opt(0, "workers", "processes planning stance pairs at once (0: one per CPU core; 1: in this "
                        "process; sweep points use 1)", (int,), minimum=0)
     max_row_rounds: int = opt(4, "max_row_rounds", "re-solves adding collision rows found violated", (int,), minimum=1)
+    mu_init: float = opt(0.0, "mu_init", "Ipopt's initial barrier parameter of a first try of each segment solve "
+                         "(0: off, Ipopt's 0.1 only); that try gets at most mu_init_iterations, and a failed one is "
+                         "solved again from the same guess at 0.1 (the iterations count against max_iterations)",
+                         _NUM, minimum=0.0)
+    mu_init_iterations: int = opt(200, "mu_init_iterations", "iteration limit of the mu_init first try", (int,),
+                                  minimum=1)
     max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
                               "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
                               "retry); a segment that spends them fails", (int,), minimum=1)

@@ -8,6 +8,16 @@ The rules are tried in the order of :data:`RULES`; each derives its change from 
 
 Rules (in order):
 
+``arrive_unloaded``
+    Only for a failed motion segment that brings a contact the stage makes (its swing or place):
+    the stage's stance is planned again with its look-ahead knot unloading that arriving contact
+    (every contact where the stance has it, the arriving one touching with no load) instead of
+    unloading what the next stage breaks. The motion's place segment then starts from that knot:
+    the arriving limb can touch before it takes load, which a stance planned without it may not
+    allow (the scaled 0.362 m table's stage 4: the right knee's place could not start, the
+    supports without the knee could not hold the body with the knee where stance 4 puts it). The
+    contacts do not change; the transition into the next stage is solved on its own (not from
+    the look-ahead knot).
 ``step_up``
     The failed stage makes a knee contact (e.g. kneeling on a table higher than the knee can
     fold to): that knee is replaced by the foot of the same leg on the same surface, at the knee's
@@ -31,7 +41,7 @@ from dataclasses import dataclass, replace
 
 from ..contacts import ContactSpec, StageSpec
 
-__all__ = ["Adaptation", "RULES", "adapt_stages", "step_up", "elbows_up"]
+__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "step_up", "elbows_up"]
 
 
 @dataclass(frozen=True)
@@ -59,7 +69,34 @@ def _foot_of(robot, knee_site: str) -> str | None:
     return None
 
 
-def step_up(robot, stages: list[StageSpec], k: int, why: str):
+def _segment_site(segment: str | None) -> str | None:
+    """The moving site of a motion segment's name ('a->b/swing:r_knee' -> 'r_knee'), or None."""
+    if not segment or "/" not in segment:
+        return None
+    kind, _, site = segment.rsplit("/", 1)[1].partition(":")
+    return site if kind in ("swing", "place") and site else None
+
+
+def arrive_unloaded(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+    """Stage ``k``'s stance with its look-ahead knot unloading the site that the failed motion
+    ``segment`` brings into the stage (see the module docstring), or None: no motion segment, the
+    segment brings no contact stage ``k`` makes, or the rule was applied there already."""
+    stage = stages[k]
+    site = _segment_site(segment)
+    if site is None or site not in stage.made or stage.meta.get("arrive_unloaded"):
+        return None
+    adaptation = Adaptation("arrive_unloaded", k, {}, why)
+    record = {**adaptation.to_dict(), "contacts": [c.to_dict() for c in stage.contacts], "unloaded": [site]}
+    if "adapted_from" in stage.meta:  # adapted before: keep the first record's contacts, chain the rules
+        first = stage.meta["adapted_from"]
+        record = {**record, "contacts": first["contacts"], "rule": f"{first['rule']}+arrive_unloaded",
+                  "replaced": dict(first["replaced"])}
+    out = list(stages)
+    out[k] = replace(stage, meta={**stage.meta, "arrive_unloaded": [site], "adapted_from": record})
+    return out, adaptation
+
+
+def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
     """The knees that stage ``k`` makes replaced by their leg's foot (see the module docstring), or
     None when the stage makes no knee contact, or the foot is already in contact in that stage."""
     stage = stages[k]
@@ -91,7 +128,7 @@ def step_up(robot, stages: list[StageSpec], k: int, why: str):
     return out, adaptation
 
 
-def elbows_up(robot, stages: list[StageSpec], k: int, why: str):
+def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
     """The elbows of stage ``k`` whose hand also holds the table lifted (the stage without them), or
     None when the stage has no elbow with its hand in contact."""
     stage = stages[k]
@@ -114,18 +151,21 @@ def elbows_up(robot, stages: list[StageSpec], k: int, why: str):
     return out, adaptation
 
 
-#: The rules in the order they are tried: name -> function(robot, stages, k, why) -> (stages, Adaptation) | None.
-RULES = {"step_up": step_up, "elbows_up": elbows_up}
+#: The rules in the order they are tried: name -> function(robot, stages, k, why, segment) ->
+#: (stages, Adaptation) | None.
+RULES = {"arrive_unloaded": arrive_unloaded, "step_up": step_up, "elbows_up": elbows_up}
 
 
-def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set) -> tuple | None:
+def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set,
+                 segment: str | None = None) -> tuple | None:
     """The first rule of :data:`RULES` not in ``tried`` that applies to stage ``k``: (new stages,
-    Adaptation), ``tried`` updated; None when no rule is left."""
+    Adaptation), ``tried`` updated; None when no rule is left. ``segment``: the name of the failed
+    motion segment (None: a stance failed)."""
     for name, rule in RULES.items():
         if name in tried:
             continue
         tried.add(name)
-        out = rule(robot, stages, k, why)
+        out = rule(robot, stages, k, why, segment)
         if out is not None:
             return out
     return None

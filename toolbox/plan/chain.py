@@ -84,14 +84,19 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
     common = tuple(c for c in state.contacts if _same(c, stage.contacts))
     if k > 0 and planner.options.transitions and common:
         name = f"transition{k - 1}_{k}"
-        if state.stance is not None and state.stance.solution.unload is not None:
+        breaking = {c.site for c in state.contacts if not _same(c, stage.contacts)}
+        unload = state.stance.solution.unload if state.stance is not None else None
+        if unload is not None and set(unload["sites"]) == breaking:
             post = lookahead_transition(planner, state.stance, name)  # solved with the stance
         else:
             post = planner.solve(name, "transition", k - 1, common, state.held(common), state.q, state.q,
                                  tracking=False)
         yield post  # the caller moves state.q on
     unload = ()
-    if planner.options.lookahead and state.next is not None:  # the contacts the next stage breaks
+    arriving = tuple(s for s in stage.meta.get("arrive_unloaded", ()) if s in stage.sites)
+    if planner.options.lookahead and arriving:
+        unload = arriving  # adapt.arrive_unloaded: the look-ahead knot unloads the arriving contact
+    elif planner.options.lookahead and state.next is not None:  # the contacts the next stage breaks
         unload = tuple(c.site for c in stage.contacts if not _same(c, state.next))
     lifted = tuple((c.site, c.surface) for c in state.contacts if not _same(c, stage.contacts)
                    and not any(d.site == c.site for d in stage.contacts))  # broken since the stance before
