@@ -1,12 +1,10 @@
 # The demonstration on its own table scaled to COMAN by leg length: 0.362 m (the paper's setting),
-# with the default scenario's settings (scenarios/table_climb.yaml). Not climbed (2026-12-17,
-# docs/method.md): all 13 postures plan as demonstrated (kneeling included, since the planner's
-# warm_small_mu attempt), pass the statics check and hold in PyBullet; the motion plans its first
-# 12 segments (standing to kneeling on the left knee, then the weight shift off the right foot) and
-# stops at stage3->stage4/swing:r_knee (the right knee onto the table): iteration budget spent
-# (motion.max_iterations 2000), worst row collision.table@k39[RLowLeg#2] 1e-3 m. Motion-driven
-# adaptation: step_up (the right foot instead) spends the budget in swing:r_foot; with elbows_up as
-# well the motion fails earlier (stage2->stage3/swing:l_knee); the original attempt is kept.
+# with the default scenario's settings (scenarios/table_climb.yaml). Climbed and executed
+# (2026-12-17, docs/method.md, tests/test_scaled_table.py): all 13 postures plan as demonstrated;
+# the motion's first plan stops at stage3->stage4/swing:r_knee (the right knee onto the table: no
+# posture near stance 4 lets the knee touch unloaded), the motion-driven adaptation arrive_unloaded
+# re-plans stance 4 with its look-ahead knot unloading the knee (contacts as demonstrated), and the
+# motion then plans (18 segments) and executes in PyBullet (worst base deviation 20 mm, final 10 mm).
 name: table_climb_scaled
 robot: ../robots/coman
 demonstration:

@@ -1,7 +1,11 @@
-"""The demonstration on its own scaled table (scenarios/table_climb_scaled.yaml, 0.362 m, issue 13):
-every posture plans as demonstrated (the left knee onto the table included), passes the
-independent Pinocchio statics check and holds in PyBullet. The motion between them does not
-execute yet (docs/method.md), so it is off here."""
+"""The demonstration on its own scaled table (scenarios/table_climb_scaled.yaml, 0.362 m, issue 13),
+planned and executed as `climb run` does: every posture plans as demonstrated, the motion's first
+plan stops at the right knee's arrival on the table, the motion-driven adaptation re-plans that
+stance with its look-ahead knot unloading the knee (`arrive_unloaded`: the contacts stay as
+demonstrated), the motion then plans and executes in PyBullet. Checked independently: Pinocchio
+statics of every posture and every motion knot, the PyBullet hold of the postures, the executed
+motion against the issue's limits (worst base deviation <= 5 cm, final error <= 3 cm, the final
+contacts touching the table). About 10 minutes on a 2-core machine."""
 from __future__ import annotations
 
 import warnings
@@ -12,40 +16,67 @@ from conftest import REPO
 
 
 @pytest.fixture(scope="module")
-def scaled_plan(tmp_path_factory):
+def scaled(tmp_path_factory):
     from toolbox.plan_io import read_plan_json
     from toolbox.run import plan_scenario
 
     out = tmp_path_factory.mktemp("scaled")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb_scaled.yaml", out,
-                                              overrides={"motion.enabled": False})
+        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb_scaled.yaml", out)
     return scenario, read_plan_json(paths["plan.json"])
 
 
-def test_the_scaled_table_is_the_demonstrations(scaled_plan):
-    scenario, data = scaled_plan
+def test_the_scaled_table_is_the_demonstrations(scaled):
+    scenario, data = scaled
     table = scenario.environment.box("table")
     assert table.center[2] + table.size[2] / 2 == pytest.approx(0.362, abs=0.001)
 
 
-def test_every_scaled_posture_plans_as_demonstrated_and_is_statically_stable(scaled_plan):
-    from toolbox.statics import check_plan_statics
-
-    scenario, data = scaled_plan
+def test_the_demonstrated_contacts_plan_with_the_motion(scaled):
+    """13 postures, the demonstrated contacts in every stage (kneeling on the table in stage 3 and
+    4), the motion planned; any adaptation kept replaced no contact."""
+    scenario, data = scaled
     assert data["status"] == "complete" and len(data["postures"]) == 13
-    assert not data["adaptations"], data["adaptations"]  # the demonstrated sequence, unchanged
-    stage3 = next(p for p in data["postures"] if p["name"] == "stage3")
-    assert {c["site"] for c in stage3["contacts"]} >= {"l_knee"}  # kneeling on the table
-    failed = [(r["name"], r.get("worst")) for r in check_plan_statics(data, scenario.robot) if not r["passed"]]
+    mp = data["motion_plan"]
+    assert mp["success"], mp["failure"]
+    kept = [a for a in data["adaptations"] if a.get("kept", True)]
+    assert all(a["replaced"] == {} for a in kept), kept
+    sites = {p["name"]: {c["site"] for c in p["contacts"]} for p in data["postures"]}
+    assert "l_knee" in sites["stage3"] and {"l_knee", "r_knee"} <= sites["stage4"]
+    for stage in data["stages"]:
+        if "adapted_from" in stage:
+            assert [c["site"] for c in stage["contacts"]] == [c["site"] for c in stage["adapted_from"]["contacts"]]
+
+
+def test_every_posture_and_knot_is_statically_stable(scaled):
+    from toolbox.statics import check_motion_statics, check_plan_statics
+
+    scenario, data = scaled
+    failed = [(r["name"], r["failures"]) for r in check_plan_statics(data, scenario.robot) if not r["passed"]]
     assert not failed, failed
+    knots = check_motion_statics(data, scenario.robot)
+    assert len(knots) == sum(len(s["knots"]["q"]) for s in data["motion_plan"]["segments"])
+    bad = [(r["name"], r["failures"]) for r in knots if not r["passed"]]
+    assert not bad, bad[:3]
 
 
-def test_every_scaled_posture_holds_in_pybullet(scaled_plan):
+def test_every_posture_holds_in_pybullet(scaled):
     from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
-    scenario, data = scaled_plan
+    scenario, data = scaled
     result = check_plan({**data, "motion": None}, scenario.robot, CheckSettings(replay=False))
     failed = [(r["name"], r.get("reasons")) for r in result["postures"] if not r["passed"]]
     assert result["passed"] and not failed, failed
+
+
+def test_the_climb_executes_onto_the_table(scaled):
+    from toolbox.sim.execute import execute_motion
+
+    scenario, data = scaled
+    ex = execute_motion(data, scenario.robot)
+    assert ex["executed"], ex["reasons"]
+    assert ex["max_base_deviation_m"] <= 0.05 and ex["final_base_error_m"] <= 0.03
+    final = next(p for p in reversed(data["postures"]) if p["kind"] == "stance")
+    on_table = {c["site"] for c in final["contacts"] if c["surface"].startswith("table")}
+    assert on_table == set(ex["final_contacts_touching"]) and all(ex["final_contacts_touching"].values())
