@@ -14,8 +14,8 @@ Rules (in order):
     (every contact where the stance has it, the arriving one touching with no load) instead of
     unloading what the next stage breaks. The motion's place segment then starts from that knot:
     the arriving limb can touch before it takes load, which a stance planned without it may not
-    allow (the scaled 0.362 m table's stage 4: the right knee's place could not start, the
-    supports without the knee could not hold the body with the knee where stance 4 puts it). The
+    allow (the scaled 0.362 m table's stage 4: Ipopt found the right knee's place infeasible
+    from stance 4's posture, its first knot, the knee touching unloaded, not statically held). The
     contacts do not change; the transition into the next stage is solved on its own (not from
     the look-ahead knot).
 ``step_up``
