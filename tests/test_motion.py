@@ -232,3 +232,33 @@ def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
     first = motion.segments[0]
     assert not first.success and first.iterations <= 3
     assert "motion.max_iterations = 3" in motion.failure and first.spec.name in motion.failure
+
+
+def test_a_small_initial_barrier_is_a_capped_first_try_with_a_fallback(shifted):
+    """motion.mu_init > 0: every segment solve first tries Ipopt at that initial barrier, at most
+    motion.mu_init_iterations iterations. With a cap of one iteration the tries fail and the same
+    guess is solved at Ipopt's 0.1: the motion plans as without it (same knots and end postures,
+    to the solver tolerance), the tries' iterations counted in the segment's total."""
+    import dataclasses
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.plan import Planner
+
+    scenario, plan, data, paths = shifted
+    planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
+    runs = {}
+    for cap in (1, 200):
+        settings = dataclasses.replace(scenario.motion, workers=1, mu_init=1e-3, mu_init_iterations=cap)
+        runs[cap] = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
+                                scenario.options, settings)
+        assert runs[cap].success, runs[cap].failure
+    reference = data["motion_plan"]["segments"]
+    for seg, ref in zip(runs[1].segments, reference):
+        tries = seg.meta["small_mu"]
+        assert tries["tries"] >= 1 and tries["solved"] == 0  # one iteration never converges here
+        assert seg.knots == ref["n_knots"] and seg.iterations >= ref["iterations"] + tries["tries"]
+        np.testing.assert_allclose(seg.q[-1], ref["knots"]["q"][-1], atol=1e-4)
+    assert all(s.meta["small_mu"]["solved"] >= 1 for s in runs[200].segments)
+    with pytest.raises(Exception, match="motion.mu_init"):
+        dataclasses.replace(scenario.motion, mu_init=-1.0)

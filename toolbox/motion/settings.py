@@ -56,7 +56,10 @@ class MotionSettings:
     max_row_rounds: int = opt(4, "max_row_rounds", "re-solves adding collision rows found violated", (int,), minimum=1)
     mu_init: float = opt(0.0, "mu_init", "Ipopt's initial barrier parameter of a first try of each segment solve "
                          "(0: off, Ipopt's 0.1 only); that try gets at most mu_init_iterations, and a failed one is "
-                         "solved again from the same guess at 0.1 (the iterations count against max_iterations)",
+                         "solved again from the same guess at 0.1 (the iterations count against max_iterations). Off by "
+                         "default: on the default climb 1e-3 cut the first 12 segments from 998 to 596 iterations, but "
+                         "their solutions differ and stage3->stage4/swing:r_knee then failed (1721 iterations, "
+                         "infeasible)",
                          _NUM, minimum=0.0)
     mu_init_iterations: int = opt(200, "mu_init_iterations", "iteration limit of the mu_init first try", (int,),
                                   minimum=1)
