@@ -257,3 +257,45 @@ def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
     assert checks["knee_up"]["passed"], checks["knee_up"]
     knots = check_motion_statics(data, scenario.robot)
     assert knots and all(c["passed"] for c in knots), [c["name"] for c in knots if not c["passed"]][:3]
+
+
+def test_a_rule_that_does_not_apply_uses_no_attempt(robot, monkeypatch):
+    """planner.adaptation.max_attempts counts the alternatives planned at a stage, not the rules
+    looked at: with a first rule that never applies (like arrive_unloaded for a stance failure)
+    and a stance that always fails, the next two rules are both planned, then the plan fails."""
+    from toolbox.environment import Box, Environment
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import adapt, plan_stages
+    from toolbox.plan.adapt import Adaptation
+    from toolbox.plan.options import PlannerOptions
+    from toolbox.plan.planner import Planner
+
+    def never(robot, stages, k, why, segment=None):
+        return None
+
+    def tag(name):
+        def rule(robot, stages, k, why, segment=None):
+            out = list(stages)
+            out[k] = dataclasses.replace(stages[k], meta={**stages[k].meta, name: True})
+            return out, Adaptation(name, k, {}, why)
+        return rule
+
+    monkeypatch.setattr(adapt, "RULES", {"never": never, "first": tag("first"), "second": tag("second"),
+                                         "third": tag("third")})
+    real = Planner.solve
+
+    def failing(self, name, kind, stage_index, contacts, *args, **kw):
+        post = real(self, name, kind, stage_index, contacts, *args, **kw)
+        if kind == "stance" and stage_index == 1:
+            post.solution = dataclasses.replace(post.solution, success=False, status="forced",
+                                                worst=[("forced.by.the.test", 1.0)])
+        return post
+
+    monkeypatch.setattr(Planner, "solve", failing)
+    env = Environment(friction=0.8, boxes=[Box("box", np.array([0.33, 0.0, 0.05]), np.array([0.26, 0.6, 0.10]), 0.8)])
+    stages = [StageSpec(0, (_c("l_foot", "floor", [0.05, 0.08, 0.0]), _c("r_foot", "floor", [0.05, -0.08, 0.0]))),
+              StageSpec(1, (_c("r_foot", "floor"), _c("l_knee", "box", [0.27, 0.08, 0.10])), made=("l_knee",))]
+    plan = plan_stages(robot, SymbolicKinematics(robot.model), env, stages, PlannerOptions(adaptation_attempts=2))
+    assert not plan.success
+    assert [a["rule"] for a in plan.adaptations] == ["first", "second"]
+    assert all(a["outcome"].startswith("failed") for a in plan.adaptations)

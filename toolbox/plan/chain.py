@@ -182,7 +182,8 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     phases = stage_phases(robot, stages, options.phases)
     state = _State(_start_posture(robot, stages[0]))
     pipeline = PIPELINES[options.mode]
-    tried: dict = {}  # stage -> the adaptation rules tried there
+    tried: dict = {}  # stage -> the adaptation rules tried there (applied or not applicable)
+    applied: dict = {}  # stage -> how many alternatives were planned there (bounded by adaptation_attempts)
     pending: dict = {}  # stage -> the record of the adaptation being planned there (its outcome unknown yet)
     checkpoints: dict = {}  # stage -> the chain's state before it (postures kept, q, last stance, contacts)
     k = 0
@@ -206,10 +207,11 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 if k in pending:  # the alternative applied here failed too
                     pending.pop(k)["outcome"] = f"failed: {_failure_text(failed)}"
                 alternative = None
-                if options.adaptation and options.mode == "nlp" and len(tried.get(k, ())) < options.adaptation_attempts:
+                if options.adaptation and options.mode == "nlp" and applied.get(k, 0) < options.adaptation_attempts:
                     alternative = adapt_stages(robot, stages, k, _failure_text(failed), tried.setdefault(k, set()))
                 if alternative is None:
                     return _fail(plan, failed)
+                applied[k] = applied.get(k, 0) + 1
                 old = stages
                 stages, adaptation = alternative
                 plan.stages = stages
