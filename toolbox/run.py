@@ -56,7 +56,7 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
     import sys
 
     from .plan import plan_stages
-    from .plan.adapt import adapt_stages
+    from .plan.adapt import adapt_stages, describe_replaced
     from .plan_io import write_plan_json
 
     options = scenario.options
@@ -77,7 +77,7 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
         stages, adaptation = alternative
         entry = {**adaptation.to_dict(), "failed_segment": failed["name"], "failed_status": failed["status"]}
         history.append(entry)
-        replaced = ", ".join(f"{a} -> {b or 'lifted'}" for a, b in adaptation.replaced.items()) or "contacts kept"
+        replaced = describe_replaced(adaptation.replaced)
         print(f"  motion failed at {failed['name']}: stage {k} adapted by {adaptation.rule} ({replaced})",
               file=sys.stderr, flush=True)
         candidate = plan_stages(scenario.robot, kin, scenario.environment, stages, options, on_posture,

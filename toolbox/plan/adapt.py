@@ -41,7 +41,7 @@ from dataclasses import dataclass, replace
 
 from ..contacts import ContactSpec, StageSpec
 
-__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "step_up", "elbows_up"]
+__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "step_up", "elbows_up", "describe_replaced"]
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,24 @@ def _foot_of(robot, knee_site: str) -> str | None:
     return None
 
 
+def _record(stage: StageSpec, adaptation: Adaptation, **extra) -> dict:
+    """The ``adapted_from`` record of ``stage`` adapted by ``adaptation``: the rule, what it replaced,
+    why, the stage's contacts before; a stage adapted before keeps its first record's contacts and
+    chains the rules ("step_up+elbows_up") and what they replaced."""
+    record = {**adaptation.to_dict(), "contacts": [c.to_dict() for c in stage.contacts], **extra}
+    if "adapted_from" in stage.meta:
+        first = stage.meta["adapted_from"]
+        record = {**record, "contacts": first["contacts"], "rule": f"{first['rule']}+{adaptation.rule}",
+                  "replaced": {**first["replaced"], **adaptation.replaced}}
+    return record
+
+
+def describe_replaced(replaced: dict) -> str:
+    """What an adaptation replaced, for a person: 'l_knee -> l_foot, l_elbow -> lifted', or
+    'contacts kept'."""
+    return ", ".join(f"{old} -> {new or 'lifted'}" for old, new in replaced.items()) or "contacts kept"
+
+
 def _segment_site(segment: str | None) -> str | None:
     """The moving site of a motion segment's name ('a->b/swing:r_knee' -> 'r_knee'), or None."""
     if not segment or "/" not in segment:
@@ -86,13 +104,9 @@ def arrive_unloaded(robot, stages: list[StageSpec], k: int, why: str, segment: s
     if site is None or site not in stage.made or stage.meta.get("arrive_unloaded"):
         return None
     adaptation = Adaptation("arrive_unloaded", k, {}, why)
-    record = {**adaptation.to_dict(), "contacts": [c.to_dict() for c in stage.contacts], "unloaded": [site]}
-    if "adapted_from" in stage.meta:  # adapted before: keep the first record's contacts, chain the rules
-        first = stage.meta["adapted_from"]
-        record = {**record, "contacts": first["contacts"], "rule": f"{first['rule']}+arrive_unloaded",
-                  "replaced": dict(first["replaced"])}
     out = list(stages)
-    out[k] = replace(stage, meta={**stage.meta, "arrive_unloaded": [site], "adapted_from": record})
+    out[k] = replace(stage, meta={**stage.meta, "arrive_unloaded": [site],
+                                  "adapted_from": _record(stage, adaptation, unloaded=[site])})
     return out, adaptation
 
 
@@ -141,13 +155,8 @@ def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | N
     adaptation = Adaptation("elbows_up", k, {c.site: None for c in drop}, why)
     contacts = tuple(c for c in stage.contacts if c not in drop)
     made = tuple(s for s in stage.made if s not in {c.site for c in drop})
-    record = {**adaptation.to_dict(), "contacts": [c.to_dict() for c in stage.contacts]}
-    if "adapted_from" in stage.meta:  # adapted before: keep the first record's contacts, chain the rules
-        record = {**record, "contacts": stage.meta["adapted_from"]["contacts"],
-                  "rule": f"{stage.meta['adapted_from']['rule']}+elbows_up",
-                  "replaced": {**stage.meta["adapted_from"]["replaced"], **adaptation.replaced}}
     out = list(stages)
-    out[k] = replace(stage, contacts=contacts, made=made, meta={**stage.meta, "adapted_from": record})
+    out[k] = replace(stage, contacts=contacts, made=made, meta={**stage.meta, "adapted_from": _record(stage, adaptation)})
     return out, adaptation
 
 
