@@ -3,6 +3,7 @@ keyed by the graph: a second solver loads the same library, another graph gets a
 a damaged library is rebuilt. The compiled solver gives the same iterates as the interpreted one."""
 from __future__ import annotations
 
+import gc
 import os
 import shutil
 
@@ -59,3 +60,39 @@ def _plugin():
     from toolbox.solvers import solver_options
 
     return solver_options("ipopt")
+
+
+def test_a_compiled_function_is_cached_by_graph(tmp_path, monkeypatch):
+    """compiled_function: the same outputs and sparsity as the SX function it compiles, one library
+    per graph under cache_dir("jit"), loaded (not rebuilt) by a later call, rebuilt when damaged."""
+    from toolbox.solvers import compiled_function
+
+    cache, work = tmp_path / "cache", tmp_path / "work"
+    work.mkdir()
+    monkeypatch.setenv("CLIMB_CACHE", str(cache))
+    monkeypatch.chdir(work)
+    z, p = ca.SX.sym("z", 3), ca.SX.sym("p", 2)
+    g = ca.vertcat(ca.sin(z[0]) * p[0], z[1] * z[2] + p[1], z[2] ** 3)
+    fn = ca.Function("knot_jac", [z, p], [g, ca.jacobian(g, z)])
+    jit = compiled_function(fn)
+    assert jit.class_name() == "External" and list(work.iterdir()) == []
+    libs = sorted((cache / "jit").iterdir())
+    assert [lib.suffix for lib in libs] == [".so"] and libs[0].name.startswith("fn_")
+    zv, pv = [0.3, -1.2, 0.7], [2.0, 0.5]
+    for a, b in zip(jit(zv, pv), fn(zv, pv)):
+        assert a.sparsity() == b.sparsity()
+        np.testing.assert_allclose(np.array(a), np.array(b), rtol=0, atol=1e-14)
+    assert jit.sparsity_out(1) == fn.sparsity_out(1)  # the Jacobian keeps its structural zeros
+    stamp = libs[0].stat().st_mtime_ns
+    compiled_function(fn)
+    assert libs[0].stat().st_mtime_ns == stamp and sorted((cache / "jit").iterdir()) == libs
+    other = ca.Function("knot_jac", [z, p], [2 * g, ca.jacobian(g, z)])
+    compiled_function(other)
+    assert len(list((cache / "jit").iterdir())) == 2
+    del jit  # unloaded before the file is damaged (a loaded library is never written over)
+    gc.collect()
+    libs[0].unlink()
+    libs[0].write_bytes(b"not a library")
+    again = compiled_function(fn)
+    np.testing.assert_allclose(np.array(again(zv, pv)[0]), np.array(fn(zv, pv)[0]), atol=1e-14)
+    assert libs[0].stat().st_size > 1000  # rebuilt

@@ -262,3 +262,42 @@ def test_a_small_initial_barrier_is_a_capped_first_try_with_a_fallback(shifted):
     assert all(s.meta["small_mu"]["solved"] >= 1 for s in runs[200].segments)
     with pytest.raises(Exception, match="motion.mu_init"):
         dataclasses.replace(scenario.motion, mu_init=-1.0)
+
+
+@pytest.mark.skipif(__import__("shutil").which(__import__("os").environ.get("CC", "gcc")) is None,
+                    reason="no C compiler")
+def test_compiled_knot_functions_give_the_same_motion(shifted, tmp_path, monkeypatch):
+    """motion.jit: the knot functions the segment NLPs map over their knots are compiled C, cached
+    under $CLIMB_CACHE (nothing in the working directory). Ipopt takes the same iterates: the same
+    segments, iteration counts and knots as the interpreted motion; a second run loads the
+    libraries the first compiled."""
+    import dataclasses
+
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.plan import Planner
+
+    scenario, plan, data, paths = shifted
+    cache, work = tmp_path / "cache", tmp_path / "work"
+    work.mkdir()
+    monkeypatch.setenv("CLIMB_CACHE", str(cache))
+    monkeypatch.chdir(work)
+    runs = []
+    for _ in range(2):  # a new Planner each time: no knot types kept in memory between the runs
+        planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment,
+                          scenario.options)
+        settings = dataclasses.replace(scenario.motion, workers=1, jit=True)
+        runs.append(plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
+                                scenario.options, settings))
+        if len(runs) == 1:
+            libs = {p.name: p.stat().st_mtime_ns for p in (cache / "jit").iterdir()}
+    assert list(work.iterdir()) == []
+    assert libs and all(name.startswith("fn_") for name in libs)
+    assert {p.name: p.stat().st_mtime_ns for p in (cache / "jit").iterdir()} == libs  # loaded, not rebuilt
+    reference = data["motion_plan"]["segments"]
+    for run in runs:
+        assert run.success, run.failure
+        assert [s.spec.name for s in run.segments] == [r["name"] for r in reference]
+        for seg, ref in zip(run.segments, reference):
+            assert seg.knots == ref["n_knots"] and seg.iterations == ref["iterations"]
+            np.testing.assert_allclose(seg.q, np.asarray(ref["knots"]["q"]), atol=1e-8)

@@ -28,7 +28,8 @@ import numpy as np
 from .errors import BackendNotFoundError, ToolboxError
 
 __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage",
-           "JitError", "JIT_FLAGS", "jit_library", "jit_key"]
+           "JitError", "JIT_FLAGS", "jit_library", "jit_key",
+           "compiled_function"]
 
 #: Compiler flags of the JIT libraries (-O1: 14 ms vs 17 ms with -O0 on stage 0, compile 14 s vs 2.5 s).
 JIT_FLAGS = ("-O1",)
@@ -79,34 +80,70 @@ def jit_key(problem, plugin: str, opts: dict, flags=JIT_FLAGS) -> str:
     return h.hexdigest()[:24]
 
 
-def jit_library(problem, name: str = "ipopt", extra: dict | None = None, flags=JIT_FLAGS) -> Path:
-    """The compiled library of the solver's NLP functions, built on a cache miss (generated C,
-    compiled by ``$CC`` or ``gcc``, moved into place atomically)."""
+def _compile(lib: Path, generate: Callable[[str], None], what: str, flags=JIT_FLAGS) -> Path:
+    """Build the shared library ``lib`` on a cache miss: ``generate(c_file)`` writes the C source in
+    a temporary folder beside it, ``$CC`` (or ``gcc``) compiles it with ``flags``, and the library
+    is moved into place atomically (two processes building the same key both end with a whole
+    file). ``what``: the option that turns this JIT off, for the error message."""
     import subprocess
     import tempfile
 
-    from .cache import cache_dir, in_directory
+    from .cache import in_directory
 
-    plugin, opts = solver_options(name)
-    opts = {**opts, **(extra or {})}
-    key = jit_key(problem, plugin, opts, flags)
-    root = cache_dir("jit")
-    lib = root / f"nlp_{key}.so"
     if lib.is_file():
         return lib
-    solver = ca.nlpsol(f"{problem.name}_{name.replace('-', '_')}", plugin, problem.nlp_dict(), opts)
     compiler = os.environ.get("CC", "gcc")
-    with tempfile.TemporaryDirectory(dir=root) as tmp, in_directory(Path(tmp)):
-        solver.generate_dependencies(f"nlp_{key}.c")
-        cmd = [compiler, "-shared", "-fPIC", *flags, f"nlp_{key}.c", "-o", f"nlp_{key}.so", "-lm"]
+    stem = lib.stem
+    with tempfile.TemporaryDirectory(dir=lib.parent) as tmp, in_directory(Path(tmp)):
+        generate(f"{stem}.c")
+        cmd = [compiler, "-shared", "-fPIC", *flags, f"{stem}.c", "-o", f"{stem}.so", "-lm"]
         try:
             run = subprocess.run(cmd, capture_output=True, text=True)
         except OSError as exc:
-            raise JitError(lib, f"compiler '{compiler}' not found ({exc}); set CC or turn planner.jit off") from None
+            raise JitError(lib, f"compiler '{compiler}' not found ({exc}); set CC or turn {what} off") from None
         if run.returncode != 0:
             raise JitError(lib, f"{' '.join(cmd)} failed: {run.stderr.strip()[:400]}")
-        os.replace(f"nlp_{key}.so", lib)
+        os.replace(f"{stem}.so", lib)
     return lib
+
+
+def jit_library(problem, name: str = "ipopt", extra: dict | None = None, flags=JIT_FLAGS) -> Path:
+    """The compiled library of the solver's NLP functions, built on a cache miss (generated C,
+    compiled by ``$CC`` or ``gcc``, moved into place atomically)."""
+    from .cache import cache_dir
+
+    plugin, opts = solver_options(name)
+    opts = {**opts, **(extra or {})}
+    lib = cache_dir("jit") / f"nlp_{jit_key(problem, plugin, opts, flags)}.so"
+    if lib.is_file():
+        return lib
+
+    def generate(c_file):
+        ca.nlpsol(f"{problem.name}_{name.replace('-', '_')}", plugin, problem.nlp_dict(), opts).generate_dependencies(c_file)
+    return _compile(lib, generate, "planner.jit", flags)
+
+
+def compiled_function(fn: ca.Function, what: str = "motion.jit") -> ca.Function:
+    """``fn`` (an SX Function) as generated C, compiled once into ``cache_dir("jit")/fn_<hash>.so``
+    (hash of the serialised function, the compiler flags and the CasADi version) and loaded from
+    there: the same inputs, outputs and sparsity, evaluated by compiled code instead of CasADi's
+    virtual machine. ``what``: the option named when the compiler fails."""
+    from .cache import cache_dir
+
+    h = hashlib.sha256(fn.serialize().encode())
+    h.update(repr((fn.name(), tuple(JIT_FLAGS), ca.__version__)).encode())
+    lib = cache_dir("jit") / f"fn_{h.hexdigest()[:24]}.so"
+
+    def generate(c_file):
+        cg = ca.CodeGenerator(c_file, {"with_header": False})
+        cg.add(fn)
+        cg.generate()
+    _compile(lib, generate, what)
+    try:
+        return ca.external(fn.name(), str(lib))
+    except RuntimeError:  # a damaged file: build it again
+        lib.unlink(missing_ok=True)
+        return ca.external(fn.name(), str(_compile(lib, generate, what)))
 
 
 def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False) -> ca.Function:

@@ -70,14 +70,22 @@ class KnotType:
     points: list
     fn: ca.Function = None
     term_fn: ca.Function = None
+    jit: bool = False  # the functions the NLP maps over the knots as compiled C (motion.jit)
 
     def __post_init__(self):
         P = self.problem
         z, p, g, c = P.x, P.p, P.g, P.f
         self.fn = ca.Function(self.name, [z, p], [g, c], ["z", "p"], ["g", "f"])
-        self.g_fn = ca.Function(f"{self.name}_g", [z, p], [g])
-        self.f_fn = ca.Function(f"{self.name}_f", [z, p], [c])
+        self.g_fn = self._compiled(ca.Function(f"{self.name}_g", [z, p], [g]))
+        self.f_fn = self._compiled(ca.Function(f"{self.name}_f", [z, p], [c]))
         self._derivs = None
+
+    def _compiled(self, fn: ca.Function) -> ca.Function:
+        if not self.jit:
+            return fn
+        from ..solvers import compiled_function
+
+        return compiled_function(fn, "motion.jit")
 
     def _derivatives(self):
         """(z, p) -> (g, dg/dz); (z, p, lam_f, lam_g) -> the Hessian of lam_f cost + lam_g' g;
@@ -89,7 +97,8 @@ class KnotType:
             grad = ca.Function(f"{self.name}_grad", [z, p], [c, ca.gradient(c, z)])
             lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
             H = ca.hessian(lam_f * c + ca.dot(lam_g, g), z)[0]
-            self._derivs = (jac, ca.Function(f"{self.name}_hess", [z, p, lam_f, lam_g], [H]), grad)
+            hess = ca.Function(f"{self.name}_hess", [z, p, lam_f, lam_g], [H])
+            self._derivs = tuple(self._compiled(f) for f in (jac, hess, grad))
         return self._derivs
 
     @property
@@ -159,9 +168,10 @@ class MappedSegment:
 
         cache = _CACHE.setdefault(b, {})
         frozen = _freeze_rows(rows)
+        jit = bool(getattr(seg.settings, "jit", False)) and seg.solver_name == "ipopt"
 
         def make(name, touching, arrive):
-            key = (name, seg.structure, tuple(extra), frozen, arrive,
+            key = (name, seg.structure, tuple(extra), frozen, arrive, jit,
                    tuple(sorted((body, frozenset(v)) for body, v in (touching or {}).items())))
             if key not in cache:
                 cache[key] = build(name, touching, arrive)
@@ -177,7 +187,7 @@ class MappedSegment:
             terms = knot_terms(robot, seg.structure, b.geometry, touching, rows, spec.arrive[0] if arrive else None)
             for t in terms:
                 t.build(knot)
-            return KnotType(name, P, terms, knot.points)
+            return KnotType(name, P, terms, knot.points, jit=jit)
 
         regular = make("knot", None, False)
         self.points = regular.points

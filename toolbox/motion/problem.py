@@ -344,7 +344,9 @@ class SegmentProblem(_Segment):
                                                      # coarse place-first solve converges (47 it, else 1500)
                                                      "bound_push": 1e-4, "bound_frac": 1e-4}}
             if plugin == "ipopt":  # fatrop's interface takes no derivative functions: it generates its own
-                opts = {**opts, **nlp.derivatives}
+                # no multipliers of the parameters (nlp_grad): they need the Lagrangian's gradient in
+                # p, which nothing uses and compiled knot functions (motion.jit) cannot differentiate
+                opts = {**opts, **nlp.derivatives, "calc_lam_p": False, "no_nlp_grad": True}
             S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, opts)
             self._solvers[key] = (S, nlp)
         return self._solvers[key]

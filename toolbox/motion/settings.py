@@ -63,6 +63,10 @@ class MotionSettings:
                          _NUM, minimum=0.0)
     mu_init_iterations: int = opt(200, "mu_init_iterations", "iteration limit of the mu_init first try", (int,),
                                   minimum=1)
+    jit: bool = opt(False, "jit", "evaluate the segment NLPs' knot functions (constraints, cost and their derivatives) "
+                    "as C compiled once per function into the cache folder ($CLIMB_CACHE, like planner.jit) and loaded "
+                    "from there by later runs; Ipopt takes the same iterates. Needs a C compiler ($CC or gcc); the "
+                    "first run on a machine pays the compiles (docs/performance.md)", (bool,))
     max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
                               "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
                               "retry); a segment that spends them fails", (int,), minimum=1)
