@@ -42,6 +42,9 @@ def test_bench_quick_writes_the_documented_keys(tmp_path, capsys):
     md = performance_markdown(r)
     assert all(f"| {p['posture']} |" in md for p in b["per_posture"])
     assert all(f"`{key}`" in md for key, *_ in TARGETS)
+    # the machine's load average at the start and the end of the run, stated in the docs
+    assert len(r["load"]["start"]) == 3 and len(r["load"]["end"]) == 3
+    assert f"Load average (1 / 5 / 15 min) {r['load']['start'][0]:.2f}" in md and "shared" not in md.split("###")[0]
 
 
 def test_scipy_is_imported_outside_the_timed_solve():

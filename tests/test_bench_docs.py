@@ -47,3 +47,23 @@ def test_replace_block_keeps_the_rest_and_names_a_missing_marker(tmp_path):
     with pytest.raises(DocsError, match="performance.md: marker line"):
         replace_block("no markers", "x", BEGIN, END, tmp_path / "performance.md")
     assert LBFGS_BEGIN != LBFGS_END
+
+
+def test_the_motion_jit_run_is_a_column_and_judged_against_the_target(record):
+    """A motion record with a motion.jit run: the targets table judges its plan_s in the opt-in
+    column, and the segment table gets its solve times; a run that did not compile says why."""
+    r = json.loads(json.dumps(record))
+    mo = r["motion"]
+    segs = [{**s, "solve_s": s["solve_s"] / 2} for s in mo["per_segment"]]
+    mo["jit"] = {"first_s": 400.0, "compiled": 150, "plan_s": 9.5, "success": True, "failure": "",
+                 "same_iterations": True, "per_segment": segs, "cache": "/c"}
+    md = performance_markdown(r)
+    row = next(line for line in md.splitlines() if line.startswith("| `motion.plan_s`"))
+    assert row.endswith("| 9.5 | met |") and "| MISSED |" in row
+    assert "solve, motion.jit [s] |" in md and "compiled 150 functions" in md
+    first = mo["per_segment"][0]
+    assert f"| {first['name']} | {first['n_knots']} | {first['iterations']} | {first['solve_s']:.1f} | " \
+           f"{first['solve_s'] / 2:.1f} |" in md
+    mo["jit"] = {"skipped": "no C compiler ($CC or gcc)"}
+    md = performance_markdown(r)
+    assert "`motion.jit` not measured: no C compiler" in md and "solve, motion.jit" not in md

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Optional, Sequence
@@ -59,7 +60,7 @@ def _cmd_bench(args) -> int:
         from .bench.motion import bench_motion, format_motion
 
         record = _bench_record(args.into) if args.into else None  # checked before the (minutes long) run
-        result = {"motion": bench_motion(args.scenario, compare=args.compare_solvers)}
+        result = {"motion": bench_motion(args.scenario, compare=args.compare_solvers, jit=not args.no_jit)}
         print(format_motion(result["motion"]))
         if record is not None:
             import datetime
@@ -67,7 +68,9 @@ def _cmd_bench(args) -> int:
             path = Path(args.into)
 
             record["motion"] = {**result["motion"], "measured": datetime.date.today().isoformat(),
-                                "command": f"climb bench motion --scenario {args.scenario} --into {path}"}
+                                "command": f"climb bench motion --scenario {args.scenario}"
+                                           + (" --compare-solvers" if args.compare_solvers else "")
+                                           + (" --no-jit" if args.no_jit else "") + f" --into {path}"}
             path.write_text(json.dumps(record, indent=2))
             print(f"wrote {path} (motion keys)")
             result = record
@@ -81,8 +84,9 @@ def _cmd_bench(args) -> int:
         if not args.quick:
             from .bench.motion import bench_motion, format_motion
 
-            result["motion"] = bench_motion(args.scenario)
+            result["motion"] = bench_motion(args.scenario, compare=args.compare_solvers, jit=not args.no_jit)
             print(format_motion(result["motion"]))
+            result["load"]["end"] = list(os.getloadavg())  # the run ends after its motion
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
         print(f"wrote {args.json}")
@@ -453,7 +457,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "the motion: motion.plan_s, motion.execute_s)")
     p.add_argument("--scenario", default="table_climb",
                    help="scenario for the planner benchmark (default: the packaged table_climb)")
-    p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solve")
+    p.add_argument("--no-jit", action="store_true", help="skip the JIT-compiled solves (planner.jit, motion.jit)")
     p.add_argument("--robot", default=None, help="robot folder (default: robots/coman)")
     p.add_argument("--backend", default="transcribed", help="kinematics backend")
     p.add_argument("--quick", action="store_true", help="fewer repetitions")
@@ -462,7 +466,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rewrite the generated tables of this file (docs/performance.md) and the exact-vs-L-BFGS "
                         "sentence of the method.md beside it from this run")
     p.add_argument("--compare-solvers", action="store_true",
-                   help="with `motion`: also plan the first stance pair with Ipopt and with fatrop (slow: fatrop "
+                   help="also plan the motion's first stance pair with Ipopt and with fatrop (slow: fatrop "
                         "generates its own derivatives of the whole segment graph)")
     p.add_argument("--into", metavar="BENCH_JSON",
                    help="with `motion`: replace the motion keys of this planner record (e.g. "

@@ -65,7 +65,8 @@ def _lever_value(r: dict, key: str, lever: str):
     return {"stage_nlp.exact.median_ms": _get(lv, "stage_nlp.median_ms"), "stage_nlp.exact.solved": _get(lv, "stage_nlp.solved"),
             "plan.warm_s": lv.get("warm_s"), "plan.cold_s": cold.get("wall_s"),
             "speedup_vs_scipy": r.get("speedup_vs_scipy_levers") if lever == _get(r, "baseline_scipy.levers.configuration") else None,
-            "peak_rss_mb": cold.get("peak_rss_mb")}.get(key)
+            "peak_rss_mb": cold.get("peak_rss_mb"),
+            "motion.plan_s": _get(r, "motion.jit.plan_s")}.get(key)
 
 
 def _default_value(r: dict, key: str):
@@ -80,6 +81,17 @@ def _verdict(v, bound, op) -> str:
     return "met" if ok else "MISSED"
 
 
+def _load_sentence(r: dict) -> str:
+    """What the record says of other work on the machine during the run."""
+    ld = r.get("load")
+    if not ld:  # records before 2026-12-18 kept no load average; those runs shared the machine
+        return "The machine is shared: other solves ran on the same 2 cores, so the times are noisy."
+    fmt = lambda v: " / ".join(f"{x:.2f}" for x in v)  # noqa: E731
+    return (f"Load average (1 / 5 / 15 min) {fmt(ld['start'])} when the run started and {fmt(ld['end'])} when it "
+            f"ended (the run itself keeps about one of the {r['machine'].get('cpus')} cores busy, two while the "
+            f"motion's stance pairs run in parallel).")
+
+
 def performance_markdown(r: dict) -> str:
     """The generated part of docs/performance.md (between :data:`BEGIN` and :data:`END`)."""
     m = r["machine"]
@@ -87,13 +99,13 @@ def performance_markdown(r: dict) -> str:
          f"Measured by `climb bench --json docs/bench-results.json --markdown docs/performance.md` "
          f"({'quick' if r['quick'] else 'full'} run, median of {r['repeats']} per solve) on {m.get('cpus')} cores "
          f"({m.get('cpu', '?')}), Python {m.get('python')}, casadi {m.get('casadi')}, pinocchio {m.get('pinocchio')}; "
-         f"BLAS threads {r.get('threads', {}).get('OPENBLAS_NUM_THREADS')}. The machine is shared: other solves ran "
-         f"on the same 2 cores, so the times are noisy.", ""]
+         f"BLAS threads {r.get('threads', {}).get('OPENBLAS_NUM_THREADS')}. " + _load_sentence(r), ""]
     # targets
     L += ["### Targets (issue 15)", "",
           "`default` is the behaviour the tests pin (every collision row, no JIT). `rows + JIT` is the opt-in "
           "configuration `planner.collision_rows: near`, `planner.jit: true`; it changes which local minimum some "
-          "postures reach (below), so it is not the default.", "",
+          "postures reach (below), so it is not the default. For the motion that column is `motion.jit: true` "
+          "(compiled knot functions, loaded from the cache; the same iterates as without).", "",
           "| key | target | default | verdict | rows + JIT (opt-in) | verdict |", "| --- | --- | --- | --- | --- | --- |"]
     for key, label, bound, op in TARGETS:
         v = _get(r, key)
@@ -200,9 +212,25 @@ def _motion_tables(mo: dict) -> list[str]:
             f"{'EXECUTED' if mo['executed'] else 'not executed'}, worst base deviation "
             f"{1e3 * mo['max_base_deviation_m']:.1f} mm, final base error {1e3 * mo['final_base_error_m']:.1f} mm"
             if "execute_s" in mo else "") + ".", "",
-         "| segment | knots | iterations | solve [s] |", "| --- | --- | --- | --- |"]
+         ]
+    j = mo.get("jit") or {}
+    jit = "plan_s" in j
+    if jit:
+        L += [f"With `motion.jit: true` (the knot functions compiled C): planned "
+              f"{'successfully' if j['success'] else 'with a failure'} in {_fmt(j['plan_s'])} s with every library "
+              f"loaded from the cache; the first run took {_fmt(j['first_s'])} s and compiled {j['compiled']} "
+              f"functions. The same iterations per segment as without: {_fmt(j['same_iterations'])}.", ""]
+    elif j:
+        L += [f"`motion.jit` not measured: {j['skipped']}.", ""]
+    L += ["| segment | knots | iterations | solve [s] |" + (" solve, motion.jit [s] |" if jit else ""),
+          "| --- | --- | --- | --- |" + (" --- |" if jit else "")]
+    with_jit = {s["name"]: s for s in j.get("per_segment", [])}
     for s in mo["per_segment"]:
-        L.append(f"| {s['name']} | {s['n_knots']} | {s['iterations']} | {_fmt(s['solve_s'])} |"
+        cell = ""
+        if jit:
+            js = with_jit.get(s["name"])
+            cell = f" {_fmt(js['solve_s']) if js else '–'} |"
+        L.append(f"| {s['name']} | {s['n_knots']} | {s['iterations']} | {_fmt(s['solve_s'])} |" + cell
                  + ("" if s["success"] else " FAILED"))
     sv = mo.get("solvers") or {}
     if sv:

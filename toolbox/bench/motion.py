@@ -2,6 +2,7 @@
 and executing it in PyBullet, timed (``motion.plan_s``, ``motion.execute_s``)."""
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 import warnings
@@ -9,10 +10,11 @@ import warnings
 __all__ = ["bench_motion", "format_motion"]
 
 
-def bench_motion(scenario: str = "table_climb", compare: bool = False) -> dict:
+def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool = True) -> dict:
     """Plan the scenario's stances, then time the motion planning (all segments) and its execution
     in PyBullet. Returns {scenario, segments, knots, success, failure, plan_s, execute_s, executed,
-    duration_s, per_segment}."""
+    duration_s, per_segment}; ``jit``: also "jit", the same motion with ``motion.jit``
+    (:func:`bench_motion_jit`)."""
     from ..kinematics import SymbolicKinematics
     from ..plan import Planner, plan_stages
     from ..plan_io import read_plan_json, write_plan_json
@@ -43,6 +45,8 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False) -> dict:
                                     for s in mp["segments"]]})
         if compare:  # Ipopt and fatrop on the first pair (about 70 s)
             out["solvers"] = compare_solvers(sc, planner, path)
+        if jit:
+            out["jit"] = bench_motion_jit(sc, path, out["per_segment"])
         if mp["success"]:
             write_plan_json(plan, tmp, blocks)
             data = read_plan_json(path)
@@ -52,6 +56,45 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False) -> dict:
             out["executed"] = bool(ex["executed"])
             out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
             out["final_base_error_m"] = float(ex["final_base_error_m"])
+    return out
+
+
+def bench_motion_jit(sc, plan_json, reference: list[dict]) -> dict:
+    """The same motion with ``motion.jit`` (compiled knot functions), planned twice, each time by a
+    new Planner (nothing kept in memory): the first run compiles the functions the cache lacks, the
+    second loads every library from the cache (``plan_s``, the number comparable to the default's
+    motion.plan_s). ``same_iterations``: every segment took the iterations of ``reference`` (the
+    interpreted run). Returns {first_s, compiled, plan_s, success, failure, same_iterations,
+    per_segment, cache}."""
+    import dataclasses
+    import shutil
+
+    from ..cache import cache_dir
+    from ..kinematics import SymbolicKinematics
+    from ..plan import Planner
+    from ..run import plan_scenario_motion
+
+    if shutil.which(os.environ.get("CC", "gcc")) is None:
+        return {"skipped": "no C compiler ($CC or gcc)"}
+    jit_sc = dataclasses.replace(sc, motion=dataclasses.replace(sc.motion, jit=True))
+    folder = cache_dir("jit")
+    before = {p.name for p in folder.glob("fn_*.so")}
+    out = {"cache": str(folder)}
+    for run in ("first", "again"):
+        planner = Planner(sc.robot, SymbolicKinematics(sc.robot.model), sc.environment, sc.options)
+        t0 = time.perf_counter()
+        mp = plan_scenario_motion(jit_sc, planner, plan_json)["motion_plan"]
+        wall = time.perf_counter() - t0
+        if run == "first":
+            out["first_s"] = wall
+            out["compiled"] = len({p.name for p in folder.glob("fn_*.so")} - before)
+        else:
+            out["plan_s"] = wall
+    out.update({"success": mp["success"], "failure": mp["failure"],
+                "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
+                                for s in mp["segments"]]})
+    out["same_iterations"] = ([(s["name"], s["iterations"]) for s in out["per_segment"]]
+                              == [(s["name"], s["iterations"]) for s in reference])
     return out
 
 
@@ -97,6 +140,13 @@ def format_motion(r: dict) -> str:
         lines.append(f"  {solver} on {' -> '.join(v['pair'])}: {'planned' if v['success'] else 'FAILED'} in "
                      f"{v['plan_s']:.1f} s ({sum(s['iterations'] for s in v['per_segment'])} it)"
                      + (f"; {v['failure'][:120]}" if v["failure"] else ""))
+    j = r.get("jit") or {}
+    if "plan_s" in j:
+        lines.append(f"  motion.jit: {'planned' if j['success'] else 'FAILED'} in {j['plan_s']:.1f} s with the libraries "
+                     f"cached (first run {j['first_s']:.1f} s, {j['compiled']} functions compiled); same iterations as "
+                     f"without: {'yes' if j['same_iterations'] else 'NO'}")
+    elif j:
+        lines.append(f"  motion.jit: skipped ({j['skipped']})")
     for s in r["per_segment"]:
         lines.append(f"  {s['name']:44s} {'ok' if s['success'] else 'FAILED':6s} {s['n_knots']:3d} knots "
                      f"{s['iterations']:5d} it  build {s['build_s']:6.1f} s  solve {s['solve_s']:6.1f} s")

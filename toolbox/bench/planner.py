@@ -144,6 +144,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
 
     repeats = repeats or (1 if quick else 3)
     jit = (not quick) if jit is None else jit
+    load_start = os.getloadavg()
     sc = _load(scenario_path, {})
     robot = sc.robot
     t0 = time.perf_counter()
@@ -244,6 +245,9 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         "speedup_vs_scipy_levers": baselines["levers"]["ratio_slsqp_exact"]["median"] if "levers" in baselines else None,
         "motion": {"skipped": "motion segments (fatrop vs Ipopt) are benchmarked by the executed-climb work"},
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        # the machine's load average (1, 5, 15 min) when the run started and ended: other work on
+        # the same cores shows here (this run itself keeps about one core busy)
+        "load": {"start": list(load_start), "end": list(os.getloadavg())},
     }
 
 
