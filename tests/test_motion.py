@@ -301,3 +301,6 @@ def test_compiled_knot_functions_give_the_same_motion(shifted, tmp_path, monkeyp
         for seg, ref in zip(run.segments, reference):
             assert seg.knots == ref["n_knots"] and seg.iterations == ref["iterations"]
             np.testing.assert_allclose(seg.q, np.asarray(ref["knots"]["q"]), atol=1e-8)
+    # fatrop differentiates the whole graph itself: compiled functions are refused there, not ignored
+    with pytest.raises(Exception, match="motion.jit: expected false with motion.solver 'fatrop'"):
+        dataclasses.replace(scenario.motion, jit=True, solver="fatrop")

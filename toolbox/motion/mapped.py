@@ -168,7 +168,7 @@ class MappedSegment:
 
         cache = _CACHE.setdefault(b, {})
         frozen = _freeze_rows(rows)
-        jit = bool(getattr(seg.settings, "jit", False)) and seg.solver_name == "ipopt"
+        jit = bool(getattr(seg.settings, "jit", False))  # MotionSettings refuses it with fatrop
 
         def make(name, touching, arrive):
             key = (name, seg.structure, tuple(extra), frozen, arrive, jit,

@@ -66,13 +66,19 @@ class MotionSettings:
     jit: bool = opt(False, "jit", "evaluate the segment NLPs' knot functions (constraints, cost and their derivatives) "
                     "as C compiled once per function into the cache folder ($CLIMB_CACHE, like planner.jit) and loaded "
                     "from there by later runs; Ipopt takes the same iterates. Needs a C compiler ($CC or gcc); the "
-                    "first run on a machine pays the compiles (docs/performance.md)", (bool,))
+                    "first run on a machine pays the compiles (docs/performance.md). Ipopt only (refused with fatrop)", (bool,))
     max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
                               "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
                               "retry); a segment that spends them fails", (int,), minimum=1)
 
     def __post_init__(self):
         check_fields(self, "motion")
+        if self.jit and self.solver != "ipopt":
+            from ..plan.options import OptionError
+
+            raise OptionError("motion.jit", self.jit, f"expected false with motion.solver {self.solver!r} (it "
+                              "differentiates the whole segment graph itself, which compiled functions do not "
+                              "allow); or motion.solver: ipopt")
         if 0 < self.coarse_knots < self.min_knots:
             from ..plan.options import OptionError
 
