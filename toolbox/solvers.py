@@ -115,8 +115,6 @@ def jit_library(problem, name: str = "ipopt", extra: dict | None = None, flags=J
     plugin, opts = solver_options(name)
     opts = {**opts, **(extra or {})}
     lib = cache_dir("jit") / f"nlp_{jit_key(problem, plugin, opts, flags)}.so"
-    if lib.is_file():
-        return lib
 
     def generate(c_file):
         ca.nlpsol(f"{problem.name}_{name.replace('-', '_')}", plugin, problem.nlp_dict(), opts).generate_dependencies(c_file)
@@ -138,12 +136,18 @@ def compiled_function(fn: ca.Function, what: str = "motion.jit") -> ca.Function:
         cg = ca.CodeGenerator(c_file, {"with_header": False})
         cg.add(fn)
         cg.generate()
-    _compile(lib, generate, what)
+    return _load_or_rebuild(lambda: _compile(lib, generate, what), lambda path: ca.external(fn.name(), path))
+
+
+def _load_or_rebuild(build: Callable[[], Path], load: Callable[[str], ca.Function]) -> ca.Function:
+    """``load`` the library ``build()`` returns (built on a cache miss); a library that fails to
+    load (a damaged file) is deleted, built again and loaded."""
+    lib = build()
     try:
-        return ca.external(fn.name(), str(lib))
-    except RuntimeError:  # a damaged file: build it again
+        return load(str(lib))
+    except RuntimeError:
         lib.unlink(missing_ok=True)
-        return ca.external(fn.name(), str(_compile(lib, generate, what)))
+        return load(str(build()))
 
 
 def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False) -> ca.Function:
@@ -155,12 +159,7 @@ def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bo
     label = f"{problem.name}_{name.replace('-', '_')}"
     if not jit:
         return ca.nlpsol(label, plugin, problem.nlp_dict(), opts)
-    lib = jit_library(problem, name, extra)
-    try:
-        return ca.nlpsol(label, plugin, str(lib), opts)
-    except RuntimeError:  # a damaged file: build it again
-        lib.unlink(missing_ok=True)
-        return ca.nlpsol(label, plugin, str(jit_library(problem, name, extra)), opts)
+    return _load_or_rebuild(lambda: jit_library(problem, name, extra), lambda path: ca.nlpsol(label, plugin, path, opts))
 
 
 @dataclass

@@ -41,8 +41,7 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool
         out.update({"success": mp["success"], "failure": mp["failure"], "plan_s": plan_s,
                     "segments": len(mp["segments"]), "knots": sum(s["n_knots"] for s in mp["segments"]),
                     "duration_s": mp["duration_s"],
-                    "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
-                                    for s in mp["segments"]]})
+                    "per_segment": _segment_records(mp)})
         if compare:  # Ipopt and fatrop on the first pair (about 70 s)
             out["solvers"] = compare_solvers(sc, planner, path)
         if jit:
@@ -57,6 +56,12 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool
             out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
             out["final_base_error_m"] = float(ex["final_base_error_m"])
     return out
+
+
+def _segment_records(mp: dict) -> list[dict]:
+    """The per-segment record of a motion_plan block: name, knots, iterations, times, success."""
+    return [{k: seg[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
+            for seg in mp["segments"]]
 
 
 def bench_motion_jit(sc, plan_json, reference: list[dict]) -> dict:
@@ -91,8 +96,7 @@ def bench_motion_jit(sc, plan_json, reference: list[dict]) -> dict:
         else:
             out["plan_s"] = wall
     out.update({"success": mp["success"], "failure": mp["failure"],
-                "per_segment": [{k: s[k] for k in ("name", "n_knots", "iterations", "solve_s", "build_s", "success")}
-                                for s in mp["segments"]]})
+                "per_segment": _segment_records(mp)})
     out["same_iterations"] = ([(s["name"], s["iterations"]) for s in out["per_segment"]]
                               == [(s["name"], s["iterations"]) for s in reference])
     return out
