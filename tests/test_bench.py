@@ -33,6 +33,8 @@ def test_bench_quick_writes_the_documented_keys(tmp_path, capsys):
     rows = r["levers"]["rows"]
     assert rows["stage_nlp"]["of"] == 2 and all(p["collision_rows"] > 0 for p in rows["per_posture"])
     assert b["levers"]["configuration"] == "rows" and b["levers"]["postures"] == 2
+    # the stall watch off: the same postures (the watch only stops attempts that fail anyway)
+    assert r["levers"]["stall_off"]["postures_moved"] == [] and r["levers"]["stall_off"]["complete"] is True
     assert r["peak_rss_mb"] > 50  # the process holds CasADi, Pinocchio and the graphs
     assert r["kinematics"]["max_abs_difference"] < 1e-9
     assert "stage solve exact" in capsys.readouterr().out

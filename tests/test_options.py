@@ -19,6 +19,8 @@ from conftest import REPO
     ({"margin": True}, "planner.margin: expected number, got bool True"),
     ({"torque_limits": {"LKneeSag": 0}}, "planner.torque_limits.LKneeSag: expected a positive torque [N m], got 0"),
     ({"warm_mu_init": 0}, "planner.warm_mu_init: expected a number >= 1e-12, got 0"),
+    ({"stall_iterations": -1}, "planner.stall_iterations: expected a number >= 0, got -1"),
+    ({"stall_iterations": 2.5}, "planner.stall_iterations: expected integer, got float 2.5"),
     ({"phases": {1: 3}}, "planner.phases.1: expected a stage index >= 0 -> 1 or 2"),
 ])
 def test_bad_options_name_the_key_and_the_allowed_values(kwargs, message):

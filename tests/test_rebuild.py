@@ -117,3 +117,34 @@ def test_default_plan_matches_the_reference(tmp_path):
         assert n["solver"]["cost"] == pytest.approx(r["cost"], rel=1e-6, abs=1e-9)
         for k, v in r["terms"].items():
             assert n["terms"][k] == pytest.approx(v, rel=1e-5, abs=1e-9), (n["name"], k)
+
+
+def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
+    """planner.stall_iterations (60) stops an attempt whose iterate is stuck on a violated row; in
+    the default climb stage4's first two attempts sink a foot corner into the table. Run again from
+    the same start without the watch, Ipopt takes longer and fails as well, so the watch changed
+    only how soon the next strategy runs (the postures are pinned by the test above)."""
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.stage import StageBuilder
+    from toolbox.plan import rebuild_stage
+    from toolbox.solvers import solve_stage
+
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    assert data["planner"]["stall_iterations"] == 60
+    stopped = {p["name"]: [a for a in p["attempts"] if a["status"].startswith("stalled: ")] for p in data["postures"]}
+    stopped = {k: v for k, v in stopped.items() if v}
+    assert list(stopped) == ["stage4"]
+    assert [a["strategy"] for a in stopped["stage4"]] == ["warm_small_mu", "warm"]
+    for a in stopped["stage4"]:
+        assert "collision.table[" in a["status"] and "unchanged for 60 iterations" in a["status"]
+        assert 60 <= a["iterations"] <= 70
+    post = next(p for p in data["postures"] if p["name"] == "stage4")
+    assert next(a for a in post["attempts"] if a["used"])["strategy"] == "adaptive_mu"
+    # warm_small_mu, warm and adaptive_mu start from the same point: the one stored
+    builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model), **post["problem"]["builder"])
+    rb = rebuild_stage(paths["plan.json"], "stage4", builder)
+    for a, extra in zip(stopped["stage4"], ({"ipopt.mu_init": data["planner"]["warm_mu_init"]}, None)):
+        sol = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra=extra)
+        assert not sol.success, a["strategy"]
+        assert sol.iterations > a["iterations"] + 50, (a["strategy"], sol.iterations)

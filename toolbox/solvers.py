@@ -29,7 +29,7 @@ from .errors import BackendNotFoundError, ToolboxError
 
 __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage",
            "JitError", "JIT_FLAGS", "jit_library", "jit_key",
-           "compiled_function"]
+           "compiled_function", "StallWatch"]
 
 #: Compiler flags of the JIT libraries (-O1: 14 ms vs 17 ms with -O0 on stage 0, compile 14 s vs 2.5 s).
 JIT_FLAGS = ("-O1",)
@@ -150,16 +150,82 @@ def _load_or_rebuild(build: Callable[[], Path], load: Callable[[str], ca.Functio
         return load(str(build()))
 
 
-def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False) -> ca.Function:
+class StallWatch(ca.Callback):
+    """Ipopt's iteration callback that stops a solve stuck at an infeasible point: an inequality
+    row of g violated by more than ``tolerance`` whose value has not changed by more than
+    ``still`` over ``window`` iterations (restoration iterations included; the callback runs
+    every ``step`` iterations, to keep its cost, about 0.1 ms a call, off the others). A
+    collision sphere sunk wholly into a box is such a row: the smoothed distance and its gradient
+    vanish there, and Ipopt spends its remaining iterations in restoration phases before it
+    reports ``Infeasible_Problem_Detected``. After a stopped solve ``stalled`` holds (row index,
+    violation, iterations); :meth:`reset` before each solve."""
+
+    def __init__(self, problem, window: int, tolerance: float = 1e-6, still: float = 1e-12, step: int = 5):
+        ca.Callback.__init__(self)
+        self.step = max(1, min(int(step), int(window)))
+        self.calls = -(-int(window) // self.step)  # calls that span the window
+        self.tolerance, self.still = float(tolerance), float(still)
+        self.nx, self.ng = problem.nx, len(problem.lbg)
+        lbg, ubg = problem.lbg, problem.ubg
+        self.rows = np.flatnonzero(lbg < ubg)  # inequalities only
+        self.lower, self.upper = lbg[self.rows], ubg[self.rows]
+        self.reset()
+        self.construct(f"{problem.name}_stall_watch", {})
+
+    def reset(self) -> None:
+        self.ref, self.count, self.stalled = None, None, None
+
+    @property
+    def solver_options(self) -> dict:
+        """The nlpsol options that install this watch."""
+        return {"iteration_callback": self, "iteration_callback_step": self.step}
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        # only g is read; the other inputs are declared empty, so casadi passes nothing for them
+        return ca.Sparsity.dense(self.ng) if ca.nlpsol_out(i) == "g" else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        g = arg[2].full()[self.rows, 0]
+        if self.ref is None:
+            self.ref, self.count = g, np.zeros(g.size, int)
+            return [0]
+        same = (np.abs(g - self.ref) <= self.still) & ((g < self.lower - self.tolerance) | (g > self.upper + self.tolerance))
+        self.count = (self.count + 1) * same
+        self.ref = np.where(same, self.ref, g)
+        if self.count.size and self.count.max() >= self.calls:
+            k = int(np.argmax(self.count))
+            self.stalled = (int(self.rows[k]), float(max(self.lower[k] - g[k], g[k] - self.upper[k])),
+                            int(self.count[k]) * self.step)
+            return [1]  # casadi's Ipopt interface: a non-zero return stops the solve
+        return [0]
+
+
+def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False,
+                run_options: dict | None = None) -> ca.Function:
     """The casadi nlpsol of a problem for backend ``name`` (extra options merged); with ``jit``
     its functions come from the compiled library of :func:`jit_library` (built if missing; a
-    library that fails to load is rebuilt)."""
+    library that fails to load is rebuilt); ``run_options``: options that live in this process
+    only and are not part of the JIT key (a :class:`StallWatch`'s ``solver_options``)."""
     plugin, opts = solver_options(name)
     opts = {**opts, **(extra or {})}
+    run_opts = {**opts, **(run_options or {})}
     label = f"{problem.name}_{name.replace('-', '_')}"
     if not jit:
-        return ca.nlpsol(label, plugin, problem.nlp_dict(), opts)
-    return _load_or_rebuild(lambda: jit_library(problem, name, extra), lambda path: ca.nlpsol(label, plugin, path, opts))
+        return ca.nlpsol(label, plugin, problem.nlp_dict(), run_opts)
+    return _load_or_rebuild(lambda: jit_library(problem, name, extra),
+                            lambda path: ca.nlpsol(label, plugin, path, run_opts))
 
 
 @dataclass
@@ -195,15 +261,26 @@ class StageSolution:
 
 
 def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", name: str = "stage",
-                tolerance: float = 1e-6, extra: dict | None = None, jit: bool = False) -> StageSolution:
-    """Solve a built stage (cached solver per backend, options and ``jit``) from ``x0`` with
-    parameters ``p``."""
-    key = f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "") + (":jit" if jit else "")
+                tolerance: float = 1e-6, extra: dict | None = None, jit: bool = False,
+                stall: int = 0) -> StageSolution:
+    """Solve a built stage (cached solver per backend, options, ``jit`` and ``stall``) from ``x0``
+    with parameters ``p``. ``stall`` > 0 (Ipopt only): stop the solve once an inequality row has
+    stayed violated and unchanged for that many iterations (:class:`StallWatch`); the status then
+    names the row."""
+    stall = stall if solver.startswith("ipopt") else 0
+    key = (f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "") + (":jit" if jit else "")
+           + (f":stall{stall}" if stall else ""))
     if key not in built.functions:
-        built.functions[key] = make_solver(built.problem, solver, extra, jit)
+        watch = StallWatch(built.problem, stall, tolerance) if stall else None
+        built.functions[key] = make_solver(built.problem, solver, extra, jit,
+                                           run_options=watch.solver_options if watch is not None else None)
+        built.functions[key + ":watch"] = watch  # the callback must outlive the solver
     if "terms" not in built.functions:
         built.functions["terms"] = built.problem.term_function()
     S = built.functions[key]
+    watch = built.functions[key + ":watch"]
+    if watch is not None:
+        watch.reset()
     P = built.problem
     t0 = time.perf_counter()
     res = S(x0=x0, p=p, lbx=P.lbx, ubx=P.ubx, lbg=P.lbg, ubg=P.ubg)
@@ -213,12 +290,17 @@ def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", nam
     costs, viol, rows = P.evaluate(x, p, built.functions["terms"])
     max_v = max(viol.values(), default=0.0)
     ok = bool(stats.get("success", False)) and max_v <= tolerance
+    status = str(stats.get("return_status", "unknown"))
+    if watch is not None and watch.stalled is not None:
+        row, v, n = watch.stalled
+        status = f"stalled: {P.row_label(row)} violated by {v:.2g} and unchanged for {n} iterations"
+        ok = False
     # the violated constraints; for a failed solve the most violated ones even below tolerance
     worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > (tolerance if ok else 0.0)),
                    key=lambda kv: -kv[1])
     parts = P.unpack(x)
     return StageSolution(
-        name=name, solver=solver, status=str(stats.get("return_status", "unknown")), success=ok, x=x,
+        name=name, solver=solver, status=status, success=ok, x=x,
         q=parts["q"], forces=parts["f"].reshape(-1, 3) * built.force_scale, force_points=list(built.force_points),
         iterations=int(stats.get("iter_count", -1)), time_s=elapsed, cost=float(res["f"]),
         term_costs=costs, violations=viol, max_violation=max_v, worst=worst[:5], parameters=np.asarray(p),

@@ -10,6 +10,7 @@ again from the plan's own start point, median of ``repeats``):
 | ``default`` | the scenario's options (every collision row, no JIT): the behaviour the tests pin |
 | ``rows`` | ``collision_rows: near`` (rows within ``collision_rows_near`` of the start point, every row checked after the solve) |
 | ``rows_jit`` | ``collision_rows: near`` and ``jit: true`` (the NLP functions compiled once into the cache directory) |
+| ``stall_off`` | ``stall_iterations: 0`` (Ipopt runs every attempt to its own verdict: the default before the stall watch) |
 
 JIT alone is measured on the first posture only (``stage_nlp.exact_jit``): compiling every
 all-rows NLP of the plan takes minutes (10 MB of C each).
@@ -38,7 +39,8 @@ SOLVER_KEYS = {"exact": "ipopt", "lbfgs": "ipopt-lbfgs", "sqpmethod": "sqpmethod
 # "mu_0.1": the default attempts without warm_small_mu (Ipopt's barrier from its default 0.1: the default before it)
 LEVERS = {"default": {}, "mu_0.1": {"planner.attempts": [a for a in PlannerOptions().attempts if a != "warm_small_mu"]},
           "rows": {"planner.collision_rows": "near"},
-          "rows_jit": {"planner.collision_rows": "near", "planner.jit": True}}
+          "rows_jit": {"planner.collision_rows": "near", "planner.jit": True},
+          "stall_off": {"planner.stall_iterations": 0}}
 
 
 _TIMERS = {"f_ms": ("t_wall_nlp_f", "t_wall_nlp_grad_f"), "g_ms": ("t_wall_nlp_g",), "jac_g_ms": ("t_wall_nlp_jac_g",),

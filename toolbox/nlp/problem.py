@@ -213,6 +213,15 @@ class StageProblem:
                 out[v.offset:v.offset + v.sym.numel()] = np.asarray(values[n], float).ravel()
         return out
 
+    def row_label(self, i: int) -> str:
+        """The label of row ``i`` of g (constraint name and row, e.g. ``collision.table[LLowLeg#2]``)."""
+        k = i
+        for c in self.constraints.values():
+            if k < c.size:
+                return c.row_label(k)
+            k -= c.size
+        raise IndexError(f"{self.name}: g has no row {i} (it has {len(self.lbg)})")
+
     def term_function(self) -> ca.Function:
         """(x, p) -> each cost term's unweighted value and each constraint's g, by name."""
         names = [f"cost:{n}" for n in self.costs] + [f"g:{n}" for n in self.constraints]

@@ -88,6 +88,11 @@ class PlannerOptions:
                               "Ipopt's initial barrier parameter in the warm_small_mu attempt (Ipopt's own default "
                               "is 0.1); measured on the default climb: postures within 4e-4 rad of the plan without "
                               "it, the stances' solves 35 s -> 10 s (docs/performance.md)", _NUM, minimum=1e-12)
+    stall_iterations: int = opt(60, "stall_iterations",
+                                "an attempt's Ipopt solve is stopped (the next strategy tried) once an inequality "
+                                "row has stayed violated and unchanged for this many iterations, e.g. a collision "
+                                "sphere sunk into a box where its row has no gradient; 0 lets Ipopt run to its own "
+                                "verdict", (int,), minimum=0)
     stability_margin: float = opt(0.01, "stability_margin",
                                   "centre of pressure of every loaded surface contact (soles, palms) kept this far "
                                   "inside its corners, in every posture and motion knot [m]; 0 turns the term off",
@@ -164,7 +169,8 @@ def _check(f, value, section: str = "planner") -> None:
     key = f"{section}.{m['key']}"
     types = m["types"]
     if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
-        names = "/".join(dict.fromkeys("number" if t in _NUM else t.__name__ for t in types))
+        names = "integer" if tuple(types) == (int,) else "/".join(
+            dict.fromkeys("number" if t in _NUM else t.__name__ for t in types))
         raise OptionError(key, value, f"expected {names}, got {type(value).__name__} {value!r}")
     if m["choices"] is not None:
         _choice(key, value, _allowed(m["choices"]))

@@ -241,7 +241,7 @@ class Planner:
         while True:
             p = parameters_of(built)
             sol = solve_stage(built, p, x0, self.options.solver, name=name, tolerance=tolerance, jit=self.options.jit,
-                              extra=extra or None)
+                              extra=extra or None, stall=self.options.stall_iterations)
             rounds += 1
             t, it = t + sol.time_s, it + sol.iterations
             if built.structure.rows is None:
