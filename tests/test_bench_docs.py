@@ -67,3 +67,18 @@ def test_the_motion_jit_run_is_a_column_and_judged_against_the_target(record):
     mo["jit"] = {"skipped": "no C compiler ($CC or gcc)"}
     md = performance_markdown(r)
     assert "`motion.jit` not measured: no C compiler" in md and "solve, motion.jit" not in md
+
+
+def test_peak_rss_of_both_columns_is_a_plan_process(record):
+    """The targets' peak RSS compares like with like: the default cold plan's process beside the
+    rows + JIT one's; the bench process's own peak is stated under the table, and is the column's
+    value only in a record without cold plans (--quick)."""
+    md = performance_markdown(record)
+    row = next(line for line in md.splitlines() if line.startswith("| `peak_rss_mb`"))
+    cold = record["plan"]["levers_cold"]
+    assert f"| {cold['default']['peak_rss_mb']:.1f} |" in row and f"| {cold['rows_jit']['peak_rss_mb']:.1f} |" in row
+    assert f"peaked at {record['peak_rss_mb']:.0f} MB" in md
+    quick = json.loads(json.dumps(record))
+    quick["plan"]["levers_cold"] = None
+    row = next(line for line in performance_markdown(quick).splitlines() if line.startswith("| `peak_rss_mb`"))
+    assert f"| {record['peak_rss_mb']:.1f} |" in row

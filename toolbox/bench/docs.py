@@ -25,7 +25,7 @@ TARGETS = [("stage_nlp.exact.median_ms", "stage NLP median, Ipopt exact [ms]", 2
            ("plan.cold_s", "whole plan, cold: new process to plan.json [s]", 5.0, "<="),
            ("speedup_vs_scipy", "speed-up vs SLSQP with exact derivatives (median over postures)", 20.0, ">="),
            ("motion.plan_s", "motion: all segments of the default climb [s]", 10.0, "<="),
-           ("peak_rss_mb", "peak RSS of the bench process [MB]", 500.0, "<=")]
+           ("peak_rss_mb", "peak RSS of a new process planning the climb (the cold plan) [MB]", 500.0, "<=")]
 
 
 class DocsError(ToolboxError):
@@ -70,7 +70,11 @@ def _lever_value(r: dict, key: str, lever: str):
 
 
 def _default_value(r: dict, key: str):
-    """The target's value in the default configuration; peak RSS is the bench process's."""
+    """The target's value in the default configuration; peak RSS is the default cold plan's (a new
+    process, as in the opt-in column), the bench process's in a record without cold plans."""
+    if key == "peak_rss_mb":
+        cold = _get(r, "plan.levers_cold.default.peak_rss_mb")
+        return cold if cold is not None else _get(r, key)
     return _get(r, key)
 
 
@@ -108,12 +112,18 @@ def performance_markdown(r: dict) -> str:
           "(compiled knot functions, loaded from the cache; the same iterates as without).", "",
           "| key | target | default | verdict | rows + JIT (opt-in) | verdict |", "| --- | --- | --- | --- | --- | --- |"]
     for key, label, bound, op in TARGETS:
-        v = _get(r, key)
+        v = _default_value(r, key)
         lv = _lever_value(r, key, "rows_jit")
         L.append(f"| `{key}`: {label} | {op} {_fmt(bound) if isinstance(bound, float) else bound} | {_fmt(v)} | "
                  f"{_verdict(v, bound, op)} | {_fmt(lv)} | {_verdict(lv, bound, op) if lv is not None else '–'} |")
-    L += ["", "The rows + JIT peak RSS is the plan process's (a new process to plan.json); the default column's "
-          "is the bench process, which holds every configuration's graphs.", ""]
+    bench_rss = _fmt(_get(r, "peak_rss_mb"), 0)
+    if _get(r, "plan.levers_cold.default.peak_rss_mb") is not None:
+        L += ["", "Peak RSS is a new process's that plans the climb to plan.json (median of the cold runs); the bench "
+              f"process itself, which holds every configuration's graphs, peaked at {bench_rss} MB (`peak_rss_mb` in "
+              "the JSON).", ""]
+    else:  # --quick: no cold runs
+        L += ["", f"Peak RSS: no cold runs in this record, so the default column is the bench process's ({bench_rss} "
+              "MB, which holds every configuration's graphs).", ""]
     # solvers
     s = r["stage_nlp"]
     L += ["### Stage NLPs: every solver from the plan's start points", "",
