@@ -26,6 +26,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import BackendNotFoundError, ToolboxError
+from .stall_watch import StallWatch
 
 __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solve_stage",
            "JitError", "JIT_FLAGS", "jit_library", "jit_key",
@@ -148,68 +149,6 @@ def _load_or_rebuild(build: Callable[[], Path], load: Callable[[str], ca.Functio
     except RuntimeError:
         lib.unlink(missing_ok=True)
         return load(str(build()))
-
-
-class StallWatch(ca.Callback):
-    """Ipopt's iteration callback that stops a solve stuck at an infeasible point: an inequality
-    row of g violated by more than ``tolerance`` whose value has not changed by more than
-    ``still`` over ``window`` iterations (restoration iterations included; the callback runs
-    every ``step`` iterations, to keep its cost, about 0.1 ms a call, off the others). A
-    collision sphere sunk wholly into a box is such a row: the smoothed distance and its gradient
-    vanish there, and Ipopt spends its remaining iterations in restoration phases before it
-    reports ``Infeasible_Problem_Detected``. After a stopped solve ``stalled`` holds (row index,
-    violation, iterations); :meth:`reset` before each solve."""
-
-    def __init__(self, problem, window: int, tolerance: float = 1e-6, still: float = 1e-12, step: int = 5):
-        ca.Callback.__init__(self)
-        self.step = max(1, min(int(step), int(window)))
-        self.calls = -(-int(window) // self.step)  # calls that span the window
-        self.tolerance, self.still = float(tolerance), float(still)
-        self.nx, self.ng = problem.nx, len(problem.lbg)
-        lbg, ubg = problem.lbg, problem.ubg
-        self.rows = np.flatnonzero(lbg < ubg)  # inequalities only
-        self.lower, self.upper = lbg[self.rows], ubg[self.rows]
-        self.reset()
-        self.construct(f"{problem.name}_stall_watch", {})
-
-    def reset(self) -> None:
-        self.ref, self.count, self.stalled = None, None, None
-
-    @property
-    def solver_options(self) -> dict:
-        """The nlpsol options that install this watch."""
-        return {"iteration_callback": self, "iteration_callback_step": self.step}
-
-    def get_n_in(self):
-        return ca.nlpsol_n_out()
-
-    def get_n_out(self):
-        return 1
-
-    def get_name_in(self, i):
-        return ca.nlpsol_out(i)
-
-    def get_name_out(self, i):
-        return "ret"
-
-    def get_sparsity_in(self, i):
-        # only g is read; the other inputs are declared empty, so casadi passes nothing for them
-        return ca.Sparsity.dense(self.ng) if ca.nlpsol_out(i) == "g" else ca.Sparsity(0, 0)
-
-    def eval(self, arg):
-        g = arg[2].full()[self.rows, 0]
-        if self.ref is None:
-            self.ref, self.count = g, np.zeros(g.size, int)
-            return [0]
-        same = (np.abs(g - self.ref) <= self.still) & ((g < self.lower - self.tolerance) | (g > self.upper + self.tolerance))
-        self.count = (self.count + 1) * same
-        self.ref = np.where(same, self.ref, g)
-        if self.count.size and self.count.max() >= self.calls:
-            k = int(np.argmax(self.count))
-            self.stalled = (int(self.rows[k]), float(max(self.lower[k] - g[k], g[k] - self.upper[k])),
-                            int(self.count[k]) * self.step)
-            return [1]  # casadi's Ipopt interface: a non-zero return stops the solve
-        return [0]
 
 
 def make_solver(problem, name: str = "ipopt", extra: dict | None = None, jit: bool = False,

@@ -1,0 +1,44 @@
+"""The base of CasADi iteration callbacks (nlpsol's ``iteration_callback``): the boilerplate of a
+``casadi.Callback`` whose inputs are the solver's outputs at the current iterate, of which a
+subclass reads the ones it names and leaves the others empty (casadi then passes nothing for
+them)."""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["IterationCallback"]
+
+
+class IterationCallback(ca.Callback):
+    """Subclasses give ``reads`` ({nlpsol output name: size}, e.g. {"g": ng}) and implement
+    :meth:`on_iterate`, which receives those values as flat arrays and returns True to stop the
+    solve (casadi's Ipopt interface stops on a non-zero return)."""
+
+    def __init__(self, name: str, reads: dict[str, int]):
+        ca.Callback.__init__(self)
+        self.reads = dict(reads)
+        self._index = {n: ca.nlpsol_out().index(n) for n in self.reads}
+        self.construct(name, {})
+
+    def on_iterate(self, values: dict[str, np.ndarray]) -> bool:
+        raise NotImplementedError
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = ca.nlpsol_out(i)
+        return ca.Sparsity.dense(self.reads[name]) if name in self.reads else ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        return [1 if self.on_iterate({n: arg[i].full().ravel() for n, i in self._index.items()}) else 0]
