@@ -32,7 +32,7 @@ def test_a_row_without_gradient_is_stopped_and_named():
     P = _toy(stuck=True)
     x_free, stats_free = _solve(P)
     assert not stats_free["success"]  # Ipopt alone also fails, only later (17 iterations)
-    watch = StallWatch(P, window=6, step=2)
+    watch = StallWatch(P.lbg, P.ubg, window=6, step=2)
     _, stats = _solve(P, watch)
     assert not stats["success"]
     assert watch.stalled is not None
@@ -46,7 +46,7 @@ def test_a_row_without_gradient_is_stopped_and_named():
 def test_a_converging_solve_is_left_as_it_was():
     P = _toy(stuck=False)
     x_free, stats_free = _solve(P)
-    watch = StallWatch(P, window=20, step=1)
+    watch = StallWatch(P.lbg, P.ubg, window=20, step=1)
     x, stats = _solve(P, watch)
     assert stats_free["success"] and stats["success"] and watch.stalled is None
     assert stats["iter_count"] == stats_free["iter_count"]

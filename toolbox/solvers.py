@@ -210,7 +210,8 @@ def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", nam
     key = (f"solver:{solver}" + (f":{sorted(extra.items())}" if extra else "") + (":jit" if jit else "")
            + (f":stall{stall}" if stall else ""))
     if key not in built.functions:
-        watch = StallWatch(built.problem, stall, tolerance) if stall else None
+        P = built.problem
+        watch = StallWatch(P.lbg, P.ubg, stall, tolerance, name=f"{P.name}_stall_watch") if stall else None
         built.functions[key] = make_solver(built.problem, solver, extra, jit,
                                            run_options=watch.solver_options if watch is not None else None)
         built.functions[key + ":watch"] = watch  # the callback must outlive the solver

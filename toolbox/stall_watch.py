@@ -16,17 +16,18 @@ class StallWatch(IterationCallback):
     collision sphere sunk wholly into a box is such a row: the smoothed distance and its gradient
     vanish there, and Ipopt spends its remaining iterations in restoration phases before it
     reports ``Infeasible_Problem_Detected``. After a stopped solve ``stalled`` holds (row index,
-    violation, iterations); :meth:`reset` before each solve."""
+    violation, iterations); :meth:`reset` before each solve. ``lbg``, ``ubg``: the bounds of g."""
 
-    def __init__(self, problem, window: int, tolerance: float = 1e-6, still: float = 1e-12, step: int = 5):
+    def __init__(self, lbg, ubg, window: int, tolerance: float = 1e-6, still: float = 1e-12, step: int = 5,
+                 name: str = "stall_watch"):
         self.step = max(1, min(int(step), int(window)))
         self.calls = -(-int(window) // self.step)  # calls that span the window
         self.tolerance, self.still = float(tolerance), float(still)
-        lbg, ubg = problem.lbg, problem.ubg
+        lbg, ubg = np.asarray(lbg, float).ravel(), np.asarray(ubg, float).ravel()
         self.rows = np.flatnonzero(lbg < ubg)  # inequalities only
         self.lower, self.upper = lbg[self.rows], ubg[self.rows]
         self.reset()
-        super().__init__(f"{problem.name}_stall_watch", {"g": len(lbg)})
+        super().__init__(name, {"g": len(lbg)})
 
     def reset(self) -> None:
         self.ref, self.count, self.stalled = None, None, None
