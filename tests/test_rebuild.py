@@ -148,3 +148,8 @@ def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
         sol = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra=extra)
         assert not sol.success, a["strategy"]
         assert sol.iterations > a["iterations"] + 50, (a["strategy"], sol.iterations)
+    # the two solvers (other Ipopt options, one NLP) share the Hessian the first one generated
+    solvers = [f for k, f in rb.built.functions.items() if k.startswith("solver:ipopt") and not k.endswith(":watch")]
+    assert len(solvers) == 2
+    assert hash(solvers[0].get_function("nlp_hess_l")) == hash(solvers[1].get_function("nlp_hess_l"))
+    assert hash(rb.built.functions["derivatives"]["hess_lag"]) == hash(solvers[0].get_function("nlp_hess_l"))

@@ -1,5 +1,6 @@
 """toolbox.solvers: the stall watch stops a solve stuck on a row with no gradient, names the row,
-and leaves a solve that converges exactly as it was."""
+and leaves a solve that converges exactly as it was; solvers of one problem share its derivative
+functions and take the same iterates as solvers that generate their own."""
 from __future__ import annotations
 
 import casadi as ca
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 from toolbox.nlp.problem import StageProblem
-from toolbox.solvers import StallWatch, make_solver
+from toolbox.solvers import StallWatch, make_solver, solver_derivatives
 
 
 def _toy(stuck: bool) -> StageProblem:
@@ -22,8 +23,8 @@ def _toy(stuck: bool) -> StageProblem:
     return P
 
 
-def _solve(P, watch=None):
-    S = make_solver(P, "ipopt", run_options=watch.solver_options if watch is not None else None)
+def _solve(P, watch=None, S=None):
+    S = S or make_solver(P, "ipopt", run_options=watch.solver_options if watch is not None else None)
     res = S(x0=np.zeros(2), p=np.zeros(0), lbx=P.lbx, ubx=P.ubx, lbg=P.lbg, ubg=P.ubg)
     return np.array(res["x"]).ravel(), S.stats()
 
@@ -61,3 +62,25 @@ def test_row_label_of_the_assembled_problem():
     assert [P.row_label(i) for i in range(2)] == ["ring[r]", "flat[x0 beyond 5]"]
     with pytest.raises(IndexError, match="toy: g has no row 2"):
         P.row_label(2)
+
+
+def test_solvers_of_one_problem_share_its_derivatives():
+    P = _toy(stuck=False)
+    first = make_solver(P, "ipopt", {"ipopt.mu_init": 1e-3})
+    shared = solver_derivatives(first)
+    assert set(shared) == {"grad_f", "jac_g", "hess_lag"}
+    given = make_solver(P, "ipopt", derivatives=shared)
+    own = make_solver(P, "ipopt")
+    # the functions are the ones given (the same objects), not generated again
+    for fn, opt in (("nlp_grad_f", "grad_f"), ("nlp_jac_g", "jac_g"), ("nlp_hess_l", "hess_lag")):
+        assert hash(given.get_function(fn)) == hash(shared[opt])
+        assert hash(own.get_function(fn)) != hash(shared[opt])
+    x_given, st_given = _solve(P, S=given)
+    x_own, st_own = _solve(P, S=own)
+    assert st_given["success"] and st_given["iter_count"] == st_own["iter_count"]
+    assert np.array_equal(x_given, x_own)
+    # no Hessian with L-BFGS; the parameters' multipliers are not computed, so no nlp_grad either
+    assert set(solver_derivatives(make_solver(P, "ipopt-lbfgs"))) == {"grad_f", "jac_g"}
+    assert "nlp_grad" not in own.get_function()
+    with pytest.raises(ValueError, match="derivatives cannot be given with jit"):
+        make_solver(P, "ipopt", jit=True, derivatives=shared)
