@@ -153,3 +153,25 @@ def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
     assert len(solvers) == 2
     assert hash(solvers[0].get_function("nlp_hess_l")) == hash(solvers[1].get_function("nlp_hess_l"))
     assert hash(rb.built.functions["derivatives"]["hess_lag"]) == hash(solvers[0].get_function("nlp_hess_l"))
+
+
+def test_mumps_working_space_changes_no_iterate(default_plan):
+    """The solvers give MUMPS twice its estimated working space (ipopt.mumps_mem_percent 100, not
+    Ipopt's 1000): less memory touched per factorisation, and the same iterates bit for bit, here
+    on the stance with the most rows and on stage 3 (the hardest warm start of the climb)."""
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.stage import StageBuilder
+    from toolbox.plan import rebuild_stage
+    from toolbox.solvers import solve_stage, solver_options
+
+    assert solver_options("ipopt")[1]["ipopt.mumps_mem_percent"] == 100
+    scenario, plan, paths, out = default_plan
+    data = read_plan_json(paths["plan.json"])
+    builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model), **data["postures"][0]["problem"]["builder"])
+    for name in ("stage2", "stage3"):
+        rb = rebuild_stage(paths["plan.json"], name, builder)
+        ours = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra=rb.extra or None)
+        ipopt_default = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra={**rb.extra, "ipopt.mumps_mem_percent": 1000})
+        assert ours.success and ipopt_default.success, name
+        assert ours.iterations == ipopt_default.iterations, name
+        assert np.array_equal(ours.x, ipopt_default.x), name

@@ -34,9 +34,13 @@ __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "mak
 #: Compiler flags of the JIT libraries (-O1: 14 ms vs 17 ms with -O0 on stage 0, compile 14 s vs 2.5 s).
 JIT_FLAGS = ("-O1",)
 
+#: ``mumps_mem_percent`` 100 (Ipopt's default 1000): MUMPS's working space is twice its estimate
+#: instead of 11 times. The larger allocation is touched page by page at every factorisation: on
+#: the default climb's first stance pair 0.6 s of system time in a 4.9 s segment solve, 13 % of
+#: that pair's motion; the iterates are the same (Ipopt enlarges the space if MUMPS asks for more).
 _IPOPT_COMMON = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-8,
                  "ipopt.constr_viol_tol": 1e-8, "ipopt.max_iter": 1000, "ipopt.linear_solver": "mumps",
-                 "ipopt.honor_original_bounds": "yes"}
+                 "ipopt.honor_original_bounds": "yes", "ipopt.mumps_mem_percent": 100}
 
 SOLVERS: dict[str, Callable[[], tuple[str, dict]]] = {}
 
