@@ -12,7 +12,7 @@ REFERENCE_COMAN = REPO.parent / "shared" / "reference" / "coman" / "coman.urdf"
 
 @pytest.fixture(scope="session")
 def robot():
-    from toolbox.robot import Robot
+    from toolbox.model.robot import Robot
 
     return Robot.load(REPO / "robots" / "coman")
 
@@ -37,7 +37,7 @@ def default_plan(tmp_path_factory):
     runs in CI through the README's command): (scenario, plan, paths, out_dir)."""
     import warnings
 
-    from toolbox.run import plan_scenario
+    from toolbox.app.pipeline import plan_scenario
 
     out = tmp_path_factory.mktemp("default_plan")
     with warnings.catch_warnings():

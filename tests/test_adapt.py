@@ -10,7 +10,7 @@ import warnings
 import numpy as np
 import pytest
 
-from toolbox.contacts import ContactSpec, StageSpec
+from toolbox.scene.contacts import ContactSpec, StageSpec
 
 from conftest import REPO
 
@@ -108,12 +108,12 @@ def test_a_stance_marked_arrive_unloaded_unloads_the_arriving_contact(robot, tmp
     look-ahead knot has the knee on the box with no load, the independent statics check
     (Pinocchio) passes it as ``stage1@unload``, and the transition into the next stage is solved on
     its own (not that knot)."""
-    from toolbox.environment import Box, Environment
+    from toolbox.scene.environment import Box, Environment
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import plan_stages
     from toolbox.plan.options import PlannerOptions
-    from toolbox.plan_io import read_plan_json, write_plan_json
-    from toolbox.statics import check_plan_statics
+    from toolbox.io.plan_json import read_plan_json, write_plan_json
+    from toolbox.check.statics import check_plan_statics
 
     env = Environment(friction=0.8, boxes=[Box("box", np.array([0.33, 0.0, 0.05]), np.array([0.26, 0.6, 0.10]), 0.8)])
     stages = [StageSpec(0, (_c("l_foot", "floor", [0.05, 0.08, 0.0]), _c("r_foot", "floor", [0.05, -0.08, 0.0]))),
@@ -138,8 +138,8 @@ def forced(tmp_path_factory):
     """The knee_on_box scenario with the knee stance forced to fail (its real solve, then marked
     failed), adaptation on and off."""
     from toolbox.plan.planner import Planner
-    from toolbox.plan_io import read_plan_json
-    from toolbox.run import plan_scenario
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.pipeline import plan_scenario
 
     real = Planner.solve
 
@@ -168,7 +168,7 @@ def forced(tmp_path_factory):
 
 
 def test_forced_failure_gets_the_step_up_recorded_in_plan_json(forced):
-    from toolbox.statics import check_plan_statics
+    from toolbox.check.statics import check_plan_statics
 
     scenario, plan, data, paths = forced[True]
     assert plan.success, plan.failure
@@ -208,8 +208,8 @@ def motion_forced(tmp_path_factory):
     """stand -> step (right foot forward) -> knee_up, with every segment that brings a knee down
     forced to fail (solved, then marked failed): the motion fails at the knee's swing."""
     from toolbox.motion import planner as motion_planner
-    from toolbox.plan_io import read_plan_json
-    from toolbox.run import plan_scenario
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.pipeline import plan_scenario
 
     real = motion_planner._solve_segment
 
@@ -237,7 +237,7 @@ def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
     arrive_unloaded (the contacts kept; the swing, forced, fails again), then step_up on top of it
     (the knee it unloaded is no contact any more): the stances are planned again, the unchanged pair stand -> step is reused, the foot steps
     onto the box and the motion plans; plan.json records both attempts and their outcomes; the adapted stance and every knot of the motion pass the Pinocchio statics check."""
-    from toolbox.statics import check_motion_statics, check_plan_statics
+    from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, plan, data = motion_forced
     mp = data["motion_plan"]
@@ -263,7 +263,7 @@ def test_a_rule_that_does_not_apply_uses_no_attempt(robot, monkeypatch):
     """planner.adaptation.max_attempts counts the alternatives planned at a stage, not the rules
     looked at: with a first rule that never applies (like arrive_unloaded for a stance failure)
     and a stance that always fails, the next two rules are both planned, then the plan fails."""
-    from toolbox.environment import Box, Environment
+    from toolbox.scene.environment import Box, Environment
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import adapt, plan_stages
     from toolbox.plan.adapt import Adaptation

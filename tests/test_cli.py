@@ -51,7 +51,7 @@ def test_packaged_scenarios_by_name(capsys, tmp_path, monkeypatch):
     assert main(["validate", "table_clim"]) == 2
     err = capsys.readouterr().err
     assert "table_clim: no scenario file and no packaged scenario of that name (did you mean 'table_climb'?)" in err
-    from toolbox.scenario import load_scenario
+    from toolbox.app.scenario import load_scenario
 
     assert load_scenario("hands_on_table").output_dir == tmp_path / "out" / "hands_on_table"
 
@@ -61,7 +61,7 @@ def test_run_timings_split_the_motion_from_the_stances():
     of the first phase; the total is the sum of the phases."""
     from types import SimpleNamespace
 
-    from toolbox.report import run_timings
+    from toolbox.app.pipeline import run_timings
 
     clock = {"start": 0.0, "last": 9.0, "plan_and_motion_s": 70.0, "checks_s": 30.0, "execution_video_s": 50.0,
              "figures_s": 8.0}

@@ -34,8 +34,8 @@ def test_structure_rows_round_trip_through_the_dict():
 def near_plan(tmp_path_factory):
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import Planner, plan_stages
-    from toolbox.plan_io import plan_to_dict
-    from toolbox.scenario import load_scenario
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.app.scenario import load_scenario
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

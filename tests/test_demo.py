@@ -123,7 +123,7 @@ def test_automatic_tagging_agrees_with_true_tags(demo):
 
 def test_retargeted_references_on_scaled_surfaces(demo, robot):
     from toolbox.demo.retarget import retarget, robot_scale, scaled_table
-    from toolbox.environment import Environment
+    from toolbox.scene.environment import Environment
 
     scale = robot_scale(demo, robot)
     assert scale.sagittal == pytest.approx(0.5172 / (0.53 * 1.75), rel=1e-3)

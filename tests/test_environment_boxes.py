@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from toolbox.environment import Environment, EnvironmentConfigError, boxes_from_config
+from toolbox.scene.environment import Environment, EnvironmentConfigError, boxes_from_config
 
 STEPS = [{"name": "step1", "center": [0.3, 0.0, 0.135], "size": [0.12, 0.5, 0.27]},
          {"name": "step2", "center": [0.45, 0.0, 0.505], "size": [0.12, 0.5, 0.03], "friction": 0.8},

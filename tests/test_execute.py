@@ -1,4 +1,4 @@
-"""Motion block (toolbox.motion_io) and its execution in PyBullet (toolbox.sim.execute)."""
+"""Motion block (toolbox.io.motion_block) and its execution in PyBullet (toolbox.sim.execute)."""
 from __future__ import annotations
 
 import copy
@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from toolbox.errors import ToolboxError
-from toolbox.motion_io import motion_block, read_motion, validate_motion
-from toolbox.plan_io import posture_q, read_plan_json
+from toolbox.io.motion_block import motion_block, read_motion, validate_motion
+from toolbox.io.plan_json import read_plan_json
+from toolbox.kinematics.floating_base import posture_q
 from toolbox.sim.execute import ExecuteSettings, execute_motion
 
 SHORT = ExecuteSettings(hold_s=0.5)
@@ -220,7 +221,7 @@ def test_cli_execute(stance, robot, tmp_path, capsys, default_plan):
     check = json.loads((tmp_path / "check.json").read_text())
     assert check["execution"]["executed"] is True and "postures" in check  # other blocks kept
     assert (tmp_path / "figures" / "contact_schedule.png").stat().st_size > 10_000
-    from toolbox.report import make_figures
+    from toolbox.app.report import make_figures
 
     assert "contact_schedule" in {p.stem for p in make_figures(tmp_path, robot, ("png",))}  # climb plot redraws it
     bad = copy.deepcopy(good)
@@ -256,8 +257,8 @@ def test_video(stance, robot, tmp_path):
 def test_plan_mcap_carries_the_motion(stance, robot, tmp_path):
     """After the posture slideshow (1 s per posture), /tf at every motion sample in real time and the
     planned forces as arrows whose lengths are 2 mm per N."""
-    from toolbox.mcap_json import iter_json_messages
-    from toolbox.plan_io import write_plan_mcap
+    from toolbox.io.mcap_json import iter_json_messages
+    from toolbox.io.plan_json import write_plan_mcap
 
     path = write_plan_mcap(stance, robot, tmp_path)
     n_links = len(robot.urdf.robot.links)

@@ -5,7 +5,7 @@ import re
 import casadi as ca
 import numpy as np
 
-from toolbox.export import export_stage, stage_for_embedding
+from toolbox.app.export import export_stage, stage_for_embedding
 
 from conftest import REPO
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from toolbox.nlp.problem import StageProblem
-from toolbox.solvers import jit_key, jit_library, make_solver
+from toolbox.solve.registry import jit_key, jit_library, make_solver
 
 pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "gcc")) is None, reason="no C compiler")
 
@@ -57,7 +57,7 @@ def test_jit_library_is_cached_by_graph(tmp_path, monkeypatch):
 
 
 def _plugin():
-    from toolbox.solvers import solver_options
+    from toolbox.solve.registry import solver_options
 
     return solver_options("ipopt")
 
@@ -65,7 +65,7 @@ def _plugin():
 def test_a_compiled_function_is_cached_by_graph(tmp_path, monkeypatch):
     """compiled_function: the same outputs and sparsity as the SX function it compiles, one library
     per graph under cache_dir("jit"), loaded (not rebuilt) by a later call, rebuilt when damaged."""
-    from toolbox.solvers import compiled_function
+    from toolbox.solve.registry import compiled_function
 
     cache, work = tmp_path / "cache", tmp_path / "work"
     work.mkdir()

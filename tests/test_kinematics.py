@@ -7,7 +7,7 @@ import pytest
 
 from toolbox.errors import BackendNotFoundError, FrameNotFoundError
 from toolbox.kinematics import available_backends, get_backend
-from toolbox.robot import random_configuration
+from toolbox.model.robot import random_configuration
 
 BACKENDS = ["transcribed", "pinocchio-casadi"]
 N_CONFIGS = 100

@@ -2,7 +2,7 @@
 import pytest
 
 from toolbox.errors import ModelFileError, RobotConfigError
-from toolbox.modelgen import load_table, urdf_xml
+from toolbox.model.modelgen import load_table, urdf_xml
 
 from conftest import REPO
 

@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from toolbox.contacts import ContactSpec
+from toolbox.scene.contacts import ContactSpec
 from toolbox.motion.segments import pair_segments
-from toolbox.plan_io import read_plan_json
+from toolbox.io.plan_json import read_plan_json
 
 from conftest import REPO
 
@@ -43,7 +43,7 @@ def test_segments_of_the_default_pairs(robot):
 def shifted(tmp_path_factory):
     import warnings
 
-    from toolbox.run import plan_scenario
+    from toolbox.app.pipeline import plan_scenario
 
     out = tmp_path_factory.mktemp("shift_weight")
     with warnings.catch_warnings():
@@ -53,7 +53,7 @@ def shifted(tmp_path_factory):
 
 
 def test_motion_block_is_valid_and_time_scaled(shifted):
-    from toolbox.motion_io import validate_motion
+    from toolbox.io.motion_block import validate_motion
 
     scenario, plan, data, paths = shifted
     assert plan.success and data["motion_plan"]["success"], data["motion_plan"]["failure"]
@@ -81,7 +81,7 @@ def test_motion_block_is_valid_and_time_scaled(shifted):
 
 def test_statics_hold_at_every_knot(shifted):
     """Every knot of every segment, checked with Pinocchio numerics and the plan's forces."""
-    from toolbox.statics import check_motion_statics
+    from toolbox.check.statics import check_motion_statics
 
     scenario, plan, data, paths = shifted
     results = check_motion_statics(data, scenario.robot)
@@ -106,8 +106,8 @@ def test_lookahead_transition_unloads_the_right_foot_in_place(shifted):
     import pinocchio as pin
 
     from toolbox.plan import rebuild_stage
-    from toolbox.plan_io import posture_q
-    from toolbox.statics import check_plan_statics
+    from toolbox.kinematics.floating_base import posture_q
+    from toolbox.check.statics import check_plan_statics
 
     scenario, paths = shifted[0], shifted[3]
     data = read_plan_json(paths["plan.json"])
@@ -147,7 +147,7 @@ def test_the_motion_ends_in_the_last_stance_with_its_forces(shifted):
     assert set(got) == set(planned)
     for pt, f in planned.items():
         np.testing.assert_allclose(got[pt], f, atol=1e-6, err_msg=str(pt))
-    from toolbox.plan_io import posture_q
+    from toolbox.kinematics.floating_base import posture_q
 
     np.testing.assert_allclose(np.asarray(seg["knots"]["q"][-1])[7:], posture_q(scenario.robot.model, last)[7:],
                                atol=1e-9)
@@ -160,7 +160,7 @@ def test_default_climb_first_pair_statics_at_every_knot(default_plan):
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.motion.planner import motion_builder, plan_motion
     from toolbox.plan import Planner
-    from toolbox.statics import check_motion_statics
+    from toolbox.check.statics import check_motion_statics
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])

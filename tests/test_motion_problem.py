@@ -18,8 +18,8 @@ from conftest import REPO
 
 def _stances(name, tmp_path_factory):
     from toolbox.plan import Planner
-    from toolbox.plan_io import read_plan_json
-    from toolbox.run import plan_scenario
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.pipeline import plan_scenario
 
     out = tmp_path_factory.mktemp(name)
     with warnings.catch_warnings():
@@ -38,10 +38,10 @@ class Segments:
     ``n`` knots each; ``inputs(i, q0, f0)`` gives SegmentProblem's arguments and solve's."""
 
     def __init__(self, scenario, builder, plan):
-        from toolbox.contacts import ContactSpec
+        from toolbox.scene.contacts import ContactSpec
         from toolbox.motion.planner import _align, stance_states
         from toolbox.motion.segments import pair_segments
-        from toolbox.plan_io import posture_q
+        from toolbox.kinematics.floating_base import posture_q
 
         self.scenario, self.builder, self.plan = scenario, builder, plan
         robot, env = scenario.robot, scenario.environment
@@ -63,7 +63,7 @@ class Segments:
     def problem(self, cls, i, n, q0, f0, settings=None, loosen=True):
         from toolbox.motion.planner import _force_guess
         from toolbox.motion.problem import _line, links_per_knot
-        from toolbox.motion.rows import CollisionRows
+        from toolbox.nlp.rows import CollisionRows
         from toolbox.nlp.stage import StageStructure
 
         sc, spec = self.scenario, self.specs[i]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from toolbox.environment import Box, Environment
+from toolbox.scene.environment import Box, Environment
 from toolbox.nlp.stage import StageStructure
 
 ENV = Environment(0.0, 0.5, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
@@ -14,7 +14,7 @@ ENV = Environment(0.0, 0.5, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
 @pytest.fixture(scope="module")
 def parts(robot):
     from toolbox.kinematics import SymbolicKinematics
-    from toolbox.motion.rows import CollisionRows
+    from toolbox.nlp.rows import CollisionRows
     from toolbox.nlp.stage import StageBuilder, contact_links
 
     builder = StageBuilder(robot, SymbolicKinematics(robot.model))

@@ -42,7 +42,7 @@ def test_defaults_are_valid_and_every_field_is_in_the_schema():
 
 
 def test_scenario_typo_names_the_file_line_and_allowed_values(tmp_path):
-    from toolbox.scenario import ScenarioError, load_scenario
+    from toolbox.app.scenario import ScenarioError, load_scenario
 
     text = (REPO / "scenarios" / "table_climb.yaml").read_text()
     assert "planner:" in text

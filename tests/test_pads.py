@@ -9,10 +9,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from toolbox.contacts import ContactSpec
-from toolbox.environment import Box, Environment
+from toolbox.scene.contacts import ContactSpec
+from toolbox.scene.environment import Box, Environment
 from toolbox.errors import ToolboxError
-from toolbox.statics import contact_torques
+from toolbox.check.statics import contact_torques
 
 ENV = Environment(0.0, 0.5, [Box("table", [0.5, 0.0, 0.11], [0.4, 0.8, 0.22])])
 
@@ -67,7 +67,7 @@ def test_contact_point_jacobian_is_the_velocity_of_the_body_point(robot):
 
 def test_knot_with_pads_matches_pinocchio(robot):
     """A knee and a foot in contact: the knot's contact position and g(q) - sum J^T f against
-    :func:`toolbox.statics.contact_torques` (Pinocchio) at random configurations and forces."""
+    :func:`toolbox.check.statics.contact_torques` (Pinocchio) at random configurations and forces."""
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.problem import StageProblem
     from toolbox.nlp.stage import StageBuilder, StageStructure
@@ -110,7 +110,7 @@ def test_pad_on_a_side_face_is_rejected(robot):
 def test_a_plan_is_checked_with_the_contact_model_it_was_planned_with(robot):
     """plan.json's planner.pads decides where the numeric checks put the knee contact: plans made
     with pads off (or before the option) at the knee frame."""
-    from toolbox.plan_io import robot_for_plan
+    from toolbox.io.plan_json import robot_for_plan
 
     assert set(robot_for_plan(robot, {"planner": {"pads": True}}).pads) == {"l_knee", "r_knee"}
     for plan in ({"planner": {"pads": False}}, {"planner": {}}):
@@ -128,7 +128,8 @@ def test_default_plan_knees_rest_on_the_table_top_not_its_edge(default_plan):
     (not the NLP): the knee sphere's centre at its radius above the table top and over the face,
     at least the planner's margin inside its edges; and the contact point plan.json reports is that
     sphere's lowest point, not the knee frame (the knee frame of a tilted shin is above the table)."""
-    from toolbox.plan_io import posture_q, read_plan_json
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.kinematics.floating_base import posture_q
 
     scenario, _, paths, _ = default_plan
     robot, env = scenario.robot, scenario.environment

@@ -1,4 +1,4 @@
-"""The planner on the default scenario, checked with Pinocchio numerics (toolbox.statics), not
+"""The planner on the default scenario, checked with Pinocchio numerics (toolbox.check.statics), not
 with the NLP's own constraint values; plus solvers, chaining and bad input."""
 from __future__ import annotations
 
@@ -7,12 +7,12 @@ import json
 import numpy as np
 import pytest
 
-from toolbox.contacts import ContactSpec, StageSpec
+from toolbox.scene.contacts import ContactSpec, StageSpec
 from toolbox.errors import BackendNotFoundError
 from toolbox.plan import PlannerOptions, PlanningError, plan_stages, soft_weights, validate_stages
-from toolbox.plan_io import read_plan_json
-from toolbox.solvers import solve_stage
-from toolbox.statics import check_posture, environment_from_plan
+from toolbox.io.plan_json import read_plan_json
+from toolbox.solve.registry import solve_stage
+from toolbox.check.statics import check_posture, environment_from_plan
 
 from conftest import REPO
 
@@ -35,7 +35,7 @@ def test_default_plan_is_complete(planned):
 
 
 def test_every_posture_statically_feasible_by_pinocchio(planned):
-    from toolbox.statics import StaticsTolerance, check_plan_statics
+    from toolbox.check.statics import StaticsTolerance, check_plan_statics
 
     scenario, plan, paths, out = planned
     data = read_plan_json(paths["plan.json"])
@@ -46,7 +46,7 @@ def test_every_posture_statically_feasible_by_pinocchio(planned):
     # the rule can fail: a posture moved 5 cm up leaves its contacts
     lifted = dict(data["postures"][0])
     lifted["base"] = {**lifted["base"], "position": [*lifted["base"]["position"][:2], lifted["base"]["position"][2] + 0.05]}
-    from toolbox.statics import check_posture, environment_from_plan
+    from toolbox.check.statics import check_posture, environment_from_plan
 
     m = check_posture(scenario.robot, environment_from_plan(data), lifted, data["torque_limits"])
     assert StaticsTolerance().failures(m) and "contact_distance_m" in StaticsTolerance().failures(m)[0]
@@ -110,7 +110,7 @@ def test_contacts_held_between_stages(planned):
 
 
 def test_plan_mcap(planned):
-    from toolbox.mcap_json import iter_json_messages
+    from toolbox.io.mcap_json import iter_json_messages
 
     scenario, plan, paths, out = planned
     postures = list(iter_json_messages(paths["plan.mcap"], ["/plan/posture"]))
@@ -196,7 +196,7 @@ def test_soft_weights_by_precedence(robot):
 
 
 def test_bad_references_rejected_before_building(robot):
-    from toolbox.environment import Box, Environment
+    from toolbox.scene.environment import Box, Environment
 
     env = Environment(0.0, 0.5, [Box("table", [0.5, 0, 0.1], [0.4, 0.8, 0.2])])
     nan = [StageSpec(0, (ContactSpec("l_foot", "floor", np.array([np.nan, 0.0, 0.0])),))]
@@ -210,15 +210,15 @@ def test_bad_references_rejected_before_building(robot):
     with pytest.raises(PlanningError, match="has no contacts"):
         validate_stages(robot, env, [StageSpec(0, ())])
     with pytest.raises(BackendNotFoundError, match="unknown backend 'ipopt-exact'.*ipopt-lbfgs"):
-        from toolbox.solvers import solver_options
+        from toolbox.solve.registry import solver_options
 
         solver_options("ipopt-exact")
 
 
 def test_infeasible_stage_gives_partial_plan(robot, tmp_path):
-    from toolbox.environment import Box, Environment
+    from toolbox.scene.environment import Box, Environment
     from toolbox.kinematics import SymbolicKinematics
-    from toolbox.plan_io import write_plan_json
+    from toolbox.io.plan_json import write_plan_json
 
     env = Environment(0.0, 0.5, [Box("table", [0.6, 0, 0.1], [0.4, 0.8, 0.2])])
     feet = (ContactSpec("l_foot", "floor", np.array([0.0, 0.08, 0.0])), ContactSpec("r_foot", "floor", np.array([0.0, -0.08, 0.0])))
@@ -243,7 +243,7 @@ def test_problem_builds_without_solver(planned, robot):
 
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.stage import StageBuilder, StageStructure
-    from toolbox.plan_io import posture_q
+    from toolbox.kinematics.floating_base import posture_q
 
     scenario, plan, paths, out = planned
     data = read_plan_json(paths["plan.json"])

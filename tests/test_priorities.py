@@ -14,7 +14,7 @@ def test_phase_table_reaches_the_nlp(default_plan):
     """phase 1: legs over arms, phase 2: arms over legs: the tracking weights each stance of the
     default plan was solved with (its stored parameters) follow its phase (legs 1 / arms 0.1 or
     the reverse), and both phases occur."""
-    from toolbox.plan_io import read_plan_json
+    from toolbox.io.plan_json import read_plan_json
 
     scenario, plan, paths, out = default_plan
     seen = set()
@@ -39,7 +39,7 @@ def test_precedence_table(robot):
 
 
 def test_phases_of_the_default_scenario(robot):
-    from toolbox.scenario import load_scenario
+    from toolbox.app.scenario import load_scenario
 
     from conftest import REPO
 
@@ -85,8 +85,8 @@ def test_hard_priorities_keep_the_higher_group(robot):
     legs first). Measured with Pinocchio: the legs' tracking stays at the legs-only optimum (a
     separate solve without the hands' references), the arms track better than in that solve, and
     the soft treatment gives up some of the legs' tracking."""
-    from toolbox.contacts import ContactSpec, StageSpec
-    from toolbox.environment import Box, Environment
+    from toolbox.scene.contacts import ContactSpec, StageSpec
+    from toolbox.scene.environment import Box, Environment
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import PlannerOptions, plan_stages
 
@@ -129,9 +129,9 @@ def test_paper_pipeline_mode(robot):
 
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import plan_stages
-    from toolbox.plan_io import plan_to_dict
-    from toolbox.scenario import load_scenario
-    from toolbox.statics import check_posture, environment_from_plan
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.app.scenario import load_scenario
+    from toolbox.check.statics import check_posture, environment_from_plan
 
     from conftest import REPO
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from toolbox.plan_io import read_plan_json
+from toolbox.io.plan_json import read_plan_json
 
 from conftest import REPO
 
@@ -55,8 +55,8 @@ def test_attempts_and_start_points_are_recorded(default_plan):
 def test_effective_torque_limits_in_plan_json_and_used_by_the_checks(tmp_path):
     import warnings
 
-    from toolbox.run import plan_scenario
-    from toolbox.statics import check_plan_statics
+    from toolbox.app.pipeline import plan_scenario
+    from toolbox.check.statics import check_plan_statics
 
     sc_path = REPO / "scenarios" / "hands_on_table.yaml"
     with warnings.catch_warnings():
@@ -104,7 +104,7 @@ def test_default_plan_matches_the_reference(tmp_path):
     options of then (no stability or torque margin, knees at their frames)."""
     import warnings
 
-    from toolbox.run import plan_scenario
+    from toolbox.app.pipeline import plan_scenario
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -127,7 +127,7 @@ def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.stage import StageBuilder
     from toolbox.plan import rebuild_stage
-    from toolbox.solvers import solve_stage
+    from toolbox.solve.registry import solve_stage
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
@@ -162,7 +162,7 @@ def test_mumps_working_space_changes_no_iterate(default_plan):
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.stage import StageBuilder
     from toolbox.plan import rebuild_stage
-    from toolbox.solvers import solve_stage, solver_options
+    from toolbox.solve.registry import solve_stage, solver_options
 
     assert solver_options("ipopt")[1]["ipopt.mumps_mem_percent"] == 100
     scenario, plan, paths, out = default_plan

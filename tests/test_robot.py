@@ -9,7 +9,7 @@ import yaml
 
 from toolbox.errors import ChainError, FrameNotFoundError, ModelFileError, RobotConfigError, UnknownNameError
 from toolbox.kinematics.floating_base import joint_dict, to_pinocchio_q
-from toolbox.robot import Robot
+from toolbox.model.robot import Robot
 
 from conftest import REPO
 

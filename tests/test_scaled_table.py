@@ -17,8 +17,8 @@ from conftest import REPO
 
 @pytest.fixture(scope="module")
 def scaled(tmp_path_factory):
-    from toolbox.plan_io import read_plan_json
-    from toolbox.run import plan_scenario
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.pipeline import plan_scenario
 
     out = tmp_path_factory.mktemp("scaled")
     with warnings.catch_warnings():
@@ -50,7 +50,7 @@ def test_the_demonstrated_contacts_plan_with_the_motion(scaled):
 
 
 def test_every_posture_and_knot_is_statically_stable(scaled):
-    from toolbox.statics import check_motion_statics, check_plan_statics
+    from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, data = scaled
     failed = [(r["name"], r["failures"]) for r in check_plan_statics(data, scenario.robot) if not r["passed"]]

@@ -1,13 +1,13 @@
 import pytest
 
-from toolbox.scenario import ScenarioError, load_config, load_scenario, schema_markdown
+from toolbox.app.scenario import ScenarioError, load_config, load_scenario, schema_markdown
 
 from conftest import REPO
 
 
 def test_docs_key_reference_is_current():
     text = (REPO / "docs" / "scenarios.md").read_text()
-    assert text.endswith(schema_markdown()), "regenerate docs/scenarios.md from toolbox.scenario.schema_markdown()"
+    assert text.endswith(schema_markdown()), "regenerate docs/scenarios.md from toolbox.app.scenario.schema_markdown()"
 
 
 def test_every_scenario_validates():

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from toolbox.errors import ToolboxError
-from toolbox.report import check_plan_file, make_figures
+from toolbox.app.report import check_plan_file, make_figures
 from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
 
@@ -21,10 +21,10 @@ def test_the_honest_hold_judges_every_rule(checked):
     """Each posture's verdict is exactly its rules; the demanded torque ratio is at least the
     planned one computed independently with Pinocchio (the hold starts at rest at the posture with
     tau = tau_ff); loaded contacts are compared with their planned normal force."""
-    from toolbox.statics import check_posture, environment_from_plan
+    from toolbox.check.statics import check_posture, environment_from_plan
 
     scenario, plan, paths, out, result, path = checked
-    from toolbox.plan_io import read_plan_json
+    from toolbox.io.plan_json import read_plan_json
 
     data = read_plan_json(paths["plan.json"])
     env = environment_from_plan(data)
@@ -48,7 +48,7 @@ def test_the_honest_hold_judges_every_rule(checked):
 
 def test_a_torque_demanded_beyond_the_limit_fails_the_hold(default_plan):
     """plan.json's torque_limits override the robot's: RHipSag at 1 N m cannot hold stage0."""
-    from toolbox.plan_io import read_plan_json
+    from toolbox.io.plan_json import read_plan_json
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
@@ -87,7 +87,7 @@ def test_check_json_fields(checked, robot):
 
 
 def test_check_is_deterministic(default_plan):
-    from toolbox.plan_io import read_plan_json
+    from toolbox.io.plan_json import read_plan_json
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
@@ -100,7 +100,7 @@ def test_check_is_deterministic(default_plan):
 
 def test_a_bad_posture_fails_the_check(default_plan):
     """An unsupported posture (the stance of stage 1 with the table removed) must not pass."""
-    from toolbox.plan_io import read_plan_json
+    from toolbox.io.plan_json import read_plan_json
 
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
@@ -139,8 +139,9 @@ def test_default_gains_do_not_chatter_at_1ms(default_plan):
     kd dt / I > 2); the default gains cap kd by the joint's inertia and hold still."""
     import numpy as np
 
-    from toolbox.plan_io import read_plan_json
-    from toolbox.sim.controller import default_gains, effective_torque_limits, gain_arrays
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.io.controller import default_gains, gain_arrays
+    from toolbox.sim.controller import effective_torque_limits
     from toolbox.sim.pybullet_check import hold_posture
     from toolbox.sim.world import World
 

@@ -1,4 +1,4 @@
-"""toolbox.solve_history: the iterates of a solve, recorded through the iteration callback."""
+"""toolbox.solve.history: the iterates of a solve, recorded through the iteration callback."""
 from __future__ import annotations
 
 from types import SimpleNamespace
@@ -6,8 +6,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from test_solvers import _toy
-from toolbox.solve_history import solve_with_history
-from toolbox.solvers import make_solver
+from toolbox.solve.history import solve_with_history
+from toolbox.solve.registry import make_solver
 
 
 def test_the_history_ends_at_the_solution_and_has_one_iterate_per_iteration():

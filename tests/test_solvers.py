@@ -1,4 +1,4 @@
-"""toolbox.solvers: the stall watch stops a solve stuck on a row with no gradient, names the row,
+"""toolbox.solve.registry: the stall watch stops a solve stuck on a row with no gradient, names the row,
 and leaves a solve that converges exactly as it was; solvers of one problem share its derivative
 functions and take the same iterates as solvers that generate their own."""
 from __future__ import annotations
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from toolbox.nlp.problem import StageProblem
-from toolbox.solvers import StallWatch, make_solver, solver_derivatives
+from toolbox.solve.registry import StallWatch, make_solver, solver_derivatives
 
 
 def _toy(stuck: bool) -> StageProblem:

@@ -94,7 +94,7 @@ def test_tags_and_stages_climb_three_steps(ladder):
 
 def test_retargeted_to_coman_on_the_scaled_ladder(ladder, robot):
     from toolbox.demo.retarget import retarget, robot_scale, scaled_boxes
-    from toolbox.environment import Environment
+    from toolbox.scene.environment import Environment
 
     scale = robot_scale(ladder, robot)
     assert scale.sagittal == pytest.approx(0.5172 / ladder.leg_length, rel=1e-3)
@@ -119,7 +119,7 @@ def test_treads_deepened_for_the_robot_sole(ladder, robot):
     """Scaled by leg length the ladder's treads are 0.083 m deep, less than COMAN's 0.2 m sole;
     min_depth deepens them and stretches the layout so that nothing overlaps that did not."""
     from toolbox.demo.retarget import retarget, robot_scale, scaled_boxes
-    from toolbox.environment import Environment
+    from toolbox.scene.environment import Environment
     from toolbox.errors import DemonstrationError
 
     scale = robot_scale(ladder, robot)

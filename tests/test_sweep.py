@@ -9,7 +9,7 @@ import time
 import pytest
 
 from toolbox.errors import ToolboxError
-from toolbox.sweep import collect_results, grid_points, parse_grid, point_id, run_point, run_sweep
+from toolbox.app.sweep import collect_results, grid_points, parse_grid, point_id, run_point, run_sweep
 
 from conftest import REPO
 

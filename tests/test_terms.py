@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from toolbox.contacts import ContactSpec
-from toolbox.environment import Box, Environment
+from toolbox.scene.contacts import ContactSpec
+from toolbox.scene.environment import Box, Environment
 from toolbox.nlp import constraints as C
 from toolbox.nlp import costs
 from toolbox.nlp.problem import UnboundParameterError

@@ -1,4 +1,4 @@
-"""Solver processes run single-threaded BLAS unless told otherwise (toolbox.threads)."""
+"""Solver processes run single-threaded BLAS unless told otherwise (toolbox.solve.threads)."""
 from __future__ import annotations
 
 import subprocess
@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from toolbox.threads import THREAD_VARIABLES, ThreadsError, limit_threads, thread_count, thread_environment
+from toolbox.solve.threads import THREAD_VARIABLES, ThreadsError, limit_threads, thread_count, thread_environment
 
 from conftest import REPO
 

@@ -19,13 +19,14 @@ __all__ = ["__version__", "load_scenario", "plan_scenario", "run_scenario", "pla
            "stage_for_embedding", "export_stage", "packaged_scenarios", "Robot", "ToolboxError",
            "motion_block", "validate_motion", "read_motion", "execute_motion", "execute_plan_file", "default_gains"]
 
-_WHERE = {"load_scenario": "scenario", "plan_scenario": "run", "run_scenario": "report", "plan_stages": "plan",
-          "PlannerOptions": "plan.options", "read_plan_json": "plan_io", "check_plan_statics": "statics",
-          "StaticsTolerance": "statics", "check_plan_file": "report", "rebuild_stage": "plan.rebuild",
-          "stage_for_embedding": "export", "export_stage": "export", "packaged_scenarios": "data", "Robot": "robot",
-          "ToolboxError": "errors", "motion_block": "motion_io", "validate_motion": "motion_io",
-          "read_motion": "motion_io", "execute_motion": "sim.execute", "execute_plan_file": "report",
-          "default_gains": "sim.controller"}
+_WHERE = {"load_scenario": "app.scenario", "plan_scenario": "app.pipeline", "run_scenario": "app.pipeline",
+          "plan_stages": "plan", "PlannerOptions": "plan.options", "read_plan_json": "io.plan_json",
+          "check_plan_statics": "check.statics", "StaticsTolerance": "check.statics",
+          "check_plan_file": "app.report", "rebuild_stage": "plan.rebuild", "stage_for_embedding": "app.export",
+          "export_stage": "app.export", "packaged_scenarios": "model.data", "Robot": "model.robot",
+          "ToolboxError": "errors", "motion_block": "io.motion_block", "validate_motion": "io.motion_block",
+          "read_motion": "io.motion_block", "execute_motion": "sim.execute", "execute_plan_file": "app.report",
+          "default_gains": "io.controller"}
 
 
 def __getattr__(name):

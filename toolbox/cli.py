@@ -8,20 +8,20 @@ import sys
 from pathlib import Path
 from typing import Optional, Sequence
 
-from .errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["main", "build_parser"]
 
 
 def _cmd_model(args) -> int:
-    from .robot import Robot
+    from toolbox.model.robot import Robot
 
     print(Robot.load(args.robot).summary())
     return 0
 
 
 def _cmd_urdf(args) -> int:
-    from .modelgen import load_table, urdf_xml
+    from toolbox.model.modelgen import load_table, urdf_xml
 
     table_path = Path(args.table)
     out = Path(args.out) if args.out else table_path.with_name(f"{load_table(table_path).get('name', 'robot')}.urdf")
@@ -52,12 +52,12 @@ def _bench_record(path) -> dict:
 
 def _cmd_bench(args) -> int:
     if args.what == "kinematics":
-        from .bench.kinematics import bench_kinematics, format_kinematics
+        from toolbox.bench.kinematics import bench_kinematics, format_kinematics
 
         result = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_kinematics(result))
     elif args.what == "motion":
-        from .bench.motion import bench_motion, format_motion
+        from toolbox.bench.motion import bench_motion, format_motion
 
         record = _bench_record(args.into) if args.into else None  # checked before the (minutes long) run
         result = {"motion": bench_motion(args.scenario, compare=args.compare_solvers, jit=not args.no_jit)}
@@ -75,14 +75,14 @@ def _cmd_bench(args) -> int:
             print(f"wrote {path} (motion keys)")
             result = record
     else:
-        from .bench.kinematics import bench_kinematics
-        from .bench.planner import bench_planner, format_planner
+        from toolbox.bench.kinematics import bench_kinematics
+        from toolbox.bench.planner import bench_planner, format_planner
 
         result = bench_planner(args.scenario, quick=args.quick, jit=False if args.no_jit else None)
         result["kinematics"] = bench_kinematics(args.robot, backend=args.backend, repeats=200 if args.quick else 2000)
         print(format_planner(result))
         if not args.quick:
-            from .bench.motion import bench_motion, format_motion
+            from toolbox.bench.motion import bench_motion, format_motion
 
             result["motion"] = bench_motion(args.scenario, compare=args.compare_solvers, jit=not args.no_jit)
             print(format_motion(result["motion"]))
@@ -93,7 +93,7 @@ def _cmd_bench(args) -> int:
     if args.markdown:
         if args.what != "planner" and not (args.what == "motion" and args.into):
             raise ToolboxError("climb bench --markdown: only the planner benchmark writes docs/performance.md")
-        from .bench.docs import write_docs
+        from toolbox.bench.docs import write_docs
 
         for path in write_docs(result, args.markdown):
             print(f"wrote {path}")
@@ -101,9 +101,9 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_demo_synth(args) -> int:
-    from .demo.io import write_all_formats
-    from .demo.stages import extract_stages
-    from .demo.synth import SynthSpec, synthesize
+    from toolbox.demo.io import write_all_formats
+    from toolbox.demo.stages import extract_stages
+    from toolbox.demo.synth import SynthSpec, synthesize
 
     demo = synthesize(SynthSpec(seed=args.seed, table_height=args.table_height))
     paths = write_all_formats(demo, args.out, args.name, extract_stages(demo))
@@ -113,9 +113,9 @@ def _cmd_demo_synth(args) -> int:
 
 
 def _cmd_demo_import(args) -> int:
-    from .demo.io import load_demonstration
-    from .demo.mcap_log import write_demo_mcap
-    from .demo.stages import extract_stages
+    from toolbox.demo.io import load_demonstration
+    from toolbox.demo.mcap_log import write_demo_mcap
+    from toolbox.demo.stages import extract_stages
 
     demo = load_demonstration(args.file, args.format, args.meta, args.events)
     stages = extract_stages(demo) if demo.events else None
@@ -128,8 +128,8 @@ def _cmd_demo_import(args) -> int:
 
 
 def _cmd_demo_tag(args) -> int:
-    from .demo.io import load_demonstration
-    from .demo.tagging import compare_events, suggest_events, write_events_yaml
+    from toolbox.demo.io import load_demonstration
+    from toolbox.demo.tagging import compare_events, suggest_events, write_events_yaml
 
     demo = load_demonstration(args.file, meta=args.meta)
     suggested = suggest_events(demo, **demo.meta.get("tagging", {}))
@@ -150,9 +150,9 @@ def _cmd_demo_tag(args) -> int:
 
 
 def _cmd_demo_show(args) -> int:
-    from .demo.io import load_demonstration
-    from .demo.stages import extract_stages
-    from .plots.demo import plot_marker_heights, plot_stage_snapshots
+    from toolbox.demo.io import load_demonstration
+    from toolbox.demo.stages import extract_stages
+    from toolbox.plots.demo import plot_marker_heights, plot_stage_snapshots
 
     demo = load_demonstration(args.file, meta=args.meta)
     stages = extract_stages(demo) if demo.events else []
@@ -170,7 +170,7 @@ def _cmd_demo_show(args) -> int:
 
 
 def _cmd_demo_map(args) -> int:
-    from .demo.mapping import TOOLBOX_MARKERS, side_file_skeleton
+    from toolbox.demo.mapping import TOOLBOX_MARKERS, side_file_skeleton
 
     text, mapping, conv = side_file_skeleton(args.file)
     if mapping:
@@ -193,7 +193,7 @@ def _cmd_demo_map(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from .run import format_summary, plan_scenario
+    from toolbox.app.pipeline import format_summary, plan_scenario
 
     _, plan, paths = plan_scenario(args.scenario, args.out, _progress_for(args.scenario), planner_overrides(args))
     print(format_summary(plan))
@@ -223,8 +223,8 @@ class _Progress:
 def _progress_for(scenario_path):
     bar = _Progress()
     try:
-        from .data import resolve_scenario
-        from .scenario import load_config
+        from toolbox.model.data import resolve_scenario
+        from toolbox.app.scenario import load_config
 
         cfg = load_config(resolve_scenario(scenario_path)[0])
         n = len(cfg["stages"]) if cfg["stages"] else None
@@ -241,7 +241,8 @@ def _sim_progress(r):
 
 
 def _cmd_run(args) -> int:
-    from .report import format_run, run_scenario
+    from toolbox.app.pipeline import run_scenario
+    from toolbox.app.report import format_run
 
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
@@ -259,7 +260,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_execute(args) -> int:
-    from .report import execute_plan_file, format_execution
+    from toolbox.app.report import execute_plan_file, format_execution
 
     execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures)
     print(format_execution(execution))
@@ -269,7 +270,7 @@ def _cmd_execute(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from .report import check_plan_file, format_check
+    from toolbox.app.report import check_plan_file, format_check
 
     result, path = check_plan_file(args.plan, progress=_sim_progress)
     print(format_check(result))
@@ -278,9 +279,9 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plan_io import read_plan_json, robot_for_plan
-    from .report import make_figures
-    from .robot import Robot
+    from toolbox.io.plan_json import read_plan_json, robot_for_plan
+    from toolbox.app.report import make_figures
+    from toolbox.model.robot import Robot
 
     out = Path(args.dir)
     plan = read_plan_json(out / "plan.json")
@@ -291,8 +292,8 @@ def _cmd_plot(args) -> int:
 
 
 def _cmd_scenarios(args) -> int:
-    from .data import packaged_scenarios
-    from .scenario import load_config
+    from toolbox.model.data import packaged_scenarios
+    from toolbox.app.scenario import load_config
 
     for name, path in packaged_scenarios().items():
         cfg = load_config(path)
@@ -303,7 +304,7 @@ def _cmd_scenarios(args) -> int:
 
 
 def _cmd_validate(args) -> int:
-    from .scenario import load_scenario
+    from toolbox.app.scenario import load_scenario
 
     sc = load_scenario(args.scenario)
     import numpy as np
@@ -316,7 +317,7 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import plot_sweep, run_sweep
+    from toolbox.app.sweep import plot_sweep, run_sweep
 
     def progress(k, n, rec):
         width = 20
@@ -339,7 +340,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    from .export import export_stage
+    from toolbox.app.export import export_stage
 
     for kind, path in export_stage(args.scenario, args.stage, args.out).items():
         print(f"wrote {kind:6s} {path}")
@@ -481,13 +482,14 @@ OUT_HELP = "output folder (default: the scenario's outputs.directory; ./out/<nam
 
 
 def _planner_flags(p) -> None:
-    """One flag per planner option that declares one (toolbox.plan.options), as a scenario override."""
-    from .plan.options import _allowed, option_fields
+    """One flag per planner option that declares one (toolbox.plan.options.PlannerOptions), as a scenario override."""
+    from toolbox.options import allowed_values, option_fields
+    from toolbox.plan.options import PlannerOptions
 
-    for f in option_fields():
+    for f in option_fields(PlannerOptions):
         m = f.metadata
         if m["cli"]:
-            allowed = f"{{{','.join(map(str, _allowed(m['choices'])))}}}" if m["choices"] is not None else None
+            allowed = f"{{{','.join(map(str, allowed_values(m['choices'])))}}}" if m["choices"] is not None else None
             p.add_argument(m["cli"], dest=f"planner.{m['key']}", default=None, metavar=allowed,
                            help=f"{m['doc']} (default: the scenario's; checked as planner.{m['key']})")
 
@@ -512,7 +514,7 @@ def _threads_argument(argv: Sequence[str]) -> Optional[str]:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     import warnings
 
-    from .threads import limit_threads
+    from toolbox.solve.threads import limit_threads
 
     argv = list(sys.argv[1:] if argv is None else argv)
     try:  # before the parser is built: building it loads numpy and casadi

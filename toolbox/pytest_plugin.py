@@ -25,10 +25,10 @@ def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = N
     does not plan, a posture or a motion knot that fails the Pinocchio statics check, a motion that
     does not plan, and (``pybullet``) a posture that does not hold or a motion that does not
     execute. ``motion``: False skips the motion (None: as the scenario says)."""
-    from .plan_io import read_plan_json
-    from .report import check_plan_file, format_check
-    from .run import format_summary, plan_scenario
-    from .statics import check_motion_statics, check_plan_statics
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.report import check_plan_file, format_check
+    from toolbox.app.pipeline import format_summary, plan_scenario
+    from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, plan, paths = plan_scenario(path, out_dir, overrides={"motion.enabled": False} if motion is False else None)
     problems = []

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["BEGIN", "END", "LBFGS_BEGIN", "LBFGS_END", "performance_markdown", "lbfgs_sentence", "replace_block",
            "write_docs", "TARGETS", "DocsError"]

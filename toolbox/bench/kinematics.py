@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from . import machine_info
+from toolbox.bench import machine_info
 
 __all__ = ["bench_kinematics", "format_kinematics"]
 
@@ -23,8 +23,8 @@ def _median_time(fn, repeats: int) -> float:
 def bench_kinematics(robot_path=None, backend: str = "transcribed", repeats: int = 2000, seed: int = 0) -> dict:
     import pinocchio as pin
 
-    from ..kinematics import SymbolicKinematics
-    from ..robot import Robot
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.model.robot import Robot
 
     robot = Robot.load(robot_path)
     model = robot.model

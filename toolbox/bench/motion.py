@@ -15,12 +15,12 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool
     in PyBullet. Returns {scenario, segments, knots, success, failure, plan_s, execute_s, executed,
     duration_s, per_segment}; ``jit``: also "jit", the same motion with ``motion.jit``
     (:func:`bench_motion_jit`)."""
-    from ..kinematics import SymbolicKinematics
-    from ..plan import Planner, plan_stages
-    from ..plan_io import read_plan_json, write_plan_json
-    from ..run import plan_scenario_motion
-    from ..scenario import load_scenario
-    from ..sim.execute import execute_motion
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import Planner, plan_stages
+    from toolbox.io.plan_json import read_plan_json, write_plan_json
+    from toolbox.app.pipeline import plan_scenario_motion
+    from toolbox.app.scenario import load_scenario
+    from toolbox.sim.execute import execute_motion
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -74,10 +74,10 @@ def bench_motion_jit(sc, plan_json, reference: list[dict]) -> dict:
     import dataclasses
     import shutil
 
-    from ..cache import cache_dir
-    from ..kinematics import SymbolicKinematics
-    from ..plan import Planner
-    from ..run import plan_scenario_motion
+    from toolbox.solve.cache import cache_dir
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import Planner
+    from toolbox.app.pipeline import plan_scenario_motion
 
     if shutil.which(os.environ.get("CC", "gcc")) is None:
         return {"skipped": "no C compiler ($CC or gcc)"}
@@ -108,8 +108,8 @@ def compare_solvers(sc, planner, plan_json, pair: tuple[int, int] = (0, 1)) -> d
     failure, per_segment: [{name, n_knots, iterations, solve_s, success}]}}."""
     import dataclasses
 
-    from ..motion.planner import motion_builder, plan_motion
-    from ..plan_io import read_plan_json
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.io.plan_json import read_plan_json
 
     data = read_plan_json(plan_json)
     stances = [p for p in data["postures"] if p["kind"] == "stance"][pair[0]:pair[1] + 1]

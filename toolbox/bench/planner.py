@@ -29,8 +29,8 @@ import warnings
 
 import numpy as np
 
-from ..plan.options import PlannerOptions
-from . import machine_info
+from toolbox.plan.options import PlannerOptions
+from toolbox.bench import machine_info
 
 __all__ = ["bench_planner", "format_planner", "LEVERS", "SOLVER_KEYS"]
 
@@ -52,7 +52,7 @@ def _median_solve(built, p, x0, solver, repeats, jit=False, profile: dict | None
     repeats > 1) and the last solution; ``profile``: Ipopt's timers of the last solve added in [ms];
     ``extra``: the posture's recorded Ipopt options (e.g. the warm_small_mu attempt's mu_init), used
     by the Ipopt backends only."""
-    from ..solvers import solve_stage
+    from toolbox.solve.registry import solve_stage
 
     extra = (extra or None) if solver.startswith("ipopt") else None
     solve_stage(built, p, x0, solver, jit=jit, extra=extra) if repeats > 1 else None  # first call builds the solver
@@ -88,7 +88,7 @@ def _summary(values: list[tuple]) -> dict:
 
 
 def _load(scenario_path, overrides: dict):
-    from ..scenario import load_scenario
+    from toolbox.app.scenario import load_scenario
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -100,9 +100,9 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
     again from its stored start (``quick``: the first QUICK_POSTURES); ``reference``: the default plan, to
     compare postures with; ``stages``: plan only the first ones. Returns (record, plan,
     planner, plan dict, {posture: RebuiltStage})."""
-    from ..plan import Planner, plan_stages
-    from ..plan.rebuild import rebuild_stage
-    from ..plan_io import plan_to_dict
+    from toolbox.plan import Planner, plan_stages
+    from toolbox.plan.rebuild import rebuild_stage
+    from toolbox.io.plan_json import plan_to_dict
 
     robot = sc.robot
     t0 = time.perf_counter()
@@ -141,8 +141,8 @@ def _plan_config(sc, kin, quick: bool, repeats: int, reference=None, stages: int
 def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, repeats: int | None = None) -> dict:
     """The benchmark record (see the module docstring); ``quick``: 2 postures, 1 repeat, no JIT,
     no cold runs, no paper pipeline (for the test suite)."""
-    from ..kinematics import SymbolicKinematics
-    from ..plan.rebuild import rebuild_stage
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan.rebuild import rebuild_stage
 
     repeats = repeats or (1 if quick else 3)
     jit = (not quick) if jit is None else jit
@@ -156,8 +156,8 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
     default, plan, planner, plan_dict, _ = _plan_config(sc, kin, quick, repeats)
 
     # stage NLP build: graphs + Ipopt solver for each structure, timed on a fresh builder
-    from ..plan import Planner
-    from ..solvers import make_solver
+    from toolbox.plan import Planner
+    from toolbox.solve.registry import make_solver
 
     fresh = Planner(robot, kin, sc.environment, sc.options)
     structures = list(planner.builder._cache)[:3 if quick else None]
@@ -202,7 +202,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
         levers["rows_jit"] = {"skipped": skipped}
         stage_nlp["exact_jit"] = {"skipped": skipped}
     else:  # JIT alone, on the first posture (every row): compile once (cached), then solve
-        from ..solvers import jit_library
+        from toolbox.solve.registry import jit_library
 
         first = problems[postures[0].name]
         t0 = time.perf_counter()
@@ -256,7 +256,7 @@ def bench_planner(scenario_path, quick: bool = False, jit: bool | None = None, r
 def _baselines(problems: dict, ours_rows: list[dict], solver_rows: list[dict], quick: bool) -> dict:
     """SLSQP (exact CasADi derivatives; finite differences) on each posture's own NLP from its
     stored start, beside Ipopt exact (ours) and Ipopt L-BFGS; the same feasibility measure."""
-    from .scipy_baseline import FEASIBILITY_TOL, SlsqpStage
+    from toolbox.bench.scipy_baseline import FEASIBILITY_TOL, SlsqpStage
 
     ours = {r["posture"]: r for r in ours_rows}
     lbfgs = {r["posture"]: r["lbfgs"] for r in solver_rows} if solver_rows else {}
@@ -292,7 +292,7 @@ def _baselines(problems: dict, ours_rows: list[dict], solver_rows: list[dict], q
 
 
 def _paper_vs_nlp(scenario_path) -> dict:
-    from ..run import compare_modes
+    from toolbox.app.pipeline import compare_modes
 
     r = compare_modes(scenario_path)
     return {mode: {"status": v["status"], "time_s": v["total_time_s"],
@@ -310,7 +310,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
     default, one per core)."""
     import tempfile
 
-    from ..threads import THREAD_VARIABLES, thread_environment
+    from toolbox.solve.threads import THREAD_VARIABLES, thread_environment
 
     env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
     if threads is not None:
@@ -321,7 +321,7 @@ def _cold_plan(scenario_path, overrides: dict, runs: int = 3, threads: int | Non
     for _ in range(runs):
         with tempfile.TemporaryDirectory() as tmp:
             code = ("import warnings, resource, sys; warnings.simplefilter('ignore'); "
-                    "from toolbox.run import plan_scenario; "
+                    "from toolbox.app.pipeline import plan_scenario; "
                     f"plan_scenario({str(scenario_path)!r}, {tmp!r}, overrides={overrides!r}); "
                     "sys.stdout.write([l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM')][0])")
             before = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -47,7 +47,7 @@ class SlsqpStage:
 
     def __init__(self, built, p: np.ndarray, gradients: str = "exact"):
         if gradients not in ("exact", "fd"):
-            from ..errors import ToolboxError
+            from toolbox.errors import ToolboxError
 
             raise ToolboxError(f"SLSQP baseline: gradients must be 'exact' or 'fd', got {gradients!r}")
         self.built, self.p, self.gradients = built, np.asarray(p, float), gradients

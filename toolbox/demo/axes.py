@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DemonstrationError
+from toolbox.errors import DemonstrationError
 
 __all__ = ["LENGTH_UNITS", "length_scale", "parse_axis", "axes_matrix", "to_toolbox"]
 

@@ -38,9 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from .axes import axes_matrix, to_toolbox
-from .model import MarkerData
+from toolbox.errors import DemonstrationError
+from toolbox.demo.axes import axes_matrix, to_toolbox
+from toolbox.demo.model import MarkerData
 
 __all__ = ["BVHJoint", "BVHMotion", "parse_bvh", "bvh_positions", "read_bvh", "write_bvh", "CMU_UNITS",
            "looks_like_cmu"]
@@ -256,7 +256,7 @@ def read_bvh(path: Path | str, units=1.0, up_axis: str = "y", forward_axis: str 
 
     ``units``: metres per file unit or a unit name (BVH files do not say); ``up_axis`` and
     ``forward_axis``: signed axis names of the file (see :mod:`toolbox.demo.axes`)."""
-    from .axes import length_scale
+    from toolbox.demo.axes import length_scale
 
     motion = parse_bvh(path)
     scale = length_scale(units, motion.source, "units")

@@ -31,9 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from .axes import axes_matrix, length_scale, to_toolbox
-from .model import MarkerData
+from toolbox.errors import DemonstrationError
+from toolbox.demo.axes import axes_matrix, length_scale, to_toolbox
+from toolbox.demo.model import MarkerData
 
 __all__ = ["read_c3d", "write_c3d", "c3d_labels", "NON_MARKER_GROUPS"]
 

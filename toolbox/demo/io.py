@@ -14,13 +14,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..errors import DemonstrationError
-from .model import Demonstration, DemoBox, MarkerData, Obstacle, fill_gaps
+from toolbox.errors import DemonstrationError
+from toolbox.demo.model import FORMATS, Demonstration, DemoBox, MarkerData, Obstacle, fill_gaps
 
 __all__ = ["load_demonstration", "write_all_formats", "FORMATS", "SIDE_KEYS", "write_side_file", "read_side_file",
            "read_markers", "check_side_keys"]
-
-FORMATS = {".mcap": "mcap", ".csv": "motive-csv", ".c3d": "c3d", ".bvh": "bvh"}
 
 #: side-file key -> what it holds (docs/demonstrations.md); any other key is an error
 SIDE_KEYS: dict[str, str] = {
@@ -70,7 +68,7 @@ def read_side_file(path: Path, meta: Path | None = None, required: bool = False)
 
 def check_side_keys(data: dict, source: str, prefix: str = "") -> None:
     """Unknown side-file keys raise, with "did you mean"."""
-    from .mapping import did_you_mean
+    from toolbox.demo.mapping import did_you_mean
 
     for k in data:
         if k not in SIDE_KEYS and not str(k).startswith("_"):
@@ -134,7 +132,7 @@ def _number(side: dict, key: str, default: float, source: str) -> float:
 
 def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
     """The recording's markers [m, toolbox axes] with the side file's units, axes and mapping."""
-    from .mapping import apply_mapping
+    from toolbox.demo.mapping import apply_mapping
 
     src = str(side.get("_path", path))
     mapping = side.get("markers") or {}
@@ -142,13 +140,13 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
         raise DemonstrationError(src, "markers", f"expected {{body part: label}}, got {mapping!r}")
     up, forward, units = side.get("up_axis"), side.get("forward_axis"), side.get("units")
     if fmt == "c3d":
-        from .c3d_io import read_c3d
+        from toolbox.demo.c3d_io import read_c3d
 
         markers = read_c3d(path, up, forward, units, keep=[str(v) for v in mapping.values()])
     elif fmt == "bvh":
-        from .bvh import read_bvh
+        from toolbox.demo.bvh import read_bvh
 
-        from .bvh import CMU_UNITS, looks_like_cmu, parse_bvh
+        from toolbox.demo.bvh import CMU_UNITS, looks_like_cmu, parse_bvh
 
         if units is None and looks_like_cmu(parse_bvh(path).names):
             warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; the joint "
@@ -163,14 +161,14 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
                           f"metres (the first frame's skeleton is then {np.nanmax(z0) - np.nanmin(z0):.3g} m tall)",
                           stacklevel=3)
     elif fmt == "motive-csv":
-        from .motive_csv import read_motive_csv
+        from toolbox.demo.motive_csv import read_motive_csv
 
         if any(k in side for k in ("up_axis", "forward_axis", "units")):
             raise DemonstrationError(src, "up_axis", "a Motive CSV states its units and axes (Y up); "
                                                      "up_axis, forward_axis and units apply to C3D and BVH files")
         markers = read_motive_csv(path)
     else:
-        from .mcap_log import read_demo_mcap
+        from toolbox.demo.mcap_log import read_demo_mcap
 
         markers = read_demo_mcap(path).markers
     return apply_mapping(markers, mapping, src)
@@ -186,8 +184,8 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
     ``require_side``) adds what it cannot: the marker mapping, axes, units, obstacles, marker
     offsets and tags. ``overrides`` (e.g. a scenario's ``demonstration`` keys) replace side-file
     keys. Without a side file the obstacle is a bare floor at z = 0 and there are no tags."""
-    from .mcap_log import read_demo_mcap
-    from .tagging import read_events_yaml
+    from toolbox.demo.mcap_log import read_demo_mcap
+    from toolbox.demo.tagging import read_events_yaml
 
     path = Path(path)
     fmt = fmt or FORMATS.get(path.suffix.lower())
@@ -201,7 +199,7 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
     if fmt == "mcap":
         demo = read_demo_mcap(path)
         if overrides and overrides.get("markers"):
-            from .mapping import apply_mapping
+            from toolbox.demo.mapping import apply_mapping
 
             demo.markers = apply_mapping(demo.markers, overrides["markers"], "overrides")
     else:
@@ -232,7 +230,7 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
                              meta={k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
         for part in demo.marker_offsets:
             if part not in markers.positions:
-                from .mapping import did_you_mean
+                from toolbox.demo.mapping import did_you_mean
 
                 raise DemonstrationError(src, f"marker_offsets.{part}", f"no marker '{part}' in the recording"
                                                                          f"{did_you_mean(part, markers.names)}; map it "
@@ -258,9 +256,9 @@ def write_side_file(demo: Demonstration, path: Path | str) -> Path:
 
 def write_all_formats(demo: Demonstration, out_dir: Path | str, name: str = "table_climb", stages=None) -> dict:
     """MCAP + Motive CSV + C3D (+ side files) of one demonstration."""
-    from .c3d_io import write_c3d
-    from .mcap_log import write_demo_mcap
-    from .motive_csv import write_motive_csv
+    from toolbox.demo.c3d_io import write_c3d
+    from toolbox.demo.mcap_log import write_demo_mcap
+    from toolbox.demo.motive_csv import write_motive_csv
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from .model import MarkerData
+from toolbox.errors import DemonstrationError
+from toolbox.demo.model import MarkerData
 
 __all__ = ["TOOLBOX_MARKERS", "CONVENTIONS", "apply_mapping", "suggest_mapping", "recording_labels",
            "side_file_skeleton", "did_you_mean"]
@@ -139,24 +139,24 @@ def apply_mapping(markers: MarkerData, mapping: dict, source: str, key: str = "m
 def recording_labels(path: Path | str) -> list[str]:
     """Marker labels of any readable recording (C3D points, BVH joints, Motive CSV markers,
     MCAP markers), without reading the side file."""
-    from .io import FORMATS
+    from toolbox.demo.model import FORMATS
 
     path = Path(path)
     fmt = FORMATS.get(path.suffix.lower())
     if fmt == "c3d":
-        from .c3d_io import c3d_labels
+        from toolbox.demo.c3d_io import c3d_labels
 
         return c3d_labels(path)
     if fmt == "bvh":
-        from .bvh import parse_bvh
+        from toolbox.demo.bvh import parse_bvh
 
         return parse_bvh(path).names
     if fmt == "motive-csv":
-        from .motive_csv import read_motive_csv
+        from toolbox.demo.motive_csv import read_motive_csv
 
         return read_motive_csv(path).names
     if fmt == "mcap":
-        from .mcap_log import read_demo_mcap
+        from toolbox.demo.mcap_log import read_demo_mcap
 
         return read_demo_mcap(path).markers.names
     raise DemonstrationError(str(path), "format", f"unknown format {path.suffix!r}; expected one of "
@@ -183,7 +183,7 @@ def side_file_skeleton(path: Path | str) -> tuple[str, dict[str, str], str]:
     lines.append(yaml.safe_dump({"markers": mapping or {}}, sort_keys=False).rstrip())
     lines.append(f"# Labels in the file: {', '.join(labels[:60])}{' ...' if len(labels) > 60 else ''}")
     if bvh:
-        from .bvh import CMU_UNITS, looks_like_cmu
+        from toolbox.demo.bvh import CMU_UNITS, looks_like_cmu
 
         cmu = looks_like_cmu(labels)
         lines += ["# BVH files state neither units nor axes: metres per file unit (or mm, cm, m, in) and the",

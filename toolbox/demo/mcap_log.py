@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from ..mcap_json import JsonMcapWriter, iter_json_messages, read_metadata, time_dict
-from .model import ContactEvent, Demonstration, MarkerData, Obstacle
+from toolbox.errors import DemonstrationError
+from toolbox.io.mcap_json import JsonMcapWriter, iter_json_messages, read_metadata, time_dict
+from toolbox.demo.model import ContactEvent, Demonstration, MarkerData, Obstacle
 
 __all__ = ["write_demo_mcap", "read_demo_mcap", "EVENT_SCHEMA", "STAGE_SCHEMA"]
 

@@ -12,9 +12,12 @@ from typing import Optional
 
 import numpy as np
 
-from ..errors import DemonstrationError
+from toolbox.errors import DemonstrationError
 
-__all__ = ["MarkerData", "ContactEvent", "ContactStage", "Obstacle", "DemoBox", "Demonstration", "fill_gaps"]
+__all__ = ["FORMATS", "MarkerData", "ContactEvent", "ContactStage", "Obstacle", "DemoBox", "Demonstration", "fill_gaps"]
+
+#: file suffix -> recording format read by toolbox.demo.io.load_demonstration
+FORMATS = {".mcap": "mcap", ".csv": "motive-csv", ".c3d": "c3d", ".bvh": "bvh"}
 
 
 @dataclass

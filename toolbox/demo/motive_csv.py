@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from .model import MarkerData
+from toolbox.errors import DemonstrationError
+from toolbox.demo.model import MarkerData
 
 __all__ = ["read_motive_csv", "write_motive_csv", "UNITS"]
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contacts import ContactSpec, StageSpec
-from ..errors import DemonstrationError, RobotConfigError
-from .model import ContactStage, Demonstration
+from toolbox.scene.contacts import ContactSpec, StageSpec
+from toolbox.errors import DemonstrationError, RobotConfigError
+from toolbox.demo.model import ContactStage, Demonstration
 
 __all__ = ["RetargetScale", "robot_scale", "retarget", "scaled_table", "scaled_boxes"]
 
@@ -73,7 +73,7 @@ def scaled_boxes(demo: Demonstration, scale: RetargetScale, front_x: float, fric
     boxes = _scaled(demo, scale, front_x, friction, floor_z=floor_z)
     if not min_depth:
         return boxes
-    from ..environment import Box
+    from toolbox.scene.environment import Box
 
     names = [b.name for b in boxes]
     for name, depth in min_depth.items():
@@ -109,7 +109,7 @@ def scaled_boxes(demo: Demonstration, scale: RetargetScale, front_x: float, fric
 
 
 def _scaled(demo, scale, front_x, friction, floor_z=0.0, only_first=False, first_name=None):
-    from ..environment import Box
+    from toolbox.scene.environment import Box
 
     boxes = demo.obstacle.boxes
     if not boxes:

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import DemonstrationError
-from .model import ContactEvent, ContactStage, Demonstration
+from toolbox.errors import DemonstrationError
+from toolbox.demo.model import ContactEvent, ContactStage, Demonstration
 
 __all__ = ["extract_stages"]
 

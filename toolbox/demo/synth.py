@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import ContactEvent, Demonstration, MarkerData, Obstacle
+from toolbox.demo.model import ContactEvent, Demonstration, MarkerData, Obstacle
 
 __all__ = ["synthesize", "SynthSpec", "TRUE_STAGES"]
 

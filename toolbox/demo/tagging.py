@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..errors import DemonstrationError
-from .model import ContactEvent, Demonstration
+from toolbox.errors import DemonstrationError
+from toolbox.demo.model import ContactEvent, Demonstration
 
 __all__ = ["read_events_yaml", "write_events_yaml", "suggest_events", "compare_events"]
 

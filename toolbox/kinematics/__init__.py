@@ -3,17 +3,17 @@
 Backends: "transcribed" (default; the model tree rebuilt in CasADi SX) and "pinocchio-casadi"
 (``pinocchio.casadi``, where it can be imported).
 """
-from .backend import KinematicsBackend, available_backends, get_backend, register_backend
+from toolbox.kinematics.backend import KinematicsBackend, available_backends, get_backend, register_backend
 
 
 def _transcribed():
-    from .transcribed import TranscribedBackend
+    from toolbox.kinematics.transcribed import TranscribedBackend
 
     return TranscribedBackend
 
 
 def _pinocchio_casadi():
-    from .pinocchio_casadi import PinocchioCasadiBackend
+    from toolbox.kinematics.pinocchio_casadi import PinocchioCasadiBackend
 
     return PinocchioCasadiBackend
 
@@ -24,7 +24,7 @@ register_backend("pinocchio-casadi", _pinocchio_casadi)
 
 def __getattr__(name):
     if name == "SymbolicKinematics":
-        from .symbolic import SymbolicKinematics
+        from toolbox.kinematics.symbolic import SymbolicKinematics
 
         return SymbolicKinematics
     raise AttributeError(name)

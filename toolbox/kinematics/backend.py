@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Callable, Dict
 
-from ..errors import BackendNotFoundError
+from toolbox.errors import BackendNotFoundError
 
 __all__ = ["KinematicsBackend", "register_backend", "get_backend", "available_backends"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["quat_to_matrix", "to_pinocchio_q", "to_pybullet_base", "from_pybullet_base", "joint_dict"]
+__all__ = ["quat_to_matrix", "to_pinocchio_q", "to_pybullet_base", "from_pybullet_base", "joint_dict", "posture_q"]
 
 
 def quat_to_matrix(quat) -> np.ndarray:
@@ -35,6 +35,11 @@ def to_pinocchio_q(model, base_position, base_quaternion, joints: dict) -> np.nd
     for name, value in joints.items():
         q[model.joints[model.getJointId(name)].idx_q] = value
     return q
+
+
+def posture_q(model, posture: dict) -> np.ndarray:
+    """Pinocchio q of a plan.json posture (``{"base": {"position", "quaternion"}, "joints": {...}}``)."""
+    return to_pinocchio_q(model, posture["base"]["position"], posture["base"]["quaternion"], posture["joints"])
 
 
 def joint_dict(model, q) -> dict:

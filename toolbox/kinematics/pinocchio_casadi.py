@@ -4,7 +4,7 @@ from __future__ import annotations
 import casadi as ca
 import pinocchio.casadi as cpin  # ImportError on pip wheels: the registry reports the backend missing
 
-from .backend import KinematicsBackend
+from toolbox.kinematics.backend import KinematicsBackend
 
 __all__ = ["PinocchioCasadiBackend"]
 

@@ -14,8 +14,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ..errors import FrameNotFoundError, UnknownNameError
-from .backend import get_backend
+from toolbox.errors import FrameNotFoundError, UnknownNameError
+from toolbox.kinematics.backend import get_backend
 
 __all__ = ["SymbolicKinematics"]
 

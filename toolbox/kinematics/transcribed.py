@@ -14,8 +14,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..errors import UnsupportedJointError
-from .backend import KinematicsBackend
+from toolbox.errors import UnsupportedJointError
+from toolbox.kinematics.backend import KinematicsBackend
 
 __all__ = ["TranscribedBackend", "SUPPORTED", "quat_to_rot", "rot_axis"]
 

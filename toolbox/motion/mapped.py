@@ -34,9 +34,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..nlp.problem import StageProblem
-from ..nlp.stage import bind_terms
-from .terms import Approach, LiftOff
+from toolbox.nlp.problem import StageProblem
+from toolbox.nlp.stage import bind_terms
+from toolbox.motion.terms import Approach, LiftOff
 
 __all__ = ["KnotType", "SegmentNLP", "MappedSegment"]
 
@@ -83,7 +83,7 @@ class KnotType:
     def _compiled(self, fn: ca.Function) -> ca.Function:
         if not self.jit:
             return fn
-        from ..solvers import compiled_function
+        from toolbox.solve.registry import compiled_function
 
         return compiled_function(fn, "motion.jit")
 
@@ -182,7 +182,7 @@ class MappedSegment:
         def build(name, touching, arrive):
             P = StageProblem(name)
             knot = b.knot(P, seg.structure, "", extra)
-            from .problem import knot_terms
+            from toolbox.nlp.stage import knot_terms
 
             terms = knot_terms(robot, seg.structure, b.geometry, touching, rows, spec.arrive[0] if arrive else None)
             for t in terms:

@@ -13,13 +13,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..contacts import ContactSpec
-from ..errors import ToolboxError
-from .problem import SOLVE_MAX_ITER, SegmentProblem, SegmentResult, _line, clearance_knot
-from .settings import MotionSettings
-from .segments import pair_segments
+from toolbox.scene.contacts import ContactSpec
+from toolbox.errors import ToolboxError
+from toolbox.motion.problem import SOLVE_MAX_ITER, SegmentProblem, SegmentResult, _line, clearance_knot
+from toolbox.motion.settings import MotionSettings
+from toolbox.motion.segments import pair_segments
 
-__all__ = ["Motion", "plan_motion", "knot_times", "stance_states", "motion_builder", "motion_workers"]
+__all__ = ["PlannedMotion", "plan_motion", "knot_times", "stance_states", "motion_builder", "motion_workers"]
 
 
 def motion_builder(planner, settings: MotionSettings):
@@ -28,13 +28,13 @@ def motion_builder(planner, settings: MotionSettings):
     b = planner.builder
     if abs(b.geometry.contact_slack - settings.contact_slack) < 1e-12:
         return b
-    from ..nlp.stage import StageBuilder
+    from toolbox.nlp.stage import StageBuilder
 
     return StageBuilder(b.robot, b.kin, b.geometry.beta, b.geometry.clearance, settings.contact_slack)
 
 
 @dataclass
-class Motion:
+class PlannedMotion:
     """Solved segments with their knot times [s] (``times[i]`` for ``segments[i]``, starting at the
     segment's t0)."""
 
@@ -77,7 +77,7 @@ def stance_states(robot, env, posture: dict) -> dict:
     plan.json posture, with Pinocchio numerics."""
     import pinocchio as pin
 
-    from ..plan_io import posture_q
+    from toolbox.kinematics.floating_base import posture_q
 
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, posture_q(robot.model, posture))
@@ -187,7 +187,7 @@ def _pair_key(ctx: "_Context", i: int) -> str:
 
 
 def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettings | None = None,
-                progress=None, reuse: Motion | None = None) -> Motion:
+                progress=None, reuse: PlannedMotion | None = None) -> PlannedMotion:
     """Segments between consecutive stances of a plan.json dict (``builder``: a StageBuilder of
     the robot; ``options``: the PlannerOptions). Every stance pair starts in its first stance's
     posture and forces and ends in the next one's, so the pairs are independent: with
@@ -197,7 +197,7 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     motion planned before with the same settings (e.g. before the stances after some stage were
     adapted): its stance pairs whose stances, transition and starts are the same are taken as
     they are, not planned again."""
-    from ..plan_io import posture_q
+    from toolbox.kinematics.floating_base import posture_q
 
     settings = settings or MotionSettings()
     t_start = time.perf_counter()
@@ -206,14 +206,14 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     if len(stances) < 2:
         raise ToolboxError(f"{plan.get('_path', 'plan')}: a motion needs at least two stances, got {len(stances)}")
     limits = {j: float(v) for j, v in plan["torque_limits"].items()}
-    from .rows import CollisionRows
+    from toolbox.nlp.rows import CollisionRows
 
     starts = [posture_q(robot.model, stances[0])]
     for st in stances[1:]:
         starts.append(_align(posture_q(robot.model, st), starts[-1]))
     ctx = _Context(robot, builder, env, options, settings, limits, CollisionRows(builder), stances, transitions,
                    starts)
-    motion = Motion(settings=settings)
+    motion = PlannedMotion(settings=settings)
     n_pairs = len(stances) - 1
     workers = motion_workers(settings, n_pairs)
     t_now = 0.0
@@ -271,7 +271,7 @@ def _plan_pair_in_worker(i: int):
 def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
     """The segments from stance i to stance i+1: ([(result, interval durations or None)], failure
     ("" if every segment was solved))."""
-    from ..plan_io import posture_q
+    from toolbox.kinematics.floating_base import posture_q
 
     robot, builder, env, options, settings = ctx.robot, ctx.builder, ctx.env, ctx.options, ctx.settings
     limits, rows_fn = ctx.limits, ctx.rows_fn
@@ -487,9 +487,9 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
-    from ..nlp.stage import StageStructure
-    from .problem import links_per_knot
-    from .rows import CollisionRows
+    from toolbox.nlp.stage import StageStructure
+    from toolbox.motion.problem import links_per_knot
+    from toolbox.nlp.rows import CollisionRows
 
     st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                         tuple(b.name for b in env.boxes))

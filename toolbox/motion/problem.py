@@ -21,15 +21,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..nlp import constraints as C
-from ..nlp import costs
-from ..nlp.problem import StageProblem
-from ..nlp.stage import StageStructure, bind_terms, constraint_terms
-from ..nlp.term import StageInputs
-from ..errors import ToolboxError
-from .segments import SegmentSpec
-from .settings import MotionSettings
-from .terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
+from toolbox.nlp.problem import StageProblem
+from toolbox.nlp.stage import StageStructure, bind_terms, knot_terms
+from toolbox.nlp.term import StageInputs
+from toolbox.errors import ToolboxError
+from toolbox.motion.segments import SegmentSpec
+from toolbox.motion.settings import MotionSettings
+from toolbox.motion.terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
            "clearance_knot"]
@@ -212,7 +210,7 @@ class SegmentProblemSX(_Segment):
         return P.pack(values)
 
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point) -> SegmentResult:
-        from ..solvers import make_solver
+        from toolbox.solve.registry import make_solver
 
         P = self.problem
         t0 = time.perf_counter()
@@ -257,9 +255,9 @@ class SegmentProblem(_Segment):
                  clearance: tuple[int, int] | None = None):
         """``targets``: site -> (position [m], x-axis in its surface's tangent axes) where every
         contact of the segment (and an arriving one) is held; ``rows``: the collision rows kept
-        (toolbox.motion.rows; None: all); ``clearance``: the lift-off and approach knots (None:
+        (toolbox.nlp.rows; None: all); ``clearance``: the lift-off and approach knots (None:
         15 % from either end, :attr:`clearance_knots`)."""
-        from .mapped import MappedSegment
+        from toolbox.motion.mapped import MappedSegment
 
         solver = getattr(settings, "solver", "ipopt")
         if solver not in SOLVERS:
@@ -320,7 +318,7 @@ class SegmentProblem(_Segment):
         return Z
 
     def _solver(self, include_first: bool, max_iter: int = SOLVE_MAX_ITER):
-        from ..solvers import solver_options
+        from toolbox.solve.registry import solver_options
 
         key = (self.solver_name, include_first, self.adaptive_mu, self.mu_init, max_iter)
         if key not in self._solvers:
@@ -418,22 +416,9 @@ def touching_links(robot, spec: SegmentSpec, n: int) -> dict:
     return out
 
 
-def knot_terms(robot, structure, geometry, touching: dict | None, rows: dict | None, arrive_site: str | None):
-    """The terms of one knot of a segment: the stance constraints of its contacts, the posture and
-    force costs, and (``arrive_site``) the arriving contact on its target, inside, unloaded."""
-    terms = constraint_terms(robot, structure, geometry, touching, rows)
-    terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
-    if arrive_site is not None:
-        site = robot.contact_site(arrive_site)
-        terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
-        if site.kind == "surface":
-            terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
-    return terms
-
-
 def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
     """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
-    from ..nlp.stage import contact_links
+    from toolbox.nlp.stage import contact_links
 
     base = contact_links(robot, structure)
     touching = touching_links(robot, spec, n)
@@ -447,7 +432,7 @@ def links_per_knot(robot, structure, spec: SegmentSpec, n: int) -> list[dict]:
 
 
 def _contact(pair):
-    from ..contacts import ContactSpec
+    from toolbox.scene.contacts import ContactSpec
 
     return ContactSpec(pair[0], pair[1])
 

@@ -1,18 +1,18 @@
 """A planned motion sampled at a fixed rate: configurations interpolated between knots (base and
 joints linearly, the quaternion normalised), planned contact forces likewise, per sample.
 
-The samples go to plan.json's ``motion`` block (:func:`toolbox.motion_io.motion_block`, which
+The samples go to plan.json's ``motion`` block (:func:`toolbox.io.motion_block.motion_block`, which
 adds the feed-forward torques g(q) - sum J^T f with Pinocchio numerics)."""
 from __future__ import annotations
 
 import numpy as np
 
-from .planner import Motion
+from toolbox.motion.planner import PlannedMotion
 
 __all__ = ["sample_motion", "knot_list"]
 
 
-def knot_list(motion: Motion) -> list[dict]:
+def knot_list(motion: PlannedMotion) -> list[dict]:
     """Every knot of every segment: {segment, k, t, q, forces {(site, frame): f}}."""
     out = []
     for seg, times in zip(motion.segments, motion.times):
@@ -22,7 +22,7 @@ def knot_list(motion: Motion) -> list[dict]:
     return out
 
 
-def sample_motion(motion: Motion, robot, rate_hz: float = 50.0) -> dict:
+def sample_motion(motion: PlannedMotion, robot, rate_hz: float = 50.0) -> dict:
     """{"t": (N,), "q": (N, nq), "forces": {site: (N, n_points, 3)}, "segments": [...]} at
     ``rate_hz`` from t = 0 to the end of the last segment (the last knot included)."""
     T = motion.duration

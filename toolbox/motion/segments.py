@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..contacts import ContactSpec
+from toolbox.scene.contacts import ContactSpec
 
 __all__ = ["SegmentSpec", "pair_segments", "limb_moves"]
 

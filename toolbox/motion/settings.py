@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..plan.options import check_fields, opt
+from toolbox.options import OptionError, check_fields, opt
 
 __all__ = ["MotionSettings"]
 
@@ -74,14 +74,10 @@ class MotionSettings:
     def __post_init__(self):
         check_fields(self, "motion")
         if self.jit and self.solver != "ipopt":
-            from ..plan.options import OptionError
-
             raise OptionError("motion.jit", self.jit, f"expected false with motion.solver {self.solver!r} (it "
                               "differentiates the whole segment graph itself, which compiled functions do not "
                               "allow); or motion.solver: ipopt")
         if 0 < self.coarse_knots < self.min_knots:
-            from ..plan.options import OptionError
-
             raise OptionError("motion.coarse_knots", self.coarse_knots,
                               f"expected 0 (off) or at least min_knots ({self.min_knots}), got {self.coarse_knots!r}")
 

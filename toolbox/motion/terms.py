@@ -8,7 +8,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..nlp.term import ParameterSpec
+from toolbox.nlp.term import ParameterSpec
 
 __all__ = ["Smoothness", "ForceSmoothness", "LiftOff", "Approach"]
 

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..collision import CollisionBox, CollisionSphere
-from .term import ConstraintTerm, ParameterSpec, StageInputs
+from toolbox.kinematics.collision import CollisionBox, CollisionSphere
+from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
 __all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",

@@ -4,7 +4,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .term import CostTerm, ParameterSpec, StageInputs
+from toolbox.nlp.term import CostTerm, ParameterSpec, StageInputs
 
 __all__ = ["Stability", "Tracking", "Posture", "ForceRegularisation"]
 

@@ -12,8 +12,8 @@ from typing import Callable
 
 import casadi as ca
 
-from .problem import StageProblem
-from .term import ParameterSpec
+from toolbox.nlp.problem import StageProblem
+from toolbox.nlp.term import ParameterSpec
 
 __all__ = ["Knot"]
 

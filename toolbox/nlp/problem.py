@@ -2,7 +2,7 @@
 
 Building needs no solver: ``nlp_dict()`` gives the casadi ``{"x", "p", "f", "g"}`` dict, and
 ``lbx/ubx/lbg/ubg`` the bounds, so a problem can be tested, exported and embedded on its own;
-:mod:`toolbox.solvers` solves it.
+:mod:`toolbox.solve.registry` solves it.
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..errors import ToolboxError, UnknownNameError
+from toolbox.errors import ToolboxError, UnknownNameError
 
 __all__ = ["StageProblem", "Variable", "Parameter", "Cost", "Constraint", "UnboundParameterError"]
 

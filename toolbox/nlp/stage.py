@@ -44,16 +44,16 @@ from dataclasses import asdict, dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..collision import collision_model
-from ..errors import ToolboxError
-from . import constraints as C
-from . import costs
-from .knot import Knot
-from .problem import StageProblem
-from .term import StageInputs, Term
+from toolbox.kinematics.collision import collision_model
+from toolbox.errors import ToolboxError
+from toolbox.nlp import constraints as C
+from toolbox.nlp import costs
+from toolbox.nlp.knot import Knot
+from toolbox.nlp.problem import StageProblem
+from toolbox.nlp.term import StageInputs, Term
 
 __all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links", "unload_terms", "UNLOAD",
-           "corner_coordinates", "bind_terms"]
+           "corner_coordinates", "bind_terms", "knot_terms"]
 
 
 RowsKey = tuple  # (("floor", spheres, corners), (<box>, spheres, corners), ..., ("self", pairs)), sorted
@@ -61,7 +61,7 @@ RowsKey = tuple  # (("floor", spheres, corners), (<box>, spheres, corners), ...,
 
 def rows_key(selection: dict | None) -> RowsKey | None:
     """The hashable, canonical form of a collision-row selection ({"floor" | box: RowSelection,
-    "self": set of sphere pairs}, as :class:`toolbox.motion.rows.CollisionRows` gives it)."""
+    "self": set of sphere pairs}, as :class:`toolbox.nlp.rows.CollisionRows` gives it)."""
     if selection is None:
         return None
     out = []
@@ -399,3 +399,19 @@ class StageBuilder:
             built.unload_points = ahead.points
         built.functions["frames"] = ca.Function("frames", [knot.q], [ca.vertcat(*[knot.position(f) for _, f in knot.points])])
         return built
+
+
+
+
+
+def knot_terms(robot, structure, geometry, touching: dict | None, rows: dict | None, arrive_site: str | None):
+    """The terms of one knot of a motion segment: the stance constraints of its contacts, the posture
+    and force costs, and (``arrive_site``) the arriving contact on its target, inside, unloaded."""
+    terms = constraint_terms(robot, structure, geometry, touching, rows)
+    terms += [costs.Posture(robot.model.nq), costs.ForceRegularisation()]
+    if arrive_site is not None:
+        site = robot.contact_site(arrive_site)
+        terms += [C.OnSurface(site), C.Held(site), C.InsideSurface(site)]
+        if site.kind == "surface":
+            terms += [C.HeldYaw(site), C.Flat(site), C.Upright(site)]
+    return terms

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .knot import Knot
+    from toolbox.nlp.knot import Knot
 
 __all__ = ["ParameterSpec", "StageInputs", "Term", "CostTerm", "ConstraintTerm"]
 
@@ -76,7 +76,7 @@ class StageInputs:
         for c in self.contacts:
             if c.site == site:
                 return c
-        from ..errors import ToolboxError
+        from toolbox.errors import ToolboxError
 
         raise ToolboxError(f"stage inputs: no contact '{site}'; contacts: {', '.join(c.site for c in self.contacts)}")
 

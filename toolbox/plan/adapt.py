@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from ..contacts import ContactSpec, StageSpec
+from toolbox.scene.contacts import ContactSpec, StageSpec
 
 __all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "step_up", "elbows_up", "describe_replaced"]
 

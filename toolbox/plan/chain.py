@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts import ContactSpec, StageSpec
-from ..environment import Environment
-from ..errors import ToolboxError
-from .options import PlannerOptions
-from .paper import paper_stance
-from .planner import Planner
-from .result import Plan, Posture
+from toolbox.scene.contacts import ContactSpec, StageSpec
+from toolbox.scene.environment import Environment
+from toolbox.errors import ToolboxError
+from toolbox.plan.options import PlannerOptions
+from toolbox.plan.paper import paper_stance
+from toolbox.plan.planner import Planner
+from toolbox.plan.result import Plan, Posture
 
 __all__ = ["plan_stages", "validate_stages", "PlanningError", "PIPELINES"]
 
@@ -124,7 +124,7 @@ PIPELINES = {"nlp": _nlp_postures, "paper": _paper_postures}
 def lookahead_solution(robot, sol, name: str, sites) -> "StageSolution":
     """The look-ahead knot of a solved stance as a StageSolution of its own: q, the forces of every
     force point of ``sites`` (zero for the unloaded ones), the stance's solver record."""
-    from ..solvers import StageSolution
+    from toolbox.solve.registry import StageSolution
 
     u = sol.unload
     by_point = {tuple(pt): f for pt, f in zip(u["force_points"], u["forces"])}
@@ -141,7 +141,7 @@ def lookahead_transition(planner: Planner, stance: Posture, name: str) -> Postur
     the stance's (0 here, so the plan's totals do not count them twice)."""
     from dataclasses import replace
 
-    from .result import Attempt
+    from toolbox.plan.result import Attempt
 
     sol = lookahead_solution(planner.robot, stance.solution, name, [c.site for c in stance.contacts])
     sol.iterations, sol.time_s = 0, 0.0
@@ -174,9 +174,9 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     validate_stages(robot, environment, stages, options.workspace)
     planner = planner or Planner(robot, kin, environment, options)
     plan = Plan(robot, environment, stages, options=options, torque_limits=dict(planner.torque_limits))
-    from ..nlp.priorities import stage_phases
+    from toolbox.nlp.priorities import stage_phases
 
-    from .adapt import adapt_stages
+    from toolbox.plan.adapt import adapt_stages
 
     stages = list(stages)
     phases = stage_phases(robot, stages, options.phases)

@@ -4,53 +4,24 @@ field here (with its metadata).
 """
 from __future__ import annotations
 
-import difflib
-from dataclasses import MISSING, dataclass, field, fields
-from typing import Any, Callable
+from dataclasses import dataclass
 
-from ..errors import ToolboxError
+from toolbox.options import NUMBER as _NUM
+from toolbox.options import OptionError, check_fields, opt, options_from_section, section_schema
 
-__all__ = ["PlannerOptions", "OptionError", "option_fields", "planner_schema", "options_from_config",
-           "options_to_dict"]
-
-_NUM = (int, float)
-
-
-class OptionError(ToolboxError):
-    """A planner option with a value it cannot take. ``key`` is the scenario key
-    (``planner.priorities``), ``value`` what was given, ``allowed`` the valid values if a choice."""
-
-    def __init__(self, key: str, value: Any, reason: str, allowed: list | None = None):
-        self.key, self.value, self.allowed = key, value, list(allowed) if allowed is not None else None
-        self.reason = reason
-        super().__init__(f"{key}: {reason}")
+__all__ = ["PlannerOptions", "OptionError", "planner_schema", "options_from_config"]
 
 
 def _solvers() -> list[str]:
-    from ..solvers import SOLVERS
+    from toolbox.solve.registry import SOLVERS
 
     return list(SOLVERS)
 
 
 def _strategies() -> list[str]:
-    from .strategies import STRATEGIES
+    from toolbox.plan.strategies import STRATEGIES
 
     return list(STRATEGIES)
-
-
-def opt(default, key: str, doc: str, types: tuple, choices: Callable | tuple | None = None, minimum: float | None = None,
-        cli: str | None = None, each: Callable | tuple | None = None):
-    """A field with its scenario key (under ``planner.``), doc, accepted types, choices (values
-    allowed, or a callable giving them), minimum, CLI flag, and choices for each list item."""
-    meta = {"key": key, "doc": doc, "types": types, "choices": choices, "minimum": minimum, "cli": cli,
-            "each": each}
-    if isinstance(default, (list, dict)):
-        return field(default_factory=lambda d=default: type(d)(d), metadata=meta)
-    return field(default=default, metadata=meta)
-
-
-def _allowed(spec) -> list:
-    return list(spec() if callable(spec) else spec)
 
 
 @dataclass
@@ -158,73 +129,11 @@ class PlannerOptions:
                               _strategies())
 
 
-def check_fields(obj, section: str) -> None:
-    """Validate every field of a dataclass declared with :func:`opt` (scenario keys under ``section``)."""
-    for f in fields(obj):
-        _check(f, getattr(obj, f.name), section)
-
-
-def _check(f, value, section: str = "planner") -> None:
-    m = f.metadata
-    key = f"{section}.{m['key']}"
-    types = m["types"]
-    if (isinstance(value, bool) and bool not in types) or not isinstance(value, types):
-        names = "integer" if tuple(types) == (int,) else "/".join(
-            dict.fromkeys("number" if t in _NUM else t.__name__ for t in types))
-        raise OptionError(key, value, f"expected {names}, got {type(value).__name__} {value!r}")
-    if m["choices"] is not None:
-        _choice(key, value, _allowed(m["choices"]))
-    if m["each"] is not None:
-        allowed = _allowed(m["each"])
-        for i, item in enumerate(value):
-            _choice(f"{key}[{i}]", item, allowed)
-    if m["minimum"] is not None and value < m["minimum"]:
-        raise OptionError(key, value, f"expected a number >= {m['minimum']}, got {value!r}")
-
-
-def _choice(key: str, value, allowed: list) -> None:
-    if value not in allowed:
-        close = difflib.get_close_matches(str(value), [str(a) for a in allowed], n=1)
-        hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise OptionError(key, value, f"unknown value {value!r}{hint}; allowed: {', '.join(map(str, allowed))}",
-                          allowed)
-
-
-def option_fields(cls=None):
-    """The option fields of ``cls`` (default PlannerOptions) with their metadata, in order."""
-    return [f for f in fields(cls or PlannerOptions)]
-
-
-def _default(f):
-    return f.default_factory() if f.default is MISSING else f.default
-
-
 def planner_schema(cls=None) -> dict:
-    """The scenario schema's section of an options dataclass (default: ``planner``, from
-    PlannerOptions): nested {key: (types, default, doc)}."""
-    out: dict = {}
-    for f in option_fields(cls):
-        m = f.metadata
-        node = out
-        parts = m["key"].split(".")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = (m["types"], _default(f), m["doc"])
-    return out
+    """The scenario schema's ``planner`` section, generated from PlannerOptions (or ``cls``)."""
+    return section_schema(cls or PlannerOptions)
 
 
 def options_from_config(planner: dict, cls=None, **extra):
     """PlannerOptions (or ``cls``) from a validated scenario section (nested keys)."""
-    values = {}
-    for f in option_fields(cls):
-        node = planner
-        for p in f.metadata["key"].split("."):
-            node = node[p]
-        values[f.name] = node
-    values.update(extra)
-    return (cls or PlannerOptions)(**values)
-
-
-def options_to_dict(options) -> dict:
-    """{scenario key: value} (flat, e.g. ``weights.stability``), for plan.json."""
-    return {f.metadata["key"]: getattr(options, f.name) for f in option_fields(type(options))}
+    return options_from_section(planner, cls or PlannerOptions, **extra)

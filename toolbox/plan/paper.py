@@ -5,16 +5,16 @@ whole-body IK to the optimised contact positions. Whether the result is statical
 asked afterwards (:meth:`toolbox.plan.planner.Planner.forces_for`)."""
 from __future__ import annotations
 
-from ..contacts import ContactSpec
-from ..solvers import solve_stage
-from .planner import Planner, lexicographic
-from .result import Attempt, Posture
+from toolbox.scene.contacts import ContactSpec
+from toolbox.solve.registry import solve_stage
+from toolbox.plan.planner import Planner, lexicographic
+from toolbox.plan.result import Attempt, Posture
 
 __all__ = ["paper_stance"]
 
 
 def paper_stance(planner: Planner, name, stage_index, contacts, held_state, q_start, phase: int) -> Posture:
-    from ..nlp.priorities import group_of, phase_weights
+    from toolbox.nlp.priorities import group_of, phase_weights
 
     built = planner.builder.get(planner.structure(contacts, set(held_state), statics=False))
     high, _ = phase_weights(phase)

@@ -5,15 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts import ContactSpec
-from ..environment import Environment
-from ..errors import ToolboxError, UnknownNameError
-from ..nlp.stage import StageBuilder, StageStructure
-from ..nlp.term import StageInputs
-from ..solvers import StageSolution, solve_stage
-from .options import OptionError, PlannerOptions
-from .result import Attempt, Posture, ProblemRecord
-from .strategies import STRATEGIES, AttemptContext, Skip
+from toolbox.scene.contacts import ContactSpec
+from toolbox.scene.environment import Environment
+from toolbox.errors import ToolboxError, UnknownNameError
+from toolbox.nlp.stage import StageBuilder, StageStructure
+from toolbox.nlp.term import StageInputs
+from toolbox.solve.registry import StageSolution, solve_stage
+from toolbox.plan.options import OptionError, PlannerOptions
+from toolbox.plan.result import Attempt, Posture, ProblemRecord
+from toolbox.plan.strategies import STRATEGIES, AttemptContext, Skip
 
 __all__ = ["Planner", "soft_weights", "lexicographic", "effective_torque_limits"]
 
@@ -99,7 +99,7 @@ class Planner:
 
     def contact_position(self, frame: str, q) -> np.ndarray:
         """World position [m] of a contact frame's force point at q (a pad frame: its sphere's
-        lowest point, as in the NLP and :meth:`toolbox.robot.Robot.contact_position`)."""
+        lowest point, as in the NLP and :meth:`toolbox.model.robot.Robot.contact_position`)."""
         pad = self.robot.pads.get(frame)
         if pad is None:
             return self._frame(frame, q)[0]
@@ -151,7 +151,7 @@ class Planner:
     def initial_guess(self, built, q, forces=None, unload: dict | None = None) -> np.ndarray:
         """x0 of a built stage at ``q`` (forces [N], or spread evenly); the look-ahead knot (if
         the structure has one) from ``unload`` (a solution's look-ahead knot), else at ``q`` too."""
-        from ..nlp.stage import UNLOAD
+        from toolbox.nlp.stage import UNLOAD
 
         def spread(points, given, given_points):
             f = np.zeros((len(points), 3))
@@ -181,7 +181,7 @@ class Planner:
         """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
         soft (one solve) or hard (lexicographic: the higher group first, then both with the
         higher group's optimum kept)."""
-        from ..nlp.priorities import group_of, phase_weights
+        from toolbox.nlp.priorities import group_of, phase_weights
 
         if phase is None or not tracking:
             return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
@@ -209,9 +209,9 @@ class Planner:
         return second
 
     def _rows_fn(self):
-        """The numeric collision rows (toolbox.motion.rows.CollisionRows), built on first use."""
+        """The numeric collision rows (toolbox.nlp.rows.CollisionRows), built on first use."""
         if getattr(self, "_collision_rows", None) is None:
-            from ..motion.rows import CollisionRows
+            from toolbox.nlp.rows import CollisionRows
 
             self._collision_rows = CollisionRows(self.builder)
         return self._collision_rows
@@ -224,7 +224,7 @@ class Planner:
         rows with ``collision_rows: all`` or a stage without collision terms)."""
         if not self._selects_rows(st):
             return st
-        from ..nlp.stage import contact_links
+        from toolbox.nlp.stage import contact_links
 
         rows = self._rows_fn().select([np.asarray(q, float)], self.env, [contact_links(self.robot, st)],
                                       self.options.collision_rows_near)
@@ -246,8 +246,8 @@ class Planner:
             t, it = t + sol.time_s, it + sol.iterations
             if built.structure.rows is None:
                 break
-            from ..motion.rows import CollisionRows
-            from ..nlp.stage import contact_links, rows_count
+            from toolbox.nlp.rows import CollisionRows
+            from toolbox.nlp.stage import contact_links, rows_count
 
             rf = self._rows_fn()
             links = contact_links(self.robot, built.structure)
@@ -331,7 +331,7 @@ class Planner:
         lbx[:nq] = ubx[:nq] = post.q
         S = built.functions.get("solver:fixed-q")
         if S is None:
-            from ..solvers import make_solver
+            from toolbox.solve.registry import make_solver
 
             S = built.functions["solver:fixed-q"] = make_solver(P, "ipopt")
         res = S(x0=self.initial_guess(built, post.q), p=p, lbx=lbx, ubx=ubx, lbg=P.lbg, ubg=P.ubg)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ToolboxError, UnknownNameError
+from toolbox.errors import ToolboxError, UnknownNameError
 
 __all__ = ["RebuiltStage", "rebuild_stage", "robot_of_plan"]
 
@@ -33,12 +33,12 @@ class RebuiltStage:
     def solve(self, solver: str | None = None):
         """Solve from the stored start (``solver`` overrides the stored backend). For a transition
         that is a stance's look-ahead knot (``knot`` "unload") the solution is that knot's."""
-        from ..solvers import solve_stage
+        from toolbox.solve.registry import solve_stage
 
         sol = solve_stage(self.built, self.p, self.x0, solver or self.solver, name=self.posture["name"],
                           extra=self.extra or None)
         if self.knot == "unload":
-            from .chain import lookahead_solution
+            from toolbox.plan.chain import lookahead_solution
 
             sol = lookahead_solution(self.robot, sol, self.posture["name"],
                                      [c["site"] for c in self.posture["contacts"]])
@@ -47,11 +47,11 @@ class RebuiltStage:
 
 def robot_of_plan(plan: dict):
     """The Robot a plan.json was made with (its robot folder, relative to the file)."""
-    from ..robot import Robot
+    from toolbox.model.robot import Robot
 
     base = Path(plan.get("_path", ".")).parent
     rel = plan["robot"].get("config") or plan["robot"]["urdf"]
-    from ..plan_io import robot_for_plan
+    from toolbox.io.plan_json import robot_for_plan
 
     return robot_for_plan(Robot.load((base / rel).resolve().parent if rel.endswith(".urdf") else (base / rel).resolve()), plan)
 
@@ -60,8 +60,8 @@ def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
     """The NLP, parameters and start point of posture ``posture`` of a plan (a plan.json path or
     the dict ``read_plan_json`` returns). Pass a ``builder`` (StageBuilder of the same robot and
     constants) to reuse built graphs."""
-    from ..nlp.stage import StageBuilder, StageStructure
-    from ..plan_io import read_plan_json
+    from toolbox.nlp.stage import StageBuilder, StageStructure
+    from toolbox.io.plan_json import read_plan_json
 
     if not isinstance(plan, dict):
         plan = read_plan_json(plan)
@@ -74,7 +74,7 @@ def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:
     if not rec:
         raise ToolboxError(f"{where}: posture '{posture}': no 'problem' block (written by an older toolbox?)")
     if builder is None:
-        from ..kinematics import SymbolicKinematics
+        from toolbox.kinematics import SymbolicKinematics
 
         robot = robot_of_plan(plan)
         builder = StageBuilder(robot, SymbolicKinematics(robot.model), **rec["builder"])

@@ -8,11 +8,11 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..contacts import ContactSpec, StageSpec
-from ..environment import Environment
-from ..nlp.stage import StageStructure
-from ..solvers import StageSolution
-from .options import PlannerOptions
+from toolbox.scene.contacts import ContactSpec, StageSpec
+from toolbox.scene.environment import Environment
+from toolbox.nlp.stage import StageStructure
+from toolbox.solve.registry import StageSolution
+from toolbox.plan.options import PlannerOptions
 
 __all__ = ["Attempt", "ProblemRecord", "Posture", "Plan"]
 

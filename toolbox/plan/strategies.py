@@ -95,7 +95,7 @@ def collision_free(ctx: AttemptContext):
     st = ctx.built.structure
     if not (st.collision or st.self_collision):
         return Skip("the stage has no collision terms")
-    from ..solvers import solve_stage
+    from toolbox.solve.registry import solve_stage
 
     relaxed = ctx.planner.builder.get(st.relaxed())
     pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
@@ -114,7 +114,7 @@ def margin_free(ctx: AttemptContext):
         return Skip("the stage has no stability-margin terms")
     from dataclasses import replace
 
-    from ..solvers import solve_stage
+    from toolbox.solve.registry import solve_stage
 
     relaxed = ctx.planner.builder.get(replace(st, cop_margin=False))
     pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
@@ -140,7 +140,7 @@ def lookahead_free(ctx: AttemptContext):
         return Skip("the stance has no look-ahead knot")
     from dataclasses import replace
 
-    from ..solvers import solve_stage
+    from toolbox.solve.registry import solve_stage
 
     alone = ctx.planner.builder.get(replace(st, unload=()))
     pre = solve_stage(alone, ctx.inputs_for(alone), ctx.planner.initial_guess(alone, ctx.q),

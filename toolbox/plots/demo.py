@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import STYLE, save
+from toolbox.plots import STYLE, save
 
 __all__ = ["plot_marker_heights", "plot_stage_snapshots", "SKELETON"]
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import STYLE, save
+from toolbox.plots import STYLE, save
 
 __all__ = ["plot_snapshots", "plot_com_support", "plot_convergence", "plot_forces_torques", "plot_tracking"]
 
@@ -33,9 +33,9 @@ def _stances(plan):
 def plot_snapshots(plan, robot, path_stem, formats=("png", "pdf")):
     """Side view of COMAN at every stance with the table and the contact forces (the paper's
     Fig. 1, for the robot)."""
-    from ..plan_io import posture_q
-    from ..statics import environment_from_plan
-    from .robot import draw_environment, draw_robot
+    from toolbox.kinematics.floating_base import posture_q
+    from toolbox.check.statics import environment_from_plan
+    from toolbox.plots.robot import draw_environment, draw_robot
 
     plt = _plt()
     env = environment_from_plan(plan)
@@ -58,7 +58,7 @@ def plot_snapshots(plan, robot, path_stem, formats=("png", "pdf")):
 
 def plot_com_support(plan, path_stem, formats=("png", "pdf")):
     """Top view per stance: contact points, the convex hull of the support points and the CoM."""
-    from .robot import _hull
+    from toolbox.plots.robot import _hull
 
     plt = _plt()
     stances = _stances(plan)
@@ -102,7 +102,7 @@ def plot_convergence(history: dict, path_stem, formats=("png", "pdf")):
 def plot_forces_torques(plan, robot, path_stem, formats=("png", "pdf")):
     """Normal contact force [N] per contact site and the worst torque-limit ratio per stance
     (torques from Pinocchio: tau = g(q) - sum J^T f)."""
-    from ..statics import check_posture, environment_from_plan
+    from toolbox.check.statics import check_posture, environment_from_plan
 
     plt = _plt()
     env = environment_from_plan(plan)

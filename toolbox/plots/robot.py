@@ -12,7 +12,7 @@ def primitive_world_geometry(robot, q):
     """World spheres [(centre, radius, limb)] and boxes [(8 corners, limb)] at q (Pinocchio numerics)."""
     import pinocchio as pin
 
-    from ..collision import collision_model
+    from toolbox.kinematics.collision import collision_model
 
     spheres, boxes = collision_model(robot)
     data = robot.model.createData()

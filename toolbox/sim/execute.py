@@ -23,8 +23,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .controller import effective_torque_limits, pd_torque
-from .world import World, collision_link, surface_body
+from toolbox.sim.controller import effective_torque_limits, pd_torque
+from toolbox.sim.world import World, collision_link, surface_body
 
 __all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED"]
 
@@ -134,13 +134,13 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     """Execute ``plan["motion"]`` in PyBullet; the ``execution`` block of check.json.
 
     ``on_frame(world, t)`` is called every 1 / ``frame_rate`` s of simulated time (for a video).
-    ``motion``: a :class:`toolbox.motion_io.Motion` to execute instead of reading the plan's block.
+    ``motion``: a :class:`toolbox.io.motion_block.Motion` to execute instead of reading the plan's block.
     Raises ToolboxError when the motion block is missing or malformed."""
-    from ..motion_io import read_motion
+    from toolbox.io.motion_block import read_motion
 
     settings = settings or ExecuteSettings()
     if not 0 < settings.time_step <= 1e-3 + 1e-12:
-        from ..errors import ToolboxError
+        from toolbox.errors import ToolboxError
 
         raise ToolboxError(f"ExecuteSettings.time_step: expected 0 < dt <= 0.001 s, got {settings.time_step!r}")
     m = motion if motion is not None else read_motion(plan, robot)

@@ -5,7 +5,7 @@ the robot set at the posture at rest; the joint-space controller of the executio
 (:mod:`toolbox.sim.controller`: tau = kp (q_ref - q) - kd qd + tau_ff, clipped to the torque
 limits, PyBullet torque mode, ``time_step`` 1 ms) holds it for ``duration_s`` with the posture's
 feed-forward tau_ff = g(q) - sum J^T f computed with Pinocchio numerics from the posture's planned
-forces in plan.json (:func:`toolbox.statics.posture_feedforward`; independent of the NLP).
+forces in plan.json (:func:`toolbox.check.statics.posture_feedforward`; independent of the NLP).
 
 A posture fails when
 - the base drifts >= ``max_base_drift_m`` or a planned contact point slips >= ``max_slip_m``;
@@ -25,10 +25,11 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..plan_io import posture_q
-from ..statics import posture_feedforward
-from .controller import default_gains, effective_torque_limits, gain_arrays, pd_torque
-from .world import World, collision_link, surface_body
+from toolbox.kinematics.floating_base import posture_q
+from toolbox.check.statics import posture_feedforward
+from toolbox.io.controller import default_gains, gain_arrays
+from toolbox.sim.controller import effective_torque_limits, pd_torque
+from toolbox.sim.world import World, collision_link, surface_body
 
 __all__ = ["CheckSettings", "check_plan", "hold_posture"]
 
@@ -143,7 +144,7 @@ def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progres
     """The check.json content: ``postures`` (one entry per posture, judged), ``passed`` (every
     posture passed), ``execution`` (when the plan has a motion block; see
     :func:`toolbox.sim.execute.execute_motion`) and ``replay`` (reported, not judged)."""
-    from .execute import ExecuteSettings, execute_motion
+    from toolbox.sim.execute import ExecuteSettings, execute_motion
 
     settings = settings or CheckSettings()
     limits = effective_torque_limits(robot, plan)
@@ -160,7 +161,7 @@ def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progres
     if settings.execute and plan.get("motion") is not None:
         out["execution"] = execute_motion(plan, robot, ExecuteSettings(time_step=settings.time_step))
     if settings.replay and len(plan["postures"]) > 1:
-        from .replay import interpolated_motion
+        from toolbox.sim.replay import interpolated_motion
 
         naive = dict(plan, motion=interpolated_motion(plan, robot, settings.replay_seconds_per_transition))
         ex = execute_motion(naive, robot, ExecuteSettings(time_step=settings.time_step))

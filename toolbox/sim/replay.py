@@ -24,9 +24,9 @@ def _site_forces(robot, posture: dict) -> dict[str, np.ndarray]:
 
 
 def interpolated_motion(plan: dict, robot, seconds_per_transition: float = 2.0, rate_hz: float = 100.0) -> dict:
-    """A ``motion`` block (:func:`toolbox.motion_io.motion_block`) through every posture of the plan."""
-    from ..motion_io import motion_block
-    from ..plan_io import posture_q
+    """A ``motion`` block (:func:`toolbox.io.motion_block.motion_block`) through every posture of the plan."""
+    from toolbox.io.motion_block import motion_block
+    from toolbox.kinematics.floating_base import posture_q
 
     posts = plan["postures"]
     qs = [posture_q(robot.model, p) for p in posts]

@@ -52,8 +52,8 @@ def record_execution(plan: dict, robot, path, settings=None, fps: int = 25, widt
     as this PNG. Width and height are rounded down to multiples of 8. Returns (execution block, path)."""
     import imageio.v2 as imageio
 
-    from ..motion_io import read_motion
-    from .execute import execute_motion
+    from toolbox.io.motion_block import read_motion
+    from toolbox.sim.execute import execute_motion
 
     motion = motion if motion is not None else read_motion(plan, robot)
     width, height = width - width % 8, height - height % 8  # H.264 macro blocks: no resizing by imageio

@@ -24,14 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..kinematics.floating_base import from_pybullet_base, to_pybullet_base
+from toolbox.kinematics.floating_base import from_pybullet_base, to_pybullet_base
 
 __all__ = ["World", "collision_link", "surface_body", "simulation_urdf"]
 
 
 def collision_link(robot, frame: str) -> str:
     """The link whose collision geometry touches for a contact frame (up through fixed joints)."""
-    from ..collision import collision_model
+    from toolbox.kinematics.collision import collision_model
 
     spheres, boxes = collision_model(robot)
     with_geometry = {s.link for s in spheres} | {b.link for b in boxes}

@@ -9,9 +9,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .environment import Box, Environment
-from .errors import ToolboxError
-from .plan_io import posture_q
+from toolbox.scene.environment import Box, Environment
+from toolbox.errors import ToolboxError
+from toolbox.kinematics.floating_base import posture_q
 
 __all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
            "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
@@ -141,7 +141,7 @@ def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
     """Generalised forces tau = g(q) - sum_i J_i(q)^T f_i [N m] (length nv, base rows first) with
     Pinocchio numerics: g from ``computeGeneralizedGravity``, J_i the translational frame Jacobian
     (LOCAL_WORLD_ALIGNED) of point frame i (of the body point at its pad sphere's lowest point for a
-    frame on a pad, :meth:`toolbox.robot.Robot.contact_point`), ``points`` an iterable of (frame name, world force [N]).
+    frame on a pad, :meth:`toolbox.model.robot.Robot.contact_point`), ``points`` an iterable of (frame name, world force [N]).
 
     The joint rows ``tau[6:]`` are the feed-forward torques that hold q with those contact forces;
     the base rows ``tau[:6]`` are the unbalanced base wrench (0 when the forces balance gravity)."""
@@ -233,7 +233,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
 def motion_knot_postures(plan: dict, robot) -> list[dict]:
     """Every knot of every segment of plan.json's ``motion_plan`` as a posture dict (base,
     joints, contacts with their points' planned forces), for :func:`check_posture`."""
-    from .kinematics.floating_base import joint_dict
+    from toolbox.kinematics.floating_base import joint_dict
 
     out = []
     for seg in (plan.get("motion_plan") or {}).get("segments", []):

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ToolboxError
-from .kinematics.floating_base import joint_dict
+from toolbox.errors import ToolboxError
+from toolbox.kinematics.floating_base import joint_dict, posture_q
 
 __all__ = ["FORMAT", "plan_to_dict", "write_plan_json", "read_plan_json", "write_plan_mcap", "posture_q"]
 
@@ -76,7 +76,7 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
         if adapted is not None:
             postures[-1]["adapted_from"] = adapted
     out_dir = Path(out_dir).resolve()
-    from .plan.options import options_to_dict
+    from toolbox.options import options_to_dict
 
     urdf = os.path.relpath(robot.urdf_path, out_dir)
     config = os.path.relpath(robot.config_path, out_dir)
@@ -137,21 +137,14 @@ def read_plan_json(path: Path | str) -> dict:
     return plan
 
 
-def posture_q(model, posture: dict) -> np.ndarray:
-    """Pinocchio q of a plan.json posture."""
-    from .kinematics.floating_base import to_pinocchio_q
-
-    return to_pinocchio_q(model, posture["base"]["position"], posture["base"]["quaternion"], posture["joints"])
-
-
 def write_plan_mcap(plan_dict: dict, robot, out_dir: Path | str, seconds_per_posture: float = 1.0) -> Path:
     """plan.mcap: per posture, ``/tf`` foxglove.FrameTransform (world -> every link), ``/scene``
     foxglove.SceneUpdate (collision primitives, obstacles, contact forces as arrows) and
     ``/plan/posture`` (the plan.json posture)."""
     import pinocchio as pin
 
-    from .collision import collision_model
-    from .mcap_json import JsonMcapWriter, time_dict
+    from toolbox.kinematics.collision import collision_model
+    from toolbox.io.mcap_json import JsonMcapWriter, time_dict
 
     spheres, boxes = collision_model(robot)
     model = robot.model
@@ -191,7 +184,7 @@ def _write_tf(w, robot, data, links, t: float) -> None:
     """``/tf``: world -> every link at log time t [s] (data: Pinocchio frames placed)."""
     import pinocchio as pin
 
-    from .mcap_json import time_dict
+    from toolbox.io.mcap_json import time_dict
 
     for link in links:
         M = data.oMf[robot.frame_id(link)]
@@ -227,8 +220,8 @@ def _write_motion(w, plan_dict: dict, robot, links, t0: float) -> None:
     and ``/motion/segment`` (the segment of each sample)."""
     import pinocchio as pin
 
-    from .mcap_json import time_dict
-    from .motion_io import read_motion
+    from toolbox.io.mcap_json import time_dict
+    from toolbox.io.motion_block import read_motion
 
     m = read_motion(plan_dict, robot)
     model = robot.model

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .plan.options import options_to_dict
+from toolbox.options import options_to_dict
 
-__all__ = ["plan_scenario", "plan_scenario_motion", "format_summary"]
+__all__ = ["plan_scenario", "plan_scenario_motion", "run_scenario", "run_timings", "format_summary"]
 
 
 def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | None = None):
@@ -13,10 +13,10 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
     DIR/plan.json (rewritten after every posture, so a late failure keeps what was computed) and
     DIR/plan.mcap. ``overrides``: {scenario key: value}, e.g. ``{"planner.solver": "ipopt-lbfgs"}``.
     Returns (scenario, plan, paths)."""
-    from .kinematics import SymbolicKinematics
-    from .plan import plan_stages
-    from .plan_io import plan_to_dict, write_plan_json, write_plan_mcap
-    from .scenario import load_scenario
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+    from toolbox.io.plan_json import plan_to_dict, write_plan_json, write_plan_mcap
+    from toolbox.app.scenario import load_scenario
 
     scenario = load_scenario(scenario_path, overrides)
     if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
@@ -31,7 +31,7 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
         if progress:
             progress(post)
 
-    from .plan import Planner
+    from toolbox.plan import Planner
 
     planner = Planner(scenario.robot, kin, scenario.environment, scenario.options)
     plan = plan_stages(scenario.robot, kin, scenario.environment, scenario.stages, scenario.options, on_posture,
@@ -55,9 +55,9 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
     motion blocks); DIR/plan.json holds the returned plan."""
     import sys
 
-    from .plan import plan_stages
-    from .plan.adapt import adapt_stages, describe_replaced
-    from .plan_io import write_plan_json
+    from toolbox.plan import plan_stages
+    from toolbox.plan.adapt import adapt_stages, describe_replaced
+    from toolbox.io.plan_json import write_plan_json
 
     options = scenario.options
     path = out / "plan.json"
@@ -126,12 +126,12 @@ def _merge_records(own: list, history: list) -> list:
 def plan_scenario_motion(scenario, planner, plan_json, progress=None, reuse=None, keep: bool = False):
     """The motion between the stances of DIR/plan.json: {"motion": block (absent if a segment
     failed), "motion_plan": per-segment solve records, failure, planning time}. ``reuse``: the
-    planner's Motion of an earlier call (stance pairs that did not change are not planned again);
-    ``keep``: return (blocks, that Motion)."""
-    from .motion.planner import motion_builder, plan_motion
-    from .motion.sampling import sample_motion
-    from .motion_io import motion_block
-    from .plan_io import read_plan_json
+    planner's PlannedMotion of an earlier call (stance pairs that did not change are not planned again);
+    ``keep``: return (blocks, that PlannedMotion)."""
+    from toolbox.motion.planner import motion_builder, plan_motion
+    from toolbox.motion.sampling import sample_motion
+    from toolbox.io.motion_block import motion_block
+    from toolbox.io.plan_json import read_plan_json
 
     data = read_plan_json(plan_json)
     settings = scenario.motion
@@ -174,11 +174,11 @@ def compare_modes(scenario_path) -> dict:
     [m], static feasibility by the independent Pinocchio check, and solve time [s]."""
     import warnings
 
-    from .kinematics import SymbolicKinematics
-    from .plan import plan_stages
-    from .plan_io import plan_to_dict
-    from .scenario import load_scenario
-    from .statics import check_plan_statics
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.app.scenario import load_scenario
+    from toolbox.check.statics import check_plan_statics
 
     out = {}
     for mode in ("nlp", "paper"):
@@ -200,3 +200,69 @@ def compare_modes(scenario_path) -> dict:
         out[mode] = {"status": plan.status, "stances": rows,
                      "total_time_s": sum(p.solution.time_s for p in plan.postures)}
     return out
+
+
+def run_timings(clock: dict, plan) -> dict:
+    """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
+    (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
+    (``checks_s``, with the execution when there is no video), the filmed execution
+    (``execution_video_s``), convergence record and figures (``figures_s``), ``total_s``."""
+    first = clock.get("plan_and_motion_s", 0.0)
+    motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
+    out = {"plan_s": first - motion_s, "motion_s": motion_s}
+    for k in ("checks_s", "execution_video_s", "figures_s"):
+        out[k] = float(clock.get(k, 0.0))
+    out["total_s"] = float(sum(v for k, v in clock.items() if k.endswith("_s")))
+    return out
+
+
+def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
+                 check_progress=None):
+    """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
+    import json
+    import time
+
+    from toolbox.app.report import check_plan_file, convergence_history, execute_plan_file, make_figures
+    from toolbox.check.statics import check_plan_statics
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.sim.pybullet_check import CheckSettings
+
+    clock = {"start": time.perf_counter()}
+
+    def lap(name):
+        now = time.perf_counter()
+        clock[name] = now - clock.pop("last", clock["start"])
+        clock["last"] = now
+
+    scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
+    lap("plan_and_motion_s")
+    out = paths["plan.json"].parent
+    data = read_plan_json(paths["plan.json"])
+    statics = check_plan_statics(data, scenario.robot)
+    film = figures and data.get("motion") is not None
+    # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
+    result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
+    lap("checks_s")
+    if film:
+        result["execution"], written = execute_plan_file(paths["plan.json"], video=True, figures=False)
+        paths["climb.mp4"] = written[-1]
+        lap("execution_video_s")
+    paths["check.json"] = check_path
+    if plan.postures and plan.success and scenario.options.mode == "nlp":
+        conv = convergence_history(paths["plan.json"])
+        (out / "convergence.json").write_text(json.dumps(conv))
+        paths["convergence.json"] = out / "convergence.json"
+    if figures:
+        paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
+    lap("figures_s")
+    timings = run_timings(clock, plan)
+    check = json.loads(check_path.read_text())
+    check["run_timings"] = timings  # the wall times of this climb run [s]
+    check_path.write_text(json.dumps(check, indent=1))
+    result["run_timings"] = timings
+    motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
+    wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
+    executed = result.get("execution", {}).get("executed", not wanted)
+    return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
+            "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
+                           and motion_ok and executed)}

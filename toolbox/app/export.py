@@ -26,7 +26,7 @@ class StageExport:
     name: str
 
     def solver(self, name: str = "ipopt"):
-        from .solvers import solver_options
+        from toolbox.solve.registry import solver_options
 
         plugin, opts = solver_options(name)
         return ca.nlpsol(f"{self.name}_solver", plugin, self.nlp, opts)
@@ -51,10 +51,10 @@ def stage_for_embedding(scenario_path, stage: int, overrides: dict | None = None
     point the planner used and the parameter values."""
     import warnings
 
-    from .kinematics import SymbolicKinematics
-    from .plan import Planner, plan_stages, rebuild_stage
-    from .plan_io import plan_to_dict
-    from .scenario import ScenarioError, load_scenario
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import Planner, plan_stages, rebuild_stage
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.app.scenario import ScenarioError, load_scenario
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -65,7 +65,7 @@ def stage_for_embedding(scenario_path, stage: int, overrides: dict | None = None
     planner = Planner(sc.robot, kin, sc.environment, sc.options)
     plan = plan_stages(sc.robot, kin, sc.environment, sc.stages[:stage + 1], sc.options, planner=planner)
     if not plan.success:
-        from .errors import ToolboxError
+        from toolbox.errors import ToolboxError
 
         raise ToolboxError(f"{sc.path}: cannot export stage {stage}: {plan.failure}")
     post = [p for p in plan.postures if p.kind == "stance"][-1]

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["data_dir", "robots_dir", "scenarios_dir", "packaged_scenarios", "resolve_scenario"]
 
-_PACKAGE = Path(__file__).resolve().parent
+_PACKAGE = Path(__file__).resolve().parents[1]   # toolbox/
 
 
 def data_dir() -> Path:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .iteration_callback import IterationCallback
+from toolbox.solve.callback import IterationCallback
 
 __all__ = ["IterationRecorder", "solve_with_history"]
 
@@ -24,7 +24,7 @@ class IterationRecorder(IterationCallback):
 
 def solve_with_history(built, p, x0, solver: str = "ipopt") -> tuple[list[np.ndarray], dict]:
     """Solve a built stage once more with an iteration callback; returns (iterates, stats)."""
-    from .solvers import solver_options
+    from toolbox.solve.registry import solver_options
 
     plugin, opts = solver_options(solver)
     P = built.problem

@@ -7,8 +7,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..nlp.constraints import RowSelection
-from ..nlp.stage import self_collision_limbs
+from toolbox.nlp.constraints import RowSelection
+from toolbox.nlp.stage import self_collision_limbs
 
 __all__ = ["CollisionRows"]
 

@@ -12,7 +12,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["MIN_RATE_HZ", "SEGMENT_KEYS", "Motion", "motion_block", "validate_motion", "read_motion",
            "site_normal_forces"]
@@ -59,12 +59,12 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     forces: {site: (N, n_points, 3)} planned world forces [N] at the site's ``force_frames`` (0
        when the site is not in contact); sites absent carry no force.
     normals: {site: surface normal} for the planned normal force per site (+z when absent).
-    controller: {"kp": number | {joint: number}, "kd": ...}; default :func:`toolbox.sim.controller.default_gains`.
+    controller: {"kp": number | {joint: number}, "kd": ...}; default :func:`toolbox.io.controller.default_gains`.
     tau_ff: (N, nj) feed-forward torques [N m]; default g(q) - sum J^T f from ``forces`` with
-       Pinocchio numerics (:func:`toolbox.statics.contact_torques`).
+       Pinocchio numerics (:func:`toolbox.check.statics.contact_torques`).
     rate_hz: the sampling rate [Hz]; default 1 / the largest spacing of t.
     """
-    from .statics import contact_torques
+    from toolbox.check.statics import contact_torques
 
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -88,7 +88,7 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
         tau_ff = np.array([contact_torques(robot, q[k], [(f, vectors[k, i]) for i, (_, f) in enumerate(points)])[6:]
                            for k in range(n)])
     if controller is None:
-        from .sim.controller import default_gains
+        from toolbox.io.controller import default_gains
 
         controller = default_gains(robot)
     if rate_hz is None:
@@ -185,7 +185,7 @@ def validate_motion(plan: dict, path=None, robot=None) -> None:
         for s in seg["contacts"] + ([seg["moving"]] if seg["moving"] is not None else []):
             if sites is not None and s not in sites:
                 raise ToolboxError(f"{w}: unknown contact site '{s}'")
-    from .sim.controller import gain_arrays
+    from toolbox.io.controller import gain_arrays
 
     if not isinstance(m["controller"], dict):
         raise ToolboxError(f"{where}.controller: expected a mapping with kp and kd")
@@ -250,7 +250,7 @@ def read_motion(plan: dict, robot, path=None) -> Motion:
     t = np.asarray(m["t"], float)
     joints = np.asarray(m["joints"], float)[:, order]
     q = np.concatenate([np.asarray(m["base_position"], float), np.asarray(m["base_quaternion"], float), joints], axis=1)
-    from .sim.controller import gain_arrays
+    from toolbox.io.controller import gain_arrays
 
     kp, kd = gain_arrays(m["controller"], robot.joint_names)
     fo = m["forces"]

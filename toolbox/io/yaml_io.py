@@ -5,7 +5,7 @@ from pathlib import Path
 
 import yaml
 
-from .errors import ModelFileError
+from toolbox.errors import ModelFileError
 
 __all__ = ["read_mapping"]
 

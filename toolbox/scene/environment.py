@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ToolboxError, UnknownNameError
+from toolbox.errors import ToolboxError, UnknownNameError
 
 __all__ = ["Surface", "Box", "Environment", "SurfaceNotFoundError", "EnvironmentConfigError", "boxes_from_config",
            "BOX_KEYS"]

@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .contacts import ContactSpec, StageSpec
-from .environment import Box, Environment
-from .errors import ToolboxError
-from .motion.settings import MotionSettings
-from .plan.options import OptionError, PlannerOptions, options_from_config, planner_schema
+from toolbox.scene.contacts import ContactSpec, StageSpec
+from toolbox.scene.environment import Box, Environment
+from toolbox.errors import ToolboxError
+from toolbox.motion.settings import MotionSettings
+from toolbox.options import OptionError, options_from_section, section_schema
+from toolbox.plan.options import PlannerOptions
 
 __all__ = ["ScenarioError", "Scenario", "load_scenario", "SCHEMA", "schema_markdown"]
 
@@ -58,8 +59,8 @@ SCHEMA: dict[str, Any] = {
                                                   "friction?}] [m], or {scaled: {front_x, min_depth}} (the "
                                                   "demonstration's boxes scaled); replaces table"),
     },
-    "planner": planner_schema(),  # generated from PlannerOptions (toolbox.plan.options)
-    "motion": planner_schema(MotionSettings),  # generated from MotionSettings (toolbox.motion.problem)
+    "planner": section_schema(PlannerOptions),  # generated from PlannerOptions (toolbox.plan.options)
+    "motion": section_schema(MotionSettings),  # generated from MotionSettings (toolbox.motion.settings)
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
         "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
@@ -162,9 +163,9 @@ def load_config(path: Path | str) -> dict:
 def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     """Load, validate and build everything the planner needs (no NLP is built here). ``path``: a
     scenario file, or the name of a packaged scenario (``table_climb``)."""
-    from .data import resolve_scenario
-    from .errors import DemonstrationError, ModelFileError, RobotConfigError
-    from .robot import Robot
+    from toolbox.model.data import resolve_scenario
+    from toolbox.errors import DemonstrationError, ModelFileError, RobotConfigError
+    from toolbox.model.robot import Robot
 
     path, packaged = resolve_scenario(path)
     path = path.resolve()
@@ -196,9 +197,9 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     env_cfg = cfg["environment"]
     t = env_cfg["table"]
     if dcfg["file"]:
-        from .demo.io import load_demonstration
-        from .demo.retarget import retarget, robot_scale, scaled_table
-        from .demo.stages import extract_stages
+        from toolbox.demo.io import load_demonstration
+        from toolbox.demo.retarget import retarget, robot_scale, scaled_table
+        from toolbox.demo.stages import extract_stages
 
         try:
             demo = load_demonstration(base / dcfg["file"], meta=base / dcfg["meta"] if dcfg["meta"] else None,
@@ -226,7 +227,7 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         raise ScenarioError(path, "environment.friction", f"expected a positive friction coefficient, got {fr}")
     bcfg = env_cfg["boxes"]
     if isinstance(bcfg, list):
-        from .environment import EnvironmentConfigError, boxes_from_config
+        from toolbox.scene.environment import EnvironmentConfigError, boxes_from_config
 
         try:
             boxes = boxes_from_config(bcfg, path, "environment.boxes", fr)
@@ -240,7 +241,7 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         if demo is None:
             raise ScenarioError(path, "environment.boxes.scaled", "needs a demonstration (demonstration.file)",
                                 lines.get("environment.boxes"))
-        from .demo.retarget import scaled_boxes
+        from toolbox.demo.retarget import scaled_boxes
 
         sc = bcfg.get("scaled") or {}
         try:
@@ -262,11 +263,11 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
             raise ScenarioError(path, f"planner.phases.{k}", f"expected a stage index 0..{len(stages) - 1}, got {k!r}",
                                 lines.get(f"planner.phases.{k}"))
     try:
-        options = options_from_config(p)
-        from .plan.planner import effective_torque_limits
+        options = options_from_section(p, PlannerOptions)
+        from toolbox.plan.planner import effective_torque_limits
 
         effective_torque_limits(robot, options)
-        motion = options_from_config(cfg["motion"], MotionSettings)
+        motion = options_from_section(cfg["motion"], MotionSettings)
     except OptionError as exc:
         given = next((k for k in (overrides or {}) if exc.key == k or exc.key.startswith(k + ".") or exc.key.startswith(k + "[")), None)
         if given is not None:  # the value came from an override (a CLI flag, a sweep point), not the file

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .plan.adapt import describe_replaced
+from toolbox.plan.adapt import describe_replaced
 
-__all__ = ["convergence_history", "make_figures", "run_scenario", "check_plan_file", "execute_plan_file",
+__all__ = ["convergence_history", "make_figures", "check_plan_file", "execute_plan_file",
            "format_check", "format_execution", "format_run"]
 
 
@@ -16,9 +16,9 @@ def convergence_history(plan, stance_index: int = 1, builder=None) -> dict:
     """Stability cost and worst violation per iteration of one stance (default: stage 1) for the
     exact-Hessian and L-BFGS solvers, from the start and parameters stored with the posture in
     ``plan`` (a plan.json path or its dict): the problem the planner solved, rebuilt from the file."""
-    from .plan.rebuild import rebuild_stage
-    from .plan_io import read_plan_json
-    from .solve_history import solve_with_history
+    from toolbox.plan.rebuild import rebuild_stage
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.solve.history import solve_with_history
 
     if not isinstance(plan, dict):
         plan = read_plan_json(plan)
@@ -43,8 +43,8 @@ def convergence_history(plan, stance_index: int = 1, builder=None) -> dict:
 def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
     """Every figure that DIR's files allow (plan.json, convergence.json; the contact schedule when
     plan.json has a motion block, with its execution when check.json has one)."""
-    from .plan_io import read_plan_json
-    from .plots.plan import plot_com_support, plot_convergence, plot_forces_torques, plot_snapshots, plot_tracking
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.plots.plan import plot_com_support, plot_convergence, plot_forces_torques, plot_snapshots, plot_tracking
 
     out_dir = Path(out_dir)
     fig = out_dir / "figures"
@@ -59,7 +59,7 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
     if conv.is_file():
         paths += plot_convergence(json.loads(conv.read_text()), fig / "convergence", formats)
     if plan.get("motion") is not None:
-        from .plots.motion import plot_contact_schedule
+        from toolbox.plots.motion import plot_contact_schedule
 
         check = out_dir / "check.json"
         try:
@@ -71,8 +71,8 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
 
 
 def _plan_and_robot(plan_path: Path):
-    from .plan_io import read_plan_json, robot_for_plan
-    from .robot import Robot
+    from toolbox.io.plan_json import read_plan_json, robot_for_plan
+    from toolbox.model.robot import Robot
 
     plan = read_plan_json(plan_path)
     urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
@@ -82,7 +82,7 @@ def _plan_and_robot(plan_path: Path):
 def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
     """PyBullet check of DIR/plan.json (posture holds; the motion's execution when plan.json has a
     motion block; the naive replay, reported, not judged); writes DIR/check.json."""
-    from .sim.pybullet_check import check_plan
+    from toolbox.sim.pybullet_check import check_plan
 
     plan_path = Path(plan_path)
     plan, robot = _plan_and_robot(plan_path)
@@ -97,8 +97,8 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     DIR/check.json (other blocks kept), the contact-schedule figure and, with ``video``,
     DIR/figures/climb.mp4. Returns (execution block, paths written). Raises ToolboxError on a
     missing or malformed motion block."""
-    from .motion_io import read_motion
-    from .sim.execute import execute_motion
+    from toolbox.io.motion_block import read_motion
+    from toolbox.sim.execute import execute_motion
 
     plan_path = Path(plan_path)
     plan, robot = _plan_and_robot(plan_path)
@@ -106,7 +106,7 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     out = plan_path.parent
     paths = []
     if video:
-        from .sim.video import record_execution
+        from toolbox.sim.video import record_execution
 
         execution, mp4 = record_execution(plan, robot, out / "figures" / "climb.mp4", settings, motion=motion)
         paths.append(mp4)
@@ -121,7 +121,7 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     path.write_text(json.dumps(check, indent=1))
     paths.insert(0, path)
     if figures:
-        from .plots.motion import plot_contact_schedule
+        from toolbox.plots.motion import plot_contact_schedule
 
         paths += plot_contact_schedule(plan, execution, out / "figures" / "contact_schedule", ("png",))
     return execution, paths
@@ -207,69 +207,3 @@ def format_execution(ex: dict) -> str:
     lines.append(f"execution: {verdict}; worst base deviation {1e3 * ex['max_base_deviation_m']:.1f} mm, "
                  f"final base error {1e3 * ex['final_base_error_m']:.1f} mm")
     return "\n".join(lines)
-
-
-def run_timings(clock: dict, plan) -> dict:
-    """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
-    (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
-    (``checks_s``, with the execution when there is no video), the filmed execution
-    (``execution_video_s``), convergence record and figures (``figures_s``), ``total_s``."""
-    first = clock.get("plan_and_motion_s", 0.0)
-    motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
-    out = {"plan_s": first - motion_s, "motion_s": motion_s}
-    for k in ("checks_s", "execution_video_s", "figures_s"):
-        out[k] = float(clock.get(k, 0.0))
-    out["total_s"] = float(sum(v for k, v in clock.items() if k.endswith("_s")))
-    return out
-
-
-def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
-                 check_progress=None):
-    """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
-    from .run import plan_scenario
-
-    from .plan_io import read_plan_json
-    from .sim.pybullet_check import CheckSettings
-    from .statics import check_plan_statics
-
-    import time
-
-    clock = {"start": time.perf_counter()}
-
-    def lap(name):
-        now = time.perf_counter()
-        clock[name] = now - clock.pop("last", clock["start"])
-        clock["last"] = now
-
-    scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
-    lap("plan_and_motion_s")
-    out = paths["plan.json"].parent
-    data = read_plan_json(paths["plan.json"])
-    statics = check_plan_statics(data, scenario.robot)
-    film = figures and data.get("motion") is not None
-    # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
-    result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
-    lap("checks_s")
-    if film:
-        result["execution"], written = execute_plan_file(paths["plan.json"], video=True, figures=False)
-        paths["climb.mp4"] = written[-1]
-        lap("execution_video_s")
-    paths["check.json"] = check_path
-    if plan.postures and plan.success and scenario.options.mode == "nlp":
-        conv = convergence_history(paths["plan.json"])
-        (out / "convergence.json").write_text(json.dumps(conv))
-        paths["convergence.json"] = out / "convergence.json"
-    if figures:
-        paths["figures"] = make_figures(out, scenario.robot, tuple(scenario.config["outputs"]["figure_formats"]))
-    lap("figures_s")
-    timings = run_timings(clock, plan)
-    check = json.loads(check_path.read_text())
-    check["run_timings"] = timings  # the wall times of this climb run [s]
-    check_path.write_text(json.dumps(check, indent=1))
-    result["run_timings"] = timings
-    motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
-    wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
-    executed = result.get("execution", {}).get("executed", not wanted)
-    return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
-            "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
-                           and motion_ok and executed)}

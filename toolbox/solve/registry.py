@@ -25,8 +25,8 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-from .errors import BackendNotFoundError, ToolboxError
-from .stall_watch import StallWatch
+from toolbox.errors import BackendNotFoundError, ToolboxError
+from toolbox.solve.stall_watch import StallWatch
 
 __all__ = ["StageSolution", "SOLVERS", "register_solver", "solver_options", "make_solver", "solver_derivatives",
            "solve_stage", "JitError", "JIT_FLAGS", "jit_library", "jit_key", "compiled_function", "StallWatch"]
@@ -92,7 +92,7 @@ def _compile(lib: Path, generate: Callable[[str], None], what: str, flags=JIT_FL
     import subprocess
     import tempfile
 
-    from .cache import in_directory
+    from toolbox.solve.cache import in_directory
 
     if lib.is_file():
         return lib
@@ -114,7 +114,7 @@ def _compile(lib: Path, generate: Callable[[str], None], what: str, flags=JIT_FL
 def jit_library(problem, name: str = "ipopt", extra: dict | None = None, flags=JIT_FLAGS) -> Path:
     """The compiled library of the solver's NLP functions, built on a cache miss (generated C,
     compiled by ``$CC`` or ``gcc``, moved into place atomically)."""
-    from .cache import cache_dir
+    from toolbox.solve.cache import cache_dir
 
     plugin, opts = solver_options(name)
     opts = {**opts, **(extra or {})}
@@ -130,7 +130,7 @@ def compiled_function(fn: ca.Function, what: str = "motion.jit") -> ca.Function:
     (hash of the serialised function, the compiler flags and the CasADi version) and loaded from
     there: the same inputs, outputs and sparsity, evaluated by compiled code instead of CasADi's
     virtual machine. ``what``: the option named when the compiler fails."""
-    from .cache import cache_dir
+    from toolbox.solve.cache import cache_dir
 
     h = hashlib.sha256(fn.serialize().encode())
     h.update(repr((fn.name(), tuple(JIT_FLAGS), ca.__version__)).encode())
@@ -295,7 +295,7 @@ def solve_stage(built, p: np.ndarray, x0: np.ndarray, solver: str = "ipopt", nam
 
 def unload_knot(built, parts: dict) -> dict | None:
     """The look-ahead knot of a solved stance (None if its structure has none)."""
-    from .nlp.stage import UNLOAD
+    from toolbox.nlp.stage import UNLOAD
 
     if not built.structure.unload:
         return None

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import ModelFileError
+from toolbox.errors import ModelFileError
 
 __all__ = ["read_urdf", "pinocchio_model"]
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-from .errors import RobotConfigError
+from toolbox.errors import RobotConfigError
 
 __all__ = ["load_table", "build_urdf", "urdf_xml", "write_urdf", "rpy_matrix", "homogeneous"]
 
@@ -42,7 +42,7 @@ def homogeneous(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 def load_table(path: Path | str) -> dict:
-    from .yamlio import read_mapping
+    from toolbox.io.yaml_io import read_mapping
 
     path = Path(path)
     table = read_mapping(path, "model table not found")

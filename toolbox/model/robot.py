@@ -11,15 +11,15 @@ from pathlib import Path
 from typing import Optional
 
 import numpy as np
-from .errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNameError
-from .urdf_io import pinocchio_model, read_urdf
-from .yamlio import read_mapping
+from toolbox.errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNameError
+from toolbox.model.urdf import pinocchio_model, read_urdf
+from toolbox.io.yaml_io import read_mapping
 
 __all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "default_robot_dir"]
 
 def default_robot_dir(name: str = "coman") -> Path:
     """A robot folder shipped with the toolbox (``robots/<name>``)."""
-    from .data import robots_dir
+    from toolbox.model.data import robots_dir
 
     return robots_dir() / name
 
@@ -152,10 +152,10 @@ class Robot:
     # ---------------------------------------------------------------- contact points
     @property
     def pads(self) -> dict:
-        """Point contact frame -> the collision sphere it sits on (:func:`toolbox.collision.pad_sphere`):
+        """Point contact frame -> the collision sphere it sits on (:func:`toolbox.kinematics.collision.pad_sphere`):
         such a site touches a surface with that sphere, at the sphere's lowest point (the knees)."""
         if self._pads is None:
-            from .collision import collision_model, pad_sphere
+            from toolbox.kinematics.collision import collision_model, pad_sphere
 
             spheres, _ = collision_model(self)
             self._pads = {site.frame: pad for site in self.contact_sites.values()

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .iteration_callback import IterationCallback
+from toolbox.solve.callback import IterationCallback
 
 __all__ = ["StallWatch"]
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["parse_grid", "grid_points", "point_id", "run_point", "run_sweep", "collect_results", "plot_sweep"]
 
@@ -78,9 +78,9 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
     """One grid point (runs on a worker). Never raises: errors are part of the record."""
     import warnings
 
-    from .plan_io import read_plan_json
-    from .report import check_plan_file
-    from .run import plan_scenario
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.app.report import check_plan_file
+    from toolbox.app.pipeline import plan_scenario
 
     pdir = Path(out_dir) / "points" / point_id(params)
     pdir.mkdir(parents=True, exist_ok=True)
@@ -144,13 +144,13 @@ def run_sweep(scenario_path, grids: list[str], out_dir, scheduler: str | None = 
     """Run every grid point not already in DIR on a Dask cluster: the given ``client``, the
     scheduler at ``scheduler`` (tcp://HOST:PORT), or a LocalCluster of ``workers`` processes, each
     with ``threads`` BLAS/OpenMP threads (default ``$CLIMB_THREADS``, else 1; see
-    :mod:`toolbox.threads`). Workers of an external scheduler keep the environment they were
+    :mod:`toolbox.solve.threads`). Workers of an external scheduler keep the environment they were
     started with (start them with ``OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1``)."""
     import os
 
-    from .threads import thread_count, thread_environment
+    from toolbox.solve.threads import thread_count, thread_environment
 
-    from .scenario import load_scenario
+    from toolbox.app.scenario import load_scenario
 
     scenario_path = str(Path(scenario_path).resolve())
     out = Path(out_dir).resolve()
@@ -234,7 +234,7 @@ def plot_sweep(results: list[dict], out_dir, formats=("png", "pdf")) -> list[Pat
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots import STYLE, save
+    from toolbox.plots import STYLE, save
 
     out = Path(out_dir) / "figures"
     keys = sorted({k for r in results for k in r["params"]})

@@ -17,7 +17,7 @@ import os
 import sys
 from typing import MutableMapping
 
-from .errors import ToolboxError
+from toolbox.errors import ToolboxError
 
 __all__ = ["THREAD_VARIABLES", "ThreadsError", "thread_count", "thread_environment", "limit_threads"]
 
