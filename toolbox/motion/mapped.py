@@ -36,7 +36,8 @@ import numpy as np
 
 from toolbox.nlp.problem import StageProblem
 from toolbox.nlp.stage import bind_terms
-from toolbox.motion.terms import Approach, LiftOff
+from toolbox.motion.terms import (Approach, CouplingCost, Differences, LiftOff, StepLimits, coupling_terms,
+                                   matrix_differences)
 
 __all__ = ["KnotType", "SegmentNLP", "MappedSegment"]
 
@@ -207,6 +208,7 @@ class MappedSegment:
         for k in range(n):
             self.knots[self.type_of(k).name].append(k)
         # lift-off / approach rows: functions of one knot's q
+        self.coupling = coupling_terms(self.points, b.weight)
         self.clearance = []
         m_lift, m_approach = seg.clearance_knots
         terms = []
@@ -284,187 +286,75 @@ class MappedSegment:
         return len(ia), np.array(ia), np.array(ib), np.array(prim), (nx, nu)
 
     def _build(self, shape: str, include_first: bool) -> "SegmentNLP":
-        n, nq, nf, nz = self.seg.n, self.nq, self.nf, self.nz
         nw, ia, ib, prim, dims = self._layout(shape)
-        # position in x of every knot's z = (q, f~)
-        zpos = np.full(nz * n, -1)
-        for i in np.nonzero(prim)[0]:
-            zpos[ia[i]] = i
-        X = ca.MX.sym("x", nw)
-        lam_f = ca.MX.sym("lam_f")
-        pmat, ps = {}, []
+        A = _Assembly(self, shape, nw, ia, ib, prim)
+        pmat = {}
         for kt in self._all_types():
             pmat[kt.name] = ca.MX.sym(f"p_{kt.name}", kt.problem.np, len(self.knots[kt.name]))
-            ps.append(ca.vec(pmat[kt.name]))
+            A.ps.append(ca.vec(pmat[kt.name]))
         pcs = []
         for t, P, fn in self.clearance:
             pcs.append(ca.MX.sym(f"p_{P.name}", P.np))
-            ps.append(pcs[-1])
-        wts = ca.MX.sym("w", 6)  # w_velocity, w_acceleration, w_force_rate, step_joint, step_base, step_force
-        ps.append(wts)
-
-        NZ = nz * n  # derivatives are assembled in the knot matrix' coordinates z, then mapped to x
-        identity = shape == "ipopt"
-
-        def take(i0, i1):  # x entries of z[i0:i1]
-            return X[i0:i1] if identity else X[[int(i) for i in zpos[i0:i1]]]
-
-        def cols(M, c0):
-            return ca.horzcat(ca.MX(M.size1(), c0), M, ca.MX(M.size1(), NZ - c0 - M.size2()))
-
-        def diag(M, c0):
-            return ca.diagcat(ca.MX(c0, c0), M, ca.MX(NZ - c0 - M.size1(), NZ - c0 - M.size1()))
-
-        blocks = []  # (lbg, ubg, tag per row) in block order; tag: (stage, order)
-        G, Gj, J, F, Fg, grads, lam_users = [], [], [], 0, 0, [], []
-        row = 0
+            A.ps.append(pcs[-1])
+        specs = [spec for term in self.coupling for spec in term.parameters()]
+        wts = ca.MX.sym("coupling", sum(spec.size for spec in specs))  # the coupling terms' parameters, by name
+        A.ps.append(wts)
         for kt in self._all_types():
-            ks = [k for k in self.knots[kt.name] if include_first or k > 0]
-            if not ks:
-                continue
-            m, ng = len(ks), kt.ng
-            c0 = self.knots[kt.name].index(ks[0])
-            Pk = pmat[kt.name][:, c0:c0 + m]
-            E = ks[0] * nz
-            Zk = ca.reshape(take(ks[0] * nz, (ks[-1] + 1) * nz), nz, m)
-            mapped = (lambda fn: fn if m == 1 else fn.map(m))
-            G.append(ca.vec(mapped(kt.g_fn)(Zk, Pk)))
-            F += ca.sum2(mapped(kt.f_fn)(Zk, Pk))
-            g, Jh = mapped(kt.jac_fn)(Zk, Pk)
-            Gj.append(ca.vec(g))
-            J.append(cols(ca.diagcat(*ca.horzsplit(Jh, nz)) if m > 1 else Jh, E))
-            c, gc = mapped(kt.grad_fn)(Zk, Pk)
-            Fg += ca.sum2(c)
-            grads.append(ca.vertcat(ca.MX(E, 1), ca.vec(gc), ca.MX(NZ - E - nz * m, 1)))
-            lam_users.append(("knots", kt, ks, Pk, Zk, E, row))
-            tags = [(k, 1) for k in ks for _ in range(ng)]
-            blocks.append((np.tile(kt.problem.lbg, m), np.tile(kt.problem.ubg, m), tags))
-            row += ng * m
+            A.add_knots(kt, [k for k in self.knots[kt.name] if include_first or k > 0], pmat[kt.name])
         for (t, P, fn), pc in zip(self.clearance, pcs):
-            E = t.k * nz
-            q = take(E, E + nq)
-            g, Jq = self._clear_fn(t, P, fn)["jac"](q, pc)
-            G.append(fn(q, pc))
-            Gj.append(g)
-            J.append(cols(Jq, E))
-            lam_users.append(("clear", t, P, fn, pc, q, E, row))
-            blocks.append((P.lbg, P.ubg, [(t.k, 2)] * int(P.lbg.size)))
-            row += int(P.lbg.size)
-        # costs and constraints that are linear / quadratic in x: smoothness, force rate, gap closing
-        xs, ws = ca.SX.sym("x", nw), ca.SX.sym("w", 6)
-        groups = self.site_groups()
+            A.add_clearance(t, P, fn, pc, self._clear_fn(t, P, fn))
+        self._add_coupling(A, shape, dims, specs, wts)
+        return A.finish(dims)
 
-        def steps(dq=None, df=None):  # StepLimits' rows of one interval (toolbox.motion.terms)
-            rows = [] if dq is None else [dq[7:] / ws[3], dq[:3] / ws[4]]
-            if df is not None:
-                w = self.seg.builder.weight
-                rows += [w * sum((df[3 * j + 2] for j in js), ca.SX(0)) / ws[5] for js in groups]
-            return ca.vertcat(*rows)
-        lin, lin_tags, lin_lb, lin_ub = [], [], [], []
-
-        def add_lin(g, tag, lb, ub):
-            lin.append(g)
-            lin_tags.extend([tag] * g.numel())
-            lin_lb.append(np.full(g.numel(), lb))
-            lin_ub.append(np.full(g.numel(), ub))
-        Zs = ca.SX(nz * n, 1)
-        Zs[np.nonzero(zpos >= 0)[0].tolist()] = xs[zpos[zpos >= 0].tolist()]
-        Zs = ca.reshape(Zs, nz, n)
+    def _add_coupling(self, A: "_Assembly", shape: str, dims, specs, wts) -> None:
+        """The coupling terms (:mod:`toolbox.motion.terms`): their costs and step-limit rows from the
+        differences between knots the shape has (Ipopt: every interval of the knot matrix at once;
+        fatrop: each stage's controls), and fatrop's gap-closing rows. All are linear or quadratic
+        in x: one SX function of x and the coupling parameters each."""
+        n, nq, nw = self.seg.n, self.nq, A.nw
+        xs = ca.SX.sym("x", nw)
+        ws = ca.SX.sym("w", wts.numel())
+        par, off = {}, 0
+        for spec in specs:
+            par[spec.name] = ws[off:off + spec.size]
+            off += spec.size
+        costs = [t for t in self.coupling if isinstance(t, CouplingCost)]
+        steps = next(t for t in self.coupling if isinstance(t, StepLimits))
+        limits = tuple(par[s.name] for s in steps.parameters())
+        Zs = ca.SX(self.nz * n, 1)
+        Zs[np.nonzero(A.zpos >= 0)[0].tolist()] = xs[A.zpos[A.zpos >= 0].tolist()]
+        Zs = ca.reshape(Zs, self.nz, n)
+        cpl = 0
         if shape == "ipopt":
-            Qs, Fs = Zs[:nq, :], Zs[nq:, :]
-            dQ = Qs[:, 1:] - Qs[:, :-1]
-            cpl = ws[0] * ca.sumsqr(dQ) + ws[2] * ca.sumsqr(Fs[:, 1:] - Fs[:, :-1])
-            if n >= 3:
-                cpl += ws[1] * ca.sumsqr(dQ[:, 1:] - dQ[:, :-1])
+            d = matrix_differences(Zs[:nq, :], Zs[nq:, :])
+            for t in costs:
+                v = t.value(d)
+                if v is not None:
+                    cpl += par[t.w.name] * v
             for i in range(n - 1):
-                add_lin(steps(dQ[:, i], Fs[:, i + 1] - Fs[:, i]), (i, 3), -1.0, 1.0)
+                A.add_linear(steps.rows(d.dq[:, i], d.df[:, i], limits), (i, 3), -1.0, 1.0)
         else:
             nx, nu = dims
-            off, S, U = 0, [], []
+            o, S, U = 0, [], []
             for k in range(n):
-                S.append(xs[off:off + nx[k]])
-                U.append(xs[off + nx[k]:off + nx[k] + nu[k]])
-                off += nx[k] + nu[k]
-            cpl = 0
+                S.append(xs[o:o + nx[k]])
+                U.append(xs[o + nx[k]:o + nx[k] + nu[k]])
+                o += nx[k] + nu[k]
             for k in range(n):
                 fk = U[k][nq:] if k < n - 1 else U[k]
-                if k < n - 1:
-                    dq = U[k][:nq]
-                    add_lin(S[k + 1] - ca.vertcat(S[k][:nq] + dq, dq, fk), (k, 0), 0.0, 0.0)
-                    add_lin(steps(dq=dq), (k, 3), -1.0, 1.0)
-                    cpl += ws[0] * ca.sumsqr(dq)
-                    if k >= 1:
-                        cpl += ws[1] * ca.sumsqr(dq - S[k][nq:2 * nq])
-                if k >= 1:
-                    cpl += ws[2] * ca.sumsqr(fk - S[k][2 * nq:])
-                    add_lin(steps(df=fk - S[k][2 * nq:]), (k, 3), -1.0, 1.0)
-        hc, gcpl = ca.hessian(cpl, xs)
-        Ez = ca.DM(ca.Sparsity.triplet(NZ, nw, list(range(NZ)), [int(i) for i in zpos]), 1.0)
-        c, gc = ca.Function("coupling_grad", [xs, ws], [cpl, gcpl])(X, wts)
-        F += ca.Function("coupling", [xs, ws], [cpl])(X, wts)
-        Fg += c
-        hcm = ca.Function("coupling_hess", [ws], [hc])(wts)
-        J = [ca.vertcat(*J)] if identity else [ca.mtimes(ca.vertcat(*J), Ez)]
-        grad_z = sum(grads[1:], grads[0])
-        grad_f = (grad_z if identity else ca.mtimes(Ez.T, grad_z)) + gc
-        if lin:  # gap closing (fatrop), step limits: linear in x
-            lin = ca.vertcat(*lin)
-            g, Jg = ca.Function("linear", [xs, ws], [lin, ca.jacobian(lin, xs)])(X, wts)
-            G.append(g)
-            Gj.append(g)
-            J.append(Jg)
-            blocks.append((np.concatenate(lin_lb), np.concatenate(lin_ub), lin_tags))
-        lbg = np.concatenate([b[0] for b in blocks])
-        ubg = np.concatenate([b[1] for b in blocks])
-        tags = [t for b in blocks for t in b[2]]
-        # rows in fatrop's order: stage by stage, its gap-closing rows first
-        perm = np.arange(len(tags))
-        if shape != "ipopt":
-            perm = np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
-        Gb, Gjb, Jb = ca.vertcat(*G), ca.vertcat(*Gj), ca.vertcat(*J)
-        g_all = Gb if identity else Gb[perm.tolist()]
-        gj_all = Gjb if identity else Gjb[perm.tolist()]
-        J_all = Jb if identity else Jb[perm.tolist(), :]
-        lam_g = ca.MX.sym("lam_g", len(tags))
-        inv = np.empty_like(perm)
-        inv[perm] = np.arange(perm.size)
-        lam_b = lam_g if identity else lam_g[inv.tolist()]
-        Hz = ca.MX(NZ, NZ)
-        for u in lam_users:
-            if u[0] == "knots":
-                _, kt, ks, Pk, Zk, E, r0 = u
-                m = len(ks)
-                lk = ca.reshape(lam_b[r0:r0 + kt.ng * m], kt.ng, m)
-                fh = kt.hess_fn if m == 1 else kt.hess_fn.map(m)
-                Hh = fh(Zk, Pk, ca.repmat(lam_f, 1, m), lk)
-                BD = ca.diagcat(*ca.horzsplit(Hh, nz)) if m > 1 else Hh
-                Hz += diag(BD, E)
-            else:
-                _, t, P, fn, pc, q, E, r0 = u
-                Hq = self._clear_fn(t, P, fn)["hess"](q, pc, lam_b[r0:r0 + int(P.lbg.size)])
-                Hz += diag(Hq, E)
-        H = hcm * lam_f + (Hz if identity else ca.mtimes([Ez.T, Hz, Ez]))
-        p_all = ca.vertcat(*ps)
-        nlp = {"x": X, "p": p_all, "f": F, "g": g_all}
-        if shape == "ipopt":
-            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [Fg, grad_f]),
-                      "jac_g": ca.Function("jac_g", [X, p_all], [gj_all, J_all]),
-                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [ca.triu(H)])}
-        else:
-            grad_l = lam_f * grad_f + ca.mtimes(J_all.T, lam_g)
-            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [grad_f]),
-                      "jac_g": ca.Function("jac_g", [X, p_all], [gj_all, J_all]),
-                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [grad_l, H])}
-        stages = None
-        if dims is not None:
-            ng = [sum(1 for t in tags if t[0] == k and t[1] > 0) for k in range(n)]
-            stages = (dims[0], dims[1], ng)
-        return SegmentNLP(nlp, derivs, lbg[perm], ubg[perm], nw, ia, ib, prim, stages)
-
-    def site_groups(self) -> list[list[int]]:
-        """The force points of each contact site (sites sorted by name, as StepLimits sums them)."""
-        sites = sorted({s for s, _ in self.points})
-        return [[j for j, (s, _) in enumerate(self.points) if s == site] for site in sites]
+                dq = U[k][:nq] if k < n - 1 else None
+                d = Differences(dq, dq - S[k][nq:2 * nq] if dq is not None and k >= 1 else None,
+                                fk - S[k][2 * nq:] if k >= 1 else None)
+                if dq is not None:
+                    A.add_linear(S[k + 1] - ca.vertcat(S[k][:nq] + dq, dq, fk), (k, 0), 0.0, 0.0)
+                    A.add_linear(steps.rows(dq, None, limits), (k, 3), -1.0, 1.0)
+                for t in costs:
+                    v = t.value(d)
+                    if v is not None:
+                        cpl += par[t.w.name] * v
+                if d.df is not None:
+                    A.add_linear(steps.rows(None, d.df, limits), (k, 3), -1.0, 1.0)
+        A.add_coupling(xs, ws, cpl, wts)
 
     def _clear_fn(self, t, P, fn):
         key = ("clear", t.name)
@@ -476,12 +366,19 @@ class MappedSegment:
                               "hess": ca.Function(f"{P.name}_hess", [q, pc, lam], [ca.hessian(ca.dot(lam, g), q)[0]])}
         return self._nlp[key]
 
-    def pack_p(self, knot_p: dict, clear_p: list, weights) -> np.ndarray:
+    def coupling_parameters(self) -> list:
+        """The coupling terms' parameters, in the order of the NLP's last parameter block."""
+        return [spec for term in self.coupling for spec in term.parameters()]
+
+    def pack_p(self, knot_p: dict, clear_p: list, coupling: dict) -> np.ndarray:
+        """The NLP's parameter vector: every knot type's columns, the clearance terms', then the
+        coupling terms' (``coupling``: value by parameter name, :meth:`coupling_parameters`)."""
         parts = [np.asarray(knot_p[kt.name], float).ravel(order="F") for kt in self._all_types()]
-        return np.concatenate(parts + [np.asarray(v, float).ravel() for v in clear_p] + [np.asarray(weights, float)])
+        tail = [np.asarray(coupling[spec.name], float).ravel() for spec in self.coupling_parameters()]
+        return np.concatenate(parts + [np.asarray(v, float).ravel() for v in clear_p] + tail)
 
     # ------------------------------------------------------------------ after a solve
-    def evaluate(self, Z: np.ndarray, knot_p: dict, clear_p: list, weights=None) -> tuple[dict, dict]:
+    def evaluate(self, Z: np.ndarray, knot_p: dict, clear_p: list, coupling: dict | None = None) -> tuple[dict, dict]:
         """Worst violation of every constraint at every knot (names as the SX problem's: ``name@kK``)
         and the worst row's label of the violated ones."""
         viol, rows = {}, {}
@@ -502,17 +399,165 @@ class MappedSegment:
             viol[f"{t.name}@k{t.k}"] = float(v.max(initial=0.0))
             if v.max(initial=0.0) > 0:
                 rows[f"{t.name}@k{t.k}"] = c.row_label(int(np.argmax(v))).replace(t.name, f"{t.name}@k{t.k}", 1)
-        if weights is not None and self.seg.n > 1:
-            sj, sb, sf = weights[3:6]
-            nq, w = self.nq, self.seg.builder.weight
-            dq = np.diff(Z[:nq], axis=1)
-            fz = Z[nq:].reshape(-1, 3, self.seg.n)[:, 2, :] * w
-            load = np.array([fz[js].sum(axis=0) for js in self.site_groups()]).reshape(-1, self.seg.n)
-            r = np.vstack([dq[7:] / sj, dq[:3] / sb, np.diff(load, axis=1) / sf])
-            v = np.maximum(np.abs(r) - 1.0, 0.0)
+        if coupling is not None and self.seg.n > 1:
+            steps = next(t for t in self.coupling if isinstance(t, StepLimits))
+            v = np.maximum(np.abs(steps.reference(Z[:self.nq], Z[self.nq:], coupling)) - 1.0, 0.0)
             for i in range(self.seg.n - 1):
                 viol[f"step_limits@k{i}"] = float(v[:, i].max(initial=0.0))
                 if v[:, i].max(initial=0.0) > 0:
                     rows[f"step_limits@k{i}"] = f"step_limits@k{i}[{int(np.argmax(v[:, i]))}]"
         return viol, rows
 
+
+class _Assembly:
+    """The blocks of one segment NLP being assembled (:meth:`MappedSegment._build`): constraint rows
+    with their bounds and stage tags, the objective and its gradient, the Jacobian's row blocks and
+    the Hessian's contributions, all in the knot matrix' coordinates z and mapped to x at the end."""
+
+    def __init__(self, seg: "MappedSegment", shape: str, nw: int, ia, ib, prim):
+        self.seg, self.shape, self.nw = seg, shape, nw
+        self.seg_ia, self.seg_ib, self.seg_prim = ia, ib, prim
+        self.n, self.nz = seg.seg.n, seg.nz
+        self.NZ = self.nz * self.n
+        self.identity = shape == "ipopt"
+        # position in x of every knot's z = (q, f~)
+        self.zpos = np.full(self.NZ, -1)
+        for i in np.nonzero(prim)[0]:
+            self.zpos[ia[i]] = i
+        self.X = ca.MX.sym("x", nw)
+        self.lam_f = ca.MX.sym("lam_f")
+        self.ps = []
+        self.blocks = []  # (lbg, ubg, tag per row) in block order; tag: (stage, order)
+        self.G, self.Gj, self.J, self.F, self.Fg, self.grads, self.lam_users = [], [], [], 0, 0, [], []
+        self.row = 0
+        self.lin, self.lin_tags, self.lin_lb, self.lin_ub = [], [], [], []
+        self.Ez = ca.DM(ca.Sparsity.triplet(self.NZ, nw, list(range(self.NZ)), [int(i) for i in self.zpos]), 1.0)
+
+    def take(self, i0, i1):
+        """The x entries of z[i0:i1]."""
+        return self.X[i0:i1] if self.identity else self.X[[int(i) for i in self.zpos[i0:i1]]]
+
+    def cols(self, M, c0):
+        return ca.horzcat(ca.MX(M.size1(), c0), M, ca.MX(M.size1(), self.NZ - c0 - M.size2()))
+
+    def diag(self, M, c0):
+        NZ = self.NZ
+        return ca.diagcat(ca.MX(c0, c0), M, ca.MX(NZ - c0 - M.size1(), NZ - c0 - M.size1()))
+
+    def add_knots(self, kt: KnotType, ks: list[int], pmat) -> None:
+        """Knot type ``kt`` mapped over its knots ``ks`` (``pmat``: its parameter columns, all knots)."""
+        if not ks:
+            return
+        nz = self.nz
+        m, ng = len(ks), kt.ng
+        c0 = self.seg.knots[kt.name].index(ks[0])
+        Pk = pmat[:, c0:c0 + m]
+        E = ks[0] * nz
+        Zk = ca.reshape(self.take(ks[0] * nz, (ks[-1] + 1) * nz), nz, m)
+        mapped = (lambda fn: fn if m == 1 else fn.map(m))
+        self.G.append(ca.vec(mapped(kt.g_fn)(Zk, Pk)))
+        self.F += ca.sum2(mapped(kt.f_fn)(Zk, Pk))
+        g, Jh = mapped(kt.jac_fn)(Zk, Pk)
+        self.Gj.append(ca.vec(g))
+        self.J.append(self.cols(ca.diagcat(*ca.horzsplit(Jh, nz)) if m > 1 else Jh, E))
+        c, gc = mapped(kt.grad_fn)(Zk, Pk)
+        self.Fg += ca.sum2(c)
+        self.grads.append(ca.vertcat(ca.MX(E, 1), ca.vec(gc), ca.MX(self.NZ - E - nz * m, 1)))
+        self.lam_users.append(("knots", kt, ks, Pk, Zk, E, self.row))
+        tags = [(k, 1) for k in ks for _ in range(ng)]
+        self.blocks.append((np.tile(kt.problem.lbg, m), np.tile(kt.problem.ubg, m), tags))
+        self.row += ng * m
+
+    def add_clearance(self, t, P, fn, pc, fns: dict) -> None:
+        """A lift-off / approach term's rows at its knot (``fns``: its jac and hess functions)."""
+        E = t.k * self.nz
+        q = self.take(E, E + self.seg.nq)
+        g, Jq = fns["jac"](q, pc)
+        self.G.append(fn(q, pc))
+        self.Gj.append(g)
+        self.J.append(self.cols(Jq, E))
+        self.lam_users.append(("clear", fns, P, pc, q, E, self.row))
+        self.blocks.append((P.lbg, P.ubg, [(t.k, 2)] * int(P.lbg.size)))
+        self.row += int(P.lbg.size)
+
+    def add_linear(self, g, tag, lb, ub) -> None:
+        """Rows linear in x (step limits, gap closing) with bounds ``lb`` / ``ub`` and their stage tag."""
+        self.lin.append(g)
+        self.lin_tags.extend([tag] * g.numel())
+        self.lin_lb.append(np.full(g.numel(), lb))
+        self.lin_ub.append(np.full(g.numel(), ub))
+
+    def add_coupling(self, xs, ws, cpl, wts) -> None:
+        """The coupling cost ``cpl`` (an SX function of x ``xs`` and the coupling parameters ``ws``;
+        quadratic: its Hessian is constant) and the linear rows collected so far."""
+        X = self.X
+        hc, gcpl = ca.hessian(cpl, xs)
+        c, gc = ca.Function("coupling_grad", [xs, ws], [cpl, gcpl])(X, wts)
+        self.F += ca.Function("coupling", [xs, ws], [cpl])(X, wts)
+        self.Fg += c
+        self.hcm = ca.Function("coupling_hess", [ws], [hc])(wts)
+        self.J = [ca.vertcat(*self.J)] if self.identity else [ca.mtimes(ca.vertcat(*self.J), self.Ez)]
+        grad_z = sum(self.grads[1:], self.grads[0])
+        self.grad_f = (grad_z if self.identity else ca.mtimes(self.Ez.T, grad_z)) + gc
+        if self.lin:  # gap closing (fatrop), step limits: linear in x
+            lin = ca.vertcat(*self.lin)
+            g, Jg = ca.Function("linear", [xs, ws], [lin, ca.jacobian(lin, xs)])(X, wts)
+            self.G.append(g)
+            self.Gj.append(g)
+            self.J.append(Jg)
+            self.blocks.append((np.concatenate(self.lin_lb), np.concatenate(self.lin_ub), self.lin_tags))
+
+    def _hessian(self, lam_b):
+        """The Hessian of the Lagrangian in x: the knot types' mapped blocks, the clearance terms'
+        blocks and the coupling cost's constant one."""
+        nz, lam_f = self.nz, self.lam_f
+        Hz = ca.MX(self.NZ, self.NZ)
+        for u in self.lam_users:
+            if u[0] == "knots":
+                _, kt, ks, Pk, Zk, E, r0 = u
+                m = len(ks)
+                lk = ca.reshape(lam_b[r0:r0 + kt.ng * m], kt.ng, m)
+                fh = kt.hess_fn if m == 1 else kt.hess_fn.map(m)
+                Hh = fh(Zk, Pk, ca.repmat(lam_f, 1, m), lk)
+                BD = ca.diagcat(*ca.horzsplit(Hh, nz)) if m > 1 else Hh
+                Hz += self.diag(BD, E)
+            else:
+                _, fns, P, pc, q, E, r0 = u
+                Hq = fns["hess"](q, pc, lam_b[r0:r0 + int(P.lbg.size)])
+                Hz += self.diag(Hq, E)
+        return self.hcm * lam_f + (Hz if self.identity else ca.mtimes([self.Ez.T, Hz, self.Ez]))
+
+    def finish(self, dims) -> "SegmentNLP":
+        """The NLP: rows in fatrop's order for that shape (stage by stage, gap closing first), the
+        derivative functions nlpsol takes (Ipopt: grad_f, jac_g, hess_lag; fatrop: its own forms)."""
+        X, lam_f, n = self.X, self.lam_f, self.n
+        identity = self.identity
+        lbg = np.concatenate([b[0] for b in self.blocks])
+        ubg = np.concatenate([b[1] for b in self.blocks])
+        tags = [t for b in self.blocks for t in b[2]]
+        perm = np.arange(len(tags))
+        if not identity:
+            perm = np.array(sorted(range(len(tags)), key=lambda i: (tags[i], i)))
+        Gb, Gjb, Jb = ca.vertcat(*self.G), ca.vertcat(*self.Gj), ca.vertcat(*self.J)
+        g_all = Gb if identity else Gb[perm.tolist()]
+        gj_all = Gjb if identity else Gjb[perm.tolist()]
+        J_all = Jb if identity else Jb[perm.tolist(), :]
+        lam_g = ca.MX.sym("lam_g", len(tags))
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(perm.size)
+        H = self._hessian(lam_g if identity else lam_g[inv.tolist()])
+        p_all = ca.vertcat(*self.ps)
+        nlp = {"x": X, "p": p_all, "f": self.F, "g": g_all}
+        jac_g = ca.Function("jac_g", [X, p_all], [gj_all, J_all])
+        if identity:
+            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [self.Fg, self.grad_f]), "jac_g": jac_g,
+                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [ca.triu(H)])}
+        else:
+            grad_l = lam_f * self.grad_f + ca.mtimes(J_all.T, lam_g)
+            derivs = {"grad_f": ca.Function("grad_f", [X, p_all], [self.grad_f]), "jac_g": jac_g,
+                      "hess_lag": ca.Function("hess_lag", [X, p_all, lam_f, lam_g], [grad_l, H])}
+        stages = None
+        if dims is not None:
+            ng = [sum(1 for t in tags if t[0] == k and t[1] > 0) for k in range(n)]
+            stages = (dims[0], dims[1], ng)
+        return SegmentNLP(nlp, derivs, lbg[perm], ubg[perm], self.nw, self.seg_ia, self.seg_ib, self.seg_prim, stages)

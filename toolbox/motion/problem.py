@@ -27,7 +27,7 @@ from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
 from toolbox.motion.segments import SegmentSpec
 from toolbox.motion.settings import MotionSettings
-from toolbox.motion.terms import Approach, ForceSmoothness, LiftOff, Smoothness, StepLimits
+from toolbox.motion.terms import Approach, LiftOff, coupling_terms
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
            "clearance_knot"]
@@ -146,7 +146,7 @@ class SegmentProblemSX(_Segment):
                 t.build(knot)
             self.knots.append(knot)
             self.knot_terms.append(terms)
-        self.coupling = [Smoothness(), ForceSmoothness(), StepLimits(robot, self.knots[0].points)]
+        self.coupling = coupling_terms(self.knots[0].points, builder.weight)
         m_lift, m_approach = self.clearance_knots
         if spec.lift is not None and self.n >= 3:
             self.coupling.append(LiftOff(robot.contact_site(spec.lift[0]), spec.lift[1], m_lift))
@@ -268,16 +268,15 @@ class SegmentProblem(_Segment):
         self.points = self.mapped.points
         self._solvers: dict = {}
 
-    def parameters(self, q_refs: np.ndarray, lift_point=None) -> tuple[dict, list, np.ndarray]:
-        """(every knot type's parameter matrix, the clearance rows' parameters, the smoothness
-        weights and the step limits: w_velocity, w_acceleration, w_force_rate, step_joint [rad],
-        step_base [m], step_force [N])."""
-        st = self.settings
+    def parameters(self, q_refs: np.ndarray, lift_point=None) -> tuple[dict, list, dict]:
+        """(every knot type's parameter matrix, the clearance rows' parameters, the coupling terms'
+        parameters by name: w_velocity, w_force_rate, w_acceleration, step_joint [rad], step_base [m],
+        step_force [N])."""
         knot_p = self.mapped.knot_parameters(self._inputs(q_refs))
-        clear_p = self.mapped.clearance_parameters(self._coupling_values(lift_point))
         cv = self._coupling_values(lift_point)
-        return knot_p, clear_p, np.array([st.w_velocity, st.w_acceleration, st.w_force_rate, cv["step_joint"],
-                                          cv["step_base"], cv["step_force"]])
+        clear_p = self.mapped.clearance_parameters(cv)
+        coupling = {spec.name: cv[spec.name] for spec in self.mapped.coupling_parameters()}
+        return knot_p, clear_p, coupling
 
     def bounds(self, q0, f0: dict | None, q_end, f_end: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) of the knot matrix Z (nq + 3 n_points, n): joint limits; the first knot's
@@ -362,8 +361,8 @@ class SegmentProblem(_Segment):
         t0 = time.perf_counter()
         S, nlp = self._solver(include_first, int(max_iter))
         build_s = time.perf_counter() - t0
-        knot_p, clear_p, weights = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
-        p = m.pack_p(knot_p, clear_p, weights)
+        knot_p, clear_p, coupling = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
+        p = m.pack_p(knot_p, clear_p, coupling)
         Z0 = np.clip(self.guess(qs_guess, fs_guess), lo, up)
         lo_x, up_x = lo, up
         if self.solver_name == "fatrop" and FATROP_BOUND_RELAX > 0:
@@ -383,7 +382,7 @@ class SegmentProblem(_Segment):
         Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
         if self.solver_name == "fatrop":
             Z = np.clip(Z, lo, up)  # the fixed variables back on their values (within the relaxation)
-        viol, rows = m.evaluate(Z, knot_p, clear_p, weights)
+        viol, rows = m.evaluate(Z, knot_p, clear_p, coupling)
         bx = np.maximum(np.maximum(lo - Z, Z - up), 0.0)
         viol["bounds"] = float(bx.max(initial=0.0))
         worst = sorted(((rows.get(k, k), v) for k, v in viol.items() if v > 1e-6), key=lambda kv: -kv[1])[:5]

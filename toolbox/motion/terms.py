@@ -1,16 +1,51 @@
 """Terms that couple the knots of a motion segment, and the swing's lift-off / approach terms.
 
-They follow the stage terms' pattern (declare parameters, bind from inputs, build), but build
-over the segment's list of knots: ``build(knots)``.
+The coupling terms see a segment through its differences between knots (:class:`Differences`):
+``dq`` the joint-space steps q_k+1 - q_k, ``ddq`` their changes (q_k+1 - 2 q_k + q_k-1), ``df`` the
+steps of the scaled forces, each a matrix with one column per interval. Every solver shape hands
+them the differences it has: the all-knot SX problem and Ipopt's shape every interval at once,
+fatrop's shape one stage's columns at a time (its controls are the steps). A coupling cost is
+``weight * ||difference||^2``; :class:`StepLimits` bounds each interval's step. Each term carries a
+numpy reference (``reference``) of its value on a knot matrix, which the tests and the evaluation
+after a solve use.
+
+The list of coupling terms, in the order they enter a segment NLP, is :data:`COUPLING`; adding one
+is its class here and one line there.
 """
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from toolbox.nlp.term import ParameterSpec
 
-__all__ = ["Smoothness", "ForceSmoothness", "LiftOff", "Approach"]
+__all__ = ["Differences", "CouplingCost", "Velocity", "Acceleration", "ForceRate", "StepLimits", "LiftOff", "Approach",
+           "COUPLING", "coupling_terms", "knot_differences", "matrix_differences"]
+
+
+@dataclass
+class Differences:
+    """The differences between knots a shape offers (None: not available there). Columns are
+    intervals: ``dq`` [nq x m] joint-space steps [rad, m], ``ddq`` [nq x m'] their changes, ``df``
+    [nf x m''] steps of the forces scaled by the robot's weight M g (dimensionless)."""
+
+    dq: object = None
+    ddq: object = None
+    df: object = None
+
+
+def matrix_differences(Q, F) -> Differences:
+    """The differences of knot matrices Q [nq x n] and F [nf x n] (SX, MX or numpy), every interval."""
+    n = Q.shape[1]
+    dQ = Q[:, 1:] - Q[:, :-1]
+    return Differences(dQ, dQ[:, 1:] - dQ[:, :-1] if n >= 3 else None, F[:, 1:] - F[:, :-1])
+
+
+def knot_differences(knots) -> Differences:
+    """The differences of a list of :class:`~toolbox.nlp.knot.Knot` (the all-knot SX problem)."""
+    return matrix_differences(ca.horzcat(*[k.q for k in knots]), ca.horzcat(*[k.f for k in knots]))
 
 
 class _Coupling:
@@ -20,52 +55,57 @@ class _Coupling:
         return []
 
     def bind(self, values: dict) -> dict:
-        return {}
+        """Values of this term's parameters from the segment's coupling values (by parameter name)."""
+        return {spec.name: values[spec.name] for spec in self.parameters()}
 
 
-class Smoothness(_Coupling):
-    """sum_k ||q_k+1 - q_k||^2 (velocity) weighted ``w_velocity`` and sum_k ||q_k+1 - 2 q_k +
-    q_k-1||^2 (acceleration) weighted ``w_acceleration`` [rad^2, m^2], over the whole q."""
+class CouplingCost(_Coupling):
+    """``||D||^2`` of one difference ``D`` of :class:`Differences` (``difference``: its name), weighted
+    by the parameter ``w_<name>`` (scenario key ``motion.weights.<name>``)."""
 
-    name = "smoothness"
-
-    def __init__(self):
-        self.wv = ParameterSpec("w_velocity", 1, doc="weight of joint-velocity smoothness")
-        self.wa = ParameterSpec("w_acceleration", 1, doc="weight of joint-acceleration smoothness")
-
-    def parameters(self):
-        return [self.wv, self.wa]
-
-    def bind(self, values):
-        return {"w_velocity": values["w_velocity"], "w_acceleration": values["w_acceleration"]}
-
-    def build(self, knots) -> None:
-        P = knots[0].problem
-        vel = sum((ca.sumsqr(b.q - a.q) for a, b in zip(knots, knots[1:])), ca.SX(0))
-        acc = sum((ca.sumsqr(c.q - 2 * b.q + a.q) for a, b, c in zip(knots, knots[1:], knots[2:])), ca.SX(0))
-        P.add_cost("velocity", vel, knots[0].param(self.wv))
-        P.add_cost("acceleration", acc, knots[0].param(self.wa))
-
-
-class ForceSmoothness(_Coupling):
-    """sum_k ||f~_k+1 - f~_k||^2 of the scaled forces (same contact set at every knot), weighted
-    ``w_force_rate``: the load moves gradually from one contact to another."""
-
-    name = "force_rate"
+    difference = ""
+    doc = ""
 
     def __init__(self):
-        self.w = ParameterSpec("w_force_rate", 1, doc="weight of force-rate smoothness")
+        self.w = ParameterSpec(f"w_{self.name}", 1, doc=self.doc)
 
     def parameters(self):
         return [self.w]
 
-    def bind(self, values):
-        return {"w_force_rate": values["w_force_rate"]}
+    def value(self, diffs: Differences):
+        """``||D||^2`` of the differences given (unweighted), or None when the shape has none of them."""
+        D = getattr(diffs, self.difference)
+        return None if D is None else ca.sumsqr(D)
+
+    def reference(self, Q: np.ndarray, F: np.ndarray) -> float:
+        """``||D||^2`` on knot matrices Q [nq x n], F [nf x n] (numpy; unweighted)."""
+        D = getattr(matrix_differences(np.asarray(Q, float), np.asarray(F, float)), self.difference)
+        return 0.0 if D is None else float(np.sum(D ** 2))
 
     def build(self, knots) -> None:
-        P = knots[0].problem
-        expr = sum((ca.sumsqr(b.f - a.f) for a, b in zip(knots, knots[1:])), ca.SX(0))
-        P.add_cost(self.name, expr, knots[0].param(self.w))
+        """Into the all-knot SX problem of ``knots``: cost ``name``, weight ``w_<name>``."""
+        value = self.value(knot_differences(knots))
+        if value is not None:
+            knots[0].problem.add_cost(self.name, value, knots[0].param(self.w))
+
+
+class Velocity(CouplingCost):
+    """sum_k ||q_k+1 - q_k||^2 [rad^2, m^2] over the whole q: joint-velocity smoothness."""
+
+    name, difference, doc = "velocity", "dq", "weight of joint-velocity smoothness"
+
+
+class Acceleration(CouplingCost):
+    """sum_k ||q_k+1 - 2 q_k + q_k-1||^2 [rad^2, m^2]: joint-acceleration smoothness."""
+
+    name, difference, doc = "acceleration", "ddq", "weight of joint-acceleration smoothness"
+
+
+class ForceRate(CouplingCost):
+    """sum_k ||f~_k+1 - f~_k||^2 of the scaled forces (same contact set at every knot): the load moves
+    gradually from one contact to another."""
+
+    name, difference, doc = "force_rate", "df", "weight of force-rate smoothness"
 
 
 class _Clearance(_Coupling):
@@ -120,12 +160,18 @@ class StepLimits(_Coupling):
     at most ``step_base`` [m] per axis, and every contact's summed normal force changes at most
     ``step_force`` [N]: with step = speed limit x max_knot_dt, the time scaling never needs an
     interval longer than max_knot_dt, and no limb passes through an obstacle between two knots
-    (the collision rows are checked at the knots only)."""
+    (the collision rows are checked at the knots only). Rows ``step / limit`` in [-1, 1].
+
+    ``points``: the segment's force points (site, frame), in the order of the force variables;
+    ``force_scale``: M g [N], the scale of the force variables."""
 
     name = "step_limits"
 
-    def __init__(self, robot, points):
-        self.robot, self.points = robot, list(points)
+    def __init__(self, points, force_scale: float):
+        self.points, self.force_scale = list(points), float(force_scale)
+        sites = sorted({s for s, _ in self.points})
+        #: per contact site (sorted by name), the indices of its force points
+        self.site_points = [[j for j, (s, _) in enumerate(self.points) if s == site] for site in sites]
         self.sj = ParameterSpec("step_joint", 1, doc="largest joint change between knots [rad]")
         self.sb = ParameterSpec("step_base", 1, doc="largest base displacement between knots [m]")
         self.sf = ParameterSpec("step_force", 1, doc="largest change of a contact's load between knots [N]")
@@ -133,19 +179,44 @@ class StepLimits(_Coupling):
     def parameters(self):
         return [self.sj, self.sb, self.sf]
 
-    def bind(self, values):
-        return {"step_joint": values["step_joint"], "step_base": values["step_base"], "step_force": values["step_force"]}
+    def rows(self, dq, df, limits) -> object:
+        """One interval's rows: joint and base steps of ``dq`` (a column, or None), then each site's
+        load change of ``df`` (a column of scaled-force steps, or None); ``limits`` (step_joint,
+        step_base, step_force)."""
+        sj, sb, sf = limits
+        rows = [] if dq is None else [dq[7:] / sj, dq[:3] / sb]
+        if df is not None:
+            w = self.force_scale
+            rows += [w * sum((df[3 * j + 2] for j in js), ca.SX(0)) / sf for js in self.site_points]
+        return ca.vertcat(*rows)
+
+    def reference(self, Q: np.ndarray, F: np.ndarray, values: dict) -> np.ndarray:
+        """[rows x intervals] of step / limit on knot matrices Q [nq x n], F [nf x n] (numpy)."""
+        d = matrix_differences(np.asarray(Q, float), np.asarray(F, float))
+        load = np.array([self.force_scale * d.df[[3 * j + 2 for j in js]].sum(axis=0) for js in self.site_points])
+        load = load.reshape(-1, d.dq.shape[1])
+        return np.vstack([d.dq[7:] / values["step_joint"], d.dq[:3] / values["step_base"], load / values["step_force"]])
 
     def build(self, knots) -> None:
+        """Into the all-knot SX problem of ``knots``: one constraint per interval, ``step_limits@kI``."""
         k0 = knots[0]
-        sj, sb, sf = k0.param(self.sj), k0.param(self.sb), k0.param(self.sf)
-        sites = sorted({s for s, _ in self.points})
-        for i, (a, b) in enumerate(zip(knots, knots[1:])):
-            dq = b.q - a.q
-            rows = [dq[7:] / sj, dq[:3] / sb]
-            for site in sites:
-                fa = sum((a.force(site, f)[2] for s, f in self.points if s == site), ca.SX(0))
-                fb = sum((b.force(site, f)[2] for s, f in self.points if s == site), ca.SX(0))
-                rows.append((fb - fa) / sf)
-            g = ca.vertcat(*rows)
-            a.problem.add_constraint(f"{self.name}@k{i}", g, -np.ones(g.numel()), np.ones(g.numel()))
+        limits = (k0.param(self.sj), k0.param(self.sb), k0.param(self.sf))
+        d = knot_differences(knots)
+        for i in range(len(knots) - 1):
+            g = self.rows(d.dq[:, i], d.df[:, i], limits)
+            k0.problem.add_constraint(f"{self.name}@k{i}", g, -np.ones(g.numel()), np.ones(g.numel()))
+
+
+#: the coupling terms of a segment NLP, in the order they enter it (their parameters in this order
+#: make the segment's coupling parameter vector): name -> factory(points, force_scale)
+COUPLING = {
+    "velocity": lambda points, scale: Velocity(),
+    "force_rate": lambda points, scale: ForceRate(),
+    "acceleration": lambda points, scale: Acceleration(),
+    "step_limits": lambda points, scale: StepLimits(points, scale),
+}
+
+
+def coupling_terms(points, force_scale: float) -> list:
+    """The coupling terms of a segment with force points ``points`` (see :data:`COUPLING`)."""
+    return [make(points, force_scale) for make in COUPLING.values()]
