@@ -55,95 +55,20 @@ def _value(built, fn, x, p, name):
     return np.array(fn(x=x, p=p)[key]).ravel()
 
 
-def _expected(robot, builder, inputs, term, q, F, points):
-    """The term's value computed with Pinocchio numerics (independent of the CasADi graph)."""
-    d = _frames(robot, q)
-    pos = lambda f: d.oMf[robot.frame_id(f)].translation  # noqa: E731
-    rot = lambda f: d.oMf[robot.frame_id(f)].rotation  # noqa: E731
-    force = {pt: F[3 * k:3 * k + 3] for k, pt in enumerate(points)}
-    surf = lambda site: inputs.surfaces[inputs.contact(site).surface]  # noqa: E731
-    W = builder.weight
-    if isinstance(term, C.QuaternionNorm):
-        return [q[3:7] @ q[3:7]]
-    if isinstance(term, C.OnSurface):
-        s = surf(term.site.name)
-        return [s.normal @ (pos(term.site.frame) - s.point)]
-    if isinstance(term, C.HeldYaw):
-        s, (_, prev) = surf(term.site.name), inputs.held[term.site.name]
-        xa = np.array([rot(term.site.frame)[:, 0] @ s.t1, rot(term.site.frame)[:, 0] @ s.t2])
-        return np.concatenate([xa - prev - 5e-4, xa - prev + 5e-4])
-    if isinstance(term, C.Held):
-        s, (prev, _) = surf(term.site.name), inputs.held[term.site.name]
-        dd = pos(term.site.frame) - prev
-        return [s.t1 @ dd - 5e-4, s.t2 @ dd - 5e-4, s.t1 @ dd + 5e-4, s.t2 @ dd + 5e-4]
-    if isinstance(term, C.Flat):
-        s = surf(term.site.name)
-        return [rot(term.site.frame)[:, 2] @ s.t1, rot(term.site.frame)[:, 2] @ s.t2]
-    if isinstance(term, C.Upright):
-        return [rot(term.site.frame)[:, 2] @ surf(term.site.name).normal]
-    if isinstance(term, C.InsideSurface):
-        s = surf(term.site.name)
-        h = np.minimum(s.half_extent, 1e3) - inputs.margin
-        return np.concatenate([[s.t1 @ (pos(f) - s.point) / h[0], s.t2 @ (pos(f) - s.point) / h[1]]
-                               for f in term.site.force_frames])
-    if isinstance(term, C.FrictionCone):
-        s = surf(term.site.name)
-        m = s.friction / np.sqrt(2)
-        rows = []
-        for f in term.site.force_frames:
-            v = force[(term.site.name, f)]
-            fn, f1, f2 = s.normal @ v, s.t1 @ v, s.t2 @ v
-            rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
-        return np.array(rows) / W
-    if isinstance(term, (C.StaticEquilibrium, C.TorqueLimits)):
-        model = robot.model
-        dd = model.createData()
-        pin.computeJointJacobians(model, dd, q)
-        pin.framesForwardKinematics(model, dd, q)
-        tau = pin.computeGeneralizedGravity(model, dd, q).copy()
-        for (site, frame), v in force.items():
-            tau -= pin.getFrameJacobian(model, dd, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3].T @ v
-        return tau[:6] / W if isinstance(term, C.StaticEquilibrium) else tau[6:] / (50.0 * 0.9)
-    if isinstance(term, C.CopMargin):
-        s, M = surf(term.site.name), d.oMf[robot.frame_id(term.site.frame)]
-        uv = np.array([M.actInv(d.oMf[robot.frame_id(f)]).translation[:2] for f in term.site.force_frames])
-        fn = np.array([s.normal @ force[(term.site.name, f)] for f in term.site.force_frames])
-        lo, hi = uv.min(axis=0), uv.max(axis=0)
-        m = np.minimum(inputs.stability_margin, 0.45 * (hi - lo))
-        return np.array([fn @ (uv[:, 0] - lo[0] - m[0]), fn @ (hi[0] - m[0] - uv[:, 0]),
-                         fn @ (uv[:, 1] - lo[1] - m[1]), fn @ (hi[1] - m[1] - uv[:, 1])]) / W
-    if isinstance(term, C.FloorCollision):
-        geo = term.geo
-        rows = [(pos(s.link) + rot(s.link) @ s.center)[2] - (s.radius - (geo.contact_slack if s.link in term.contact_links else 0))
-                for s in geo.spheres]
-        rows += [(pos(b.link) + rot(b.link) @ c)[2] - geo.clearance for b in geo.boxes if b.link not in term.contact_links
-                 for c in b.corners]
-        return rows
-    if isinstance(term, C.SelfCollision):
-        sp = term.geo.spheres
-        c = lambda s: pos(s.link) + rot(s.link) @ s.center  # noqa: E731
-        return [np.sum((c(sp[i]) - c(sp[j])) ** 2) - (sp[i].radius + sp[j].radius) ** 2 for i, j in term.pairs]
-    if isinstance(term, costs.Stability):
-        off = sum((pos(s.support_mass) - pos(s.frame))[:2] for s in term.sites)
-        return [off @ off]
-    if isinstance(term, costs.Tracking):
-        return [sum(np.sum((pos(s.frame) - inputs.contact(s.name).reference) ** 2) for s in term.sites
-                    if inputs.contact(s.name).reference is not None)]
-    if isinstance(term, costs.Posture):
-        return [np.sum((q[7:] - inputs.q_ref[7:]) ** 2)]
-    if isinstance(term, costs.ForceRegularisation):
-        return [np.sum((np.concatenate(list(force.values())) / W) ** 2)]
-    if isinstance(term, C.Priority):
-        arms = [s for s in term.tracking["arms"].sites if inputs.contact(s.name).reference is not None]
-        return [sum(np.sum((pos(s.frame) - inputs.contact(s.name).reference) ** 2) for s in arms) - 0.01]
-    return None
+def _numeric_knot(robot, builder, inputs, q, F, points):
+    from toolbox.nlp.reference import NumericKnot
+
+    return NumericKnot(robot, inputs, q, {pt: F[3 * k:3 * k + 3] for k, pt in enumerate(points)}, builder.weight)
 
 
-def test_every_term_value_against_pinocchio(robot, setup):
+def test_every_term_value_against_its_numpy_reference(robot, setup):
+    """Each term's CasADi value equals its own numpy reference (Pinocchio numerics, no CasADi):
+    the test dispatches on the term (``term.reference``), so a new term brings its check with it."""
     builder, built, inputs, p, fn, x, q, F = setup
+    nk = _numeric_knot(robot, builder, inputs, q, F, built.force_points)
     checked = set()
     for term in built.terms:
-        want = _expected(robot, builder, inputs, term, q, F, built.force_points)
+        want = term.reference(nk)
         if want is None:  # the box distance is smoothed: checked by its property below
             assert isinstance(term, C.BoxCollision), term
             continue
@@ -153,6 +78,23 @@ def test_every_term_value_against_pinocchio(robot, setup):
     assert checked >= {"CopMargin", "QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
                        "StaticEquilibrium", "TorqueLimits", "FloorCollision", "SelfCollision", "Stability", "Tracking",
                        "Posture", "ForceRegularisation", "Priority"}
+
+
+def test_references_are_independent_of_the_expression(robot, setup):
+    """The references are computed from Pinocchio, not from the graph: a few by hand here (the
+    quaternion norm, the torque rows from Pinocchio's gravity torques and frame Jacobians)."""
+    builder, built, inputs, p, fn, x, q, F = setup
+    nk = _numeric_knot(robot, builder, inputs, q, F, built.force_points)
+    assert C.QuaternionNorm().reference(nk) == [pytest.approx(float(q[3:7] @ q[3:7]))]
+    model = robot.model
+    d = model.createData()
+    pin.computeJointJacobians(model, d, q)
+    pin.framesForwardKinematics(model, d, q)
+    tau = pin.computeGeneralizedGravity(model, d, q).copy()
+    for k, (site, frame) in enumerate(built.force_points):
+        tau -= pin.getFrameJacobian(model, d, robot.frame_id(frame), pin.LOCAL_WORLD_ALIGNED)[:3].T @ F[3 * k:3 * k + 3]
+    np.testing.assert_allclose(C.StaticEquilibrium().reference(nk), tau[:6] / builder.weight, rtol=1e-12)
+    np.testing.assert_allclose(C.TorqueLimits(robot.joint_names).reference(nk), tau[6:] / (50.0 * 0.9), rtol=1e-12)
 
 
 def test_every_term_derivative_against_finite_differences(setup):

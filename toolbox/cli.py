@@ -355,7 +355,13 @@ def build_parser() -> argparse.ArgumentParser:
                              "else 1: the stage NLPs are too small for a second thread to help)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    for add in (_robot_commands, _demo_commands, _run_commands, _scenario_commands, _bench_command):
+        add(sub)  # in this order: ``climb --help`` lists the commands as they are added
+    return parser
 
+
+def _robot_commands(sub) -> None:
+    """climb model, climb urdf."""
     p = sub.add_parser("model", help="print a robot's joints, frames, chains and contact sites")
     p.add_argument("robot", nargs="?", default=None, help="robot folder or robot.yaml (default: robots/coman)")
     p.set_defaults(func=_cmd_model)
@@ -366,6 +372,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--check", action="store_true", help="only check that the URDF is current")
     p.set_defaults(func=_cmd_urdf)
 
+
+def _demo_commands(sub) -> None:
+    """climb demo synth|import|tag|show|map."""
     demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show, map")
     dsub = demo.add_subparsers(dest="demo_command", metavar="SUBCOMMAND")
     dsub.required = True
@@ -399,6 +408,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_demo_map)
 
+
+def _run_commands(sub) -> None:
+    """climb run, check, execute, plot, sweep."""
     p = sub.add_parser("run", help="the whole job: plan, PyBullet check, figures (DIR/plan.json, plan.mcap, "
                                    "check.json, figures/)")
     p.add_argument("scenario", help=SCENARIO_HELP)
@@ -433,6 +445,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-pybullet", action="store_true", help="plan only")
     p.set_defaults(func=_cmd_sweep)
 
+
+def _scenario_commands(sub) -> None:
+    """climb scenarios, validate, export, plan."""
     p = sub.add_parser("scenarios", help="list the packaged scenarios (runnable by name: climb run table_climb)")
     p.set_defaults(func=_cmd_scenarios)
 
@@ -452,6 +467,9 @@ def build_parser() -> argparse.ArgumentParser:
     _planner_flags(p)
     p.set_defaults(func=_cmd_plan)
 
+
+def _bench_command(sub) -> None:
+    """climb bench."""
     p = sub.add_parser("bench", help="benchmarks (see docs/performance.md)")
     p.add_argument("what", nargs="?", choices=["planner", "kinematics", "motion"], default="planner",
                    help="what to benchmark (default: planner, which includes kinematics and, without --quick, "
@@ -474,7 +492,6 @@ def build_parser() -> argparse.ArgumentParser:
                         "docs/bench-results.json) with this run's and write it back (with --markdown: the docs "
                         "from the updated record)")
     p.set_defaults(func=_cmd_bench)
-    return parser
 
 
 SCENARIO_HELP = "scenario YAML (e.g. scenarios/table_climb.yaml) or the name of a packaged one (climb scenarios)"

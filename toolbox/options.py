@@ -9,13 +9,13 @@ The option dataclasses live with what they configure: ``toolbox.plan.options.Pla
 from __future__ import annotations
 
 import difflib
-from dataclasses import MISSING, field, fields
+from dataclasses import MISSING, field, fields, make_dataclass
 from typing import Any, Callable
 
 from toolbox.errors import ToolboxError
 
 __all__ = ["OptionError", "opt", "allowed_values", "check_fields", "option_fields", "section_schema",
-           "options_from_section", "options_to_dict", "NUMBER"]
+           "options_from_section", "options_to_dict", "weights_base", "NUMBER"]
 
 NUMBER = (int, float)
 _NUM = NUMBER
@@ -115,3 +115,11 @@ def options_from_section(section: dict, cls, **extra):
 def options_to_dict(options) -> dict:
     """{scenario key: value} (flat, e.g. ``weights.stability``), for plan.json."""
     return {f.metadata["key"]: getattr(options, f.name) for f in option_fields(type(options))}
+
+
+def weights_base(name: str, weights) -> type:
+    """A dataclass with one option field per cost weight, to derive an options dataclass from:
+    ``w_<cost>`` (scenario key ``weights.<cost>``, a number >= 0) for each (cost, default, doc) of
+    ``weights`` (e.g. :func:`toolbox.nlp.registry.weight_options`)."""
+    return make_dataclass(name, [(f"w_{cost}", float, opt(float(default), f"weights.{cost}", doc, NUMBER, minimum=0.0))
+                                 for cost, default, doc in weights])

@@ -9,7 +9,7 @@ so no joint moves faster than ``joint_speed`` [rad/s]; a segment whose largest d
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -158,6 +158,24 @@ class _Context:
     starts: list  # stance i's q, its quaternion's sign following the stances before it
 
 
+@dataclass(frozen=True)
+class _SegmentJob:
+    """One segment's solve besides its spec: ``n`` knots, the guess (``qs`` (n, nq), ``fs``: (site,
+    frame) -> (n, 3) forces [N]), the contact ``targets`` (site -> (position, x-axis), see
+    :func:`stance_states`), the first knot's q and forces (``q0``, ``f0``; None: free), the last
+    knot's (``q_end``, ``f_end``; None: free) and a lift's ``lift_point``."""
+
+    n: int
+    qs: np.ndarray
+    fs: dict
+    targets: dict
+    q0: np.ndarray | None = None
+    f0: dict | None = None
+    q_end: np.ndarray | None = None
+    lift_point: np.ndarray | None = None
+    f_end: dict | None = None
+
+
 _WORKER_CONTEXT: _Context | None = None
 
 
@@ -273,8 +291,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
     ("" if every segment was solved))."""
     from toolbox.kinematics.floating_base import posture_q
 
-    robot, builder, env, options, settings = ctx.robot, ctx.builder, ctx.env, ctx.options, ctx.settings
-    limits, rows_fn = ctx.limits, ctx.rows_fn
+    robot, env, settings = ctx.robot, ctx.env, ctx.settings
     a, b = ctx.stances[i], ctx.stances[i + 1]
     q_prev = ctx.starts[i].copy()
     f_prev = _stance_forces(a)
@@ -318,8 +335,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
                 # stance b's look-ahead knot with this contact unloaded (adapt.arrive_unloaded): a
                 # posture where it touches with no load, the place's first knot
                 start = _align(posture_q(robot.model, arrival), q_prev)
-            place, pdt = _place_first(builder, env, nxt, b, q_b, start, options, settings, limits, targets_of(nxt),
-                                      rows_fn)
+            place, pdt = _place_first(ctx, nxt, b, q_b, start, targets_of(nxt))
             if place.success and pdt.max() <= settings.max_knot_dt + 1e-9:
                 solved_ahead[i_seg + 1] = (place, pdt)
                 q_end = place.q[0].copy()
@@ -347,8 +363,8 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
         fs = _force_guess(f_prev, spec, b, n, ahead)
         if q_end is not None and spec.end is None:  # ends in the place solved first
             qs = _line(q_prev, q_end, n)
-        result, dt = _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn,
-                                    qs, fs, q_prev, f_prev, q_end, lift_point, f_end)
+        job = _SegmentJob(n, qs, fs, targets, q0=q_prev, f0=f_prev, q_end=q_end, lift_point=lift_point, f_end=f_end)
+        result, dt = _solve_segment(ctx, job, spec)
         if not result.success:
             out.append((result, None))
             return out, (f"segment '{spec.name}' failed: solver status {result.status}; worst-violated "
@@ -378,11 +394,12 @@ def _limb_from(robot, q_body: np.ndarray, q_limb: np.ndarray, site: str) -> np.n
     return q
 
 
-def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, limits, targets, rows_fn):
+def _place_first(ctx: _Context, spec, b: dict, q_b, q_start, targets: dict):
     """A place segment solved before the swing that leads into it: its first knot free (the new
     contact touching with no load), its last stance b's posture; the guess goes from ``q_start``
     (the body where the swing starts, the moving limb as in stance b) to stance b, the new
     contact's load rising from zero."""
+    settings = ctx.settings
     f_b = _stance_forces(b, skip=spec.load)
     load_b = sum(p["force"][2] for c in b["contacts"] if c["site"] in spec.load for p in c["points"])
     q_start = _align(q_start, q_b)
@@ -390,13 +407,12 @@ def _place_first(builder, env, spec, b: dict, q_b, q_start, options, settings, l
     f_end = None
     if spec.end is not None:  # ends in stance b: its posture and its forces
         f_end = _stance_forces(b)
-    return _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, _line(q_start, q_b, n),
-                          _force_guess(f_b, spec, b, n), None, None, q_b if spec.end is not None else None, None,
-                          f_end, optional=True)
+    job = _SegmentJob(n, _line(q_start, q_b, n), _force_guess(f_b, spec, b, n), targets, q0=None, f0=None,
+                      q_end=q_b if spec.end is not None else None, lift_point=None, f_end=f_end)
+    return _solve_segment(ctx, job, spec, optional=True)
 
 
-def _solve_segment(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                   lift_point, f_end=None, optional: bool = False):
+def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False):
     """Solve a segment with the collision rows near contact along the guess; add every row found
     violated at the solution and solve again; re-solve with more knots while the time scaling
     needs a spacing above max_knot_dt. A swing of more than ``settings.coarse_knots`` knots (a
@@ -406,17 +422,17 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
     lift-off and approach knots go where the coarse path has them in time (so the guess takes
     equal steps and lifts off when it can). ``optional``: a solve the caller can do without (a
     place solved before its swing): one round, no retry with the adaptive barrier. Returns
-    (result, interval durations or None)."""
+    (result, interval durations or None). ``spec`` comes third: tests wrap this function and read it."""
+    builder, settings = ctx.builder, ctx.settings
+    n, qs, fs = job.n, job.qs, job.fs
     result, dt = None, None
     total_it, total_t, total_build = 0, 0.0, 0.0
     coarse_note, clearance = None, None
     if spec.kind in _COARSE_KINDS and settings.coarse_knots and n > _COARSE_MIN[spec.kind] * settings.coarse_knots:
-        from dataclasses import replace
-
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
         qc, fc = _resample(qs, fs, settings.coarse_knots)
-        coarse = _solve_with_rows(builder, env, spec, settings.coarse_knots, options, free, limits, targets, rows_fn,
-                                  qc, fc, q0, f0, q_end, lift_point, f_end, budget=settings.max_iterations)
+        coarse = _solve_with_rows(replace(ctx, settings=free), replace(job, n=settings.coarse_knots, qs=qc, fs=fc),
+                                  spec, budget=settings.max_iterations)
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
         if coarse.success:
@@ -439,8 +455,8 @@ def _solve_segment(builder, env, spec, n, options, settings, limits, targets, ro
         left = settings.max_iterations - total_it
         if left <= 0:  # the coarse solve spent the segment's budget
             break
-        result = _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0,
-                                  q_end, lift_point, f_end, clearance, retry=not optional, budget=left)
+        result = _solve_with_rows(ctx, replace(job, n=n, qs=qs, fs=fs), spec, clearance, retry=not optional,
+                                  budget=left)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
@@ -481,9 +497,9 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
     return tuple(int(np.clip(round(k / (n_old - 1) * (n_new - 1)), 1, n_new - 2)) for k in clearance)
 
 
-def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, rows_fn, qs, fs, q0, f0, q_end,
-                     lift_point, f_end=None, clearance=None, retry: bool = True, budget: int = SOLVE_MAX_ITER):
-    """One segment with ``n`` knots: the collision rows near contact along the guess, then every
+def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retry: bool = True,
+                     budget: int = SOLVE_MAX_ITER):
+    """One segment with ``job.n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
@@ -491,6 +507,10 @@ def _solve_with_rows(builder, env, spec, n, options, settings, limits, targets, 
     from toolbox.motion.problem import links_per_knot
     from toolbox.nlp.rows import CollisionRows
 
+    builder, env, options, settings, limits, rows_fn = (ctx.builder, ctx.env, ctx.options, ctx.settings, ctx.limits,
+                                                        ctx.rows_fn)
+    n, targets, qs, fs = job.n, job.targets, job.qs, job.fs
+    q0, f0, q_end, lift_point, f_end = job.q0, job.f0, job.q_end, job.lift_point, job.f_end
     st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                         tuple(b.name for b in env.boxes))
     structure_links = links_per_knot(builder.robot, st, spec, n)

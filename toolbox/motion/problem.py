@@ -27,7 +27,8 @@ from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
 from toolbox.motion.segments import SegmentSpec
 from toolbox.motion.settings import MotionSettings
-from toolbox.motion.terms import Approach, LiftOff, coupling_terms
+from toolbox.motion.terms import Approach, LiftOff, coupling_terms, coupling_weights
+from toolbox.nlp.registry import weights_from
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
            "clearance_knot"]
@@ -105,7 +106,7 @@ class _Segment:
         robot, spec, st = self.robot, self.spec, self.settings
         contacts = spec.contacts + ((_contact(spec.arrive),) if spec.arrive is not None else ())
         held = {c.site: self.targets[c.site] for c in contacts}
-        w = {"stability": 0.0, "tracking": 0.0, "posture": st.w_posture, "force": st.w_force}
+        w = weights_from(st, "motion")
         return lambda k: StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
                                      margin=self.options.margin, stability_margin=self.options.stability_margin,
                                      torque_margin=self.options.torque_margin)
@@ -113,7 +114,7 @@ class _Segment:
     def _coupling_values(self, lift_point) -> dict:
         spec, st = self.spec, self.settings
         surfaces = self.env.surfaces()
-        cv = {"w_velocity": st.w_velocity, "w_acceleration": st.w_acceleration, "w_force_rate": st.w_force_rate,
+        cv = {**{f"w_{name}": getattr(st, f"w_{name}") for name in coupling_weights()},
               "swing_height": st.swing_height, "swing_tol": st.swing_tol,
               "step_joint": st.joint_speed * st.max_knot_dt, "step_base": st.base_speed * st.max_knot_dt / np.sqrt(3.0),
               "step_force": st.force_rate * st.max_knot_dt}

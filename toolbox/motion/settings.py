@@ -4,15 +4,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from toolbox.options import OptionError, check_fields, opt
+from toolbox.motion.terms import coupling_weights
+from toolbox.nlp.registry import weight_options
+from toolbox.options import OptionError, check_fields, opt, weights_base
 
 __all__ = ["MotionSettings"]
 
 _NUM = (int, float)
 
 
+#: the segment NLPs' cost weights ``w_<cost>`` (motion.weights.<cost>): the registry's costs weighted in the
+#: motion (toolbox.nlp.registry.COSTS), then the coupling costs (toolbox.motion.terms.COUPLING)
+SegmentWeights = weights_base("SegmentWeights", weight_options("motion", coupling_weights()))
+
+
 @dataclass
-class MotionSettings:
+class MotionSettings(SegmentWeights):
     """The motion's options (scenario section ``motion``), validated on construction. Speeds are
     the time scaling's limits; the weights those of the segment NLPs' costs."""
 
@@ -26,13 +33,6 @@ class MotionSettings:
     swing_height: float = opt(0.02, "swing_height", "lift-off and approach clearance along the surface normal [m]",
                               _NUM, minimum=0.0)
     swing_tol: float = opt(0.01, "swing_tol", "tangential tolerance of lift-off and approach [m]", _NUM, minimum=0.0)
-    w_velocity: float = opt(1.0, "weights.velocity", "weight of joint-velocity smoothness", _NUM, minimum=0.0)
-    w_acceleration: float = opt(10.0, "weights.acceleration", "weight of joint-acceleration smoothness", _NUM,
-                                minimum=0.0)
-    w_force_rate: float = opt(1.0, "weights.force_rate", "weight of force-rate smoothness", _NUM, minimum=0.0)
-    w_posture: float = opt(0.01, "weights.posture", "weight of the posture cost (towards the straight line)", _NUM,
-                           minimum=0.0)
-    w_force: float = opt(0.001, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
     min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
     max_knots: int = opt(80, "max_knots", "most knots of a segment", (int,), minimum=3)
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "

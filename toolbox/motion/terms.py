@@ -22,7 +22,8 @@ import numpy as np
 from toolbox.nlp.term import ParameterSpec
 
 __all__ = ["Differences", "CouplingCost", "Velocity", "Acceleration", "ForceRate", "StepLimits", "LiftOff", "Approach",
-           "COUPLING", "coupling_terms", "knot_differences", "matrix_differences"]
+           "COUPLING", "CouplingEntry", "coupling_terms", "coupling_weights", "coupling_table", "knot_differences",
+           "matrix_differences"]
 
 
 @dataclass
@@ -68,6 +69,10 @@ class CouplingCost(_Coupling):
 
     def __init__(self):
         self.w = ParameterSpec(f"w_{self.name}", 1, doc=self.doc)
+
+    @classmethod
+    def make(cls, points, force_scale: float) -> "CouplingCost":
+        return cls()
 
     def parameters(self):
         return [self.w]
@@ -176,6 +181,10 @@ class StepLimits(_Coupling):
         self.sb = ParameterSpec("step_base", 1, doc="largest base displacement between knots [m]")
         self.sf = ParameterSpec("step_force", 1, doc="largest change of a contact's load between knots [N]")
 
+    @classmethod
+    def make(cls, points, force_scale: float) -> "StepLimits":
+        return cls(points, force_scale)
+
     def parameters(self):
         return [self.sj, self.sb, self.sf]
 
@@ -207,16 +216,36 @@ class StepLimits(_Coupling):
             k0.problem.add_constraint(f"{self.name}@k{i}", g, -np.ones(g.numel()), np.ones(g.numel()))
 
 
-#: the coupling terms of a segment NLP, in the order they enter it (their parameters in this order
-#: make the segment's coupling parameter vector): name -> factory(points, force_scale)
-COUPLING = {
-    "velocity": lambda points, scale: Velocity(),
-    "force_rate": lambda points, scale: ForceRate(),
-    "acceleration": lambda points, scale: Acceleration(),
-    "step_limits": lambda points, scale: StepLimits(points, scale),
+@dataclass(frozen=True)
+class CouplingEntry:
+    """A coupling term of the segment NLPs: its class and, for a cost, its default weight (the option
+    ``motion.weights.<name>``; None for a constraint); ``active`` False: never built."""
+
+    cls: type
+    weight: float | None = None
+    active: bool = True
+
+
+#: the coupling terms of a segment NLP by name, in the order they enter it (their parameters in this
+#: order make the segment's coupling parameter block); adding one is its class and one line here
+COUPLING: dict[str, CouplingEntry] = {
+    "velocity": CouplingEntry(Velocity, 1.0),
+    "force_rate": CouplingEntry(ForceRate, 1.0),
+    "acceleration": CouplingEntry(Acceleration, 10.0),
+    "step_limits": CouplingEntry(StepLimits),
 }
 
 
 def coupling_terms(points, force_scale: float) -> list:
-    """The coupling terms of a segment with force points ``points`` (see :data:`COUPLING`)."""
-    return [make(points, force_scale) for make in COUPLING.values()]
+    """The active coupling terms of a segment with force points ``points`` (:data:`COUPLING`)."""
+    return [e.cls.make(points, force_scale) for e in COUPLING.values() if e.active]
+
+
+def coupling_weights() -> dict[str, tuple[float, str]]:
+    """{cost: (default weight, doc)} of the coupling costs, for MotionSettings' weight fields."""
+    return {name: (e.weight, e.cls.doc) for name, e in COUPLING.items() if e.weight is not None}
+
+
+def coupling_table() -> list[tuple[str, type, float | None]]:
+    """(name, class, default weight) of every coupling term, for the term list in the docs."""
+    return [(name, e.cls, e.weight) for name, e in COUPLING.items()]

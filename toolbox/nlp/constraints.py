@@ -67,6 +67,9 @@ class QuaternionNorm(ConstraintTerm):
     def constraint(self, knot):
         return ca.sumsqr(knot.q[3:7]), 1.0, 1.0
 
+    def reference(self, nk):
+        return [nk.q[3:7] @ nk.q[3:7]]
+
 
 class OnSurface(_SurfaceTerm):
     """n . (p - p0) = 0: the contact frame on the surface plane [m]."""
@@ -76,6 +79,10 @@ class OnSurface(_SurfaceTerm):
     def constraint(self, knot):
         pc = knot.position(self.site.frame)
         return ca.dot(self.s(knot, "normal"), pc - self.s(knot, "surface_point")), 0.0, 0.0
+
+    def reference(self, nk):
+        s = nk.surface(self.site.name)
+        return [s.normal @ (nk.pos(self.site.frame) - s.point)]
 
 
 class Held(_SurfaceTerm):
@@ -103,6 +110,11 @@ class Held(_SurfaceTerm):
         return (ca.vertcat(ca.dot(t1, d) - tol, ca.dot(t2, d) - tol, ca.dot(t1, d) + tol, ca.dot(t2, d) + tol),
                 [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
 
+    def reference(self, nk):
+        s, (prev, _) = nk.surface(self.site.name), nk.inputs.held[self.site.name]
+        d, tol = nk.pos(self.site.frame) - prev, self.tol.default[0]
+        return [s.t1 @ d - tol, s.t2 @ d - tol, s.t1 @ d + tol, s.t2 @ d + tol]
+
 
 class HeldYaw(Held):
     """A held surface contact keeps its yaw: the frame's x-axis in the surface plane (both
@@ -125,6 +137,12 @@ class HeldYaw(Held):
         prev = knot.param(self.previous)
         return (ca.vertcat(x_axis - prev - tol, x_axis - prev + tol),
                 [-np.inf, -np.inf, 0.0, 0.0], [0.0, 0.0, np.inf, np.inf])
+
+    def reference(self, nk):
+        s, (_, prev) = nk.surface(self.site.name), nk.inputs.held[self.site.name]
+        R, tol = nk.rot(self.site.frame), self.tol.default[0]
+        x_axis = np.array([R[:, 0] @ s.t1, R[:, 0] @ s.t2])
+        return np.concatenate([x_axis - prev - tol, x_axis - prev + tol])
 
 
 class Coincident(Held):
@@ -156,6 +174,15 @@ class Coincident(Held):
         g = ca.vertcat(*rows)
         return ca.vertcat(g - tol, g + tol), [-np.inf] * len(rows) + [0.0] * len(rows), [0.0] * len(rows) + [np.inf] * len(rows)
 
+    def reference(self, nk):
+        """Needs ``nk.anchor``, the stance knot's NumericKnot."""
+        s, frame, tol = nk.surface(self.site.name), self.site.frame, self.tol.default[0]
+        d = nk.pos(frame) - nk.anchor.pos(frame)
+        rows = [s.t1 @ d, s.t2 @ d]
+        if self.site.kind == "surface":
+            rows.append(nk.rot(frame)[:, 0] @ nk.anchor.rot(frame)[:, 1])
+        return np.concatenate([np.array(rows) - tol, np.array(rows) + tol])
+
 
 class Lifted(ConstraintTerm):
     """A contact the stance before had and this stance breaks stays clear of its old surface: every
@@ -163,6 +190,8 @@ class Lifted(ConstraintTerm):
     just above the floor touches it again under the slightest tracking error)."""
 
     doc = "n . (p - p0) >= lift_clearance for the force points of a site no longer in contact"
+
+    label = "lifted.<site>"
 
     def __init__(self, site, surface: str):
         self.site, self.surface = site, surface
@@ -184,6 +213,11 @@ class Lifted(ConstraintTerm):
         g = ca.vertcat(*[ca.dot(n, knot.position(f) - p0) - h for f in frames])
         return g, 0.0, np.inf, frames
 
+    def reference(self, nk):
+        s = nk.inputs.surfaces[self.surface]
+        frames = list(self.site.force_frames) or [self.site.frame]
+        return [s.normal @ (nk.pos(f) - s.point) - nk.inputs.lift_clearance for f in frames]
+
 
 class Flat(_SurfaceTerm):
     """A surface contact lies flat: its frame's z-axis has no tangent component."""
@@ -194,6 +228,10 @@ class Flat(_SurfaceTerm):
         R = knot.rotation(self.site.frame)
         return ca.vertcat(ca.dot(R[:, 2], self.s(knot, "t1")), ca.dot(R[:, 2], self.s(knot, "t2"))), 0.0, 0.0
 
+    def reference(self, nk):
+        s, R = nk.surface(self.site.name), nk.rot(self.site.frame)
+        return [R[:, 2] @ s.t1, R[:, 2] @ s.t2]
+
 
 class Upright(_SurfaceTerm):
     """... and faces the surface (z-axis . n >= 0.5, not the mirror solution)."""
@@ -202,6 +240,9 @@ class Upright(_SurfaceTerm):
 
     def constraint(self, knot):
         return ca.dot(knot.rotation(self.site.frame)[:, 2], self.s(knot, "normal")), 0.5, np.inf
+
+    def reference(self, nk):
+        return [nk.rot(self.site.frame)[:, 2] @ nk.surface(self.site.name).normal]
 
 
 class InsideSurface(_SurfaceTerm):
@@ -219,12 +260,20 @@ class InsideSurface(_SurfaceTerm):
             rows += [ca.dot(t1, d) / (half[0] - margin), ca.dot(t2, d) / (half[1] - margin)]
         return ca.vertcat(*rows), -1.0, 1.0
 
+    def reference(self, nk):
+        s = nk.surface(self.site.name)
+        h = np.minimum(s.half_extent, 1e3) - nk.inputs.margin
+        return np.concatenate([[s.t1 @ (nk.pos(f) - s.point) / h[0], s.t2 @ (nk.pos(f) - s.point) / h[1]]
+                               for f in self.site.force_frames])
+
 
 class FrictionCone(_SurfaceTerm):
     """Each force of the contact inside the inner friction pyramid of mu: n . f >= 0 and
     |t_i . f| <= mu / sqrt(2) n . f; rows divided by the robot's weight."""
 
     uses = ("normal", "t1", "t2", "mu")
+
+    label = "friction.<site>"
 
     def __init__(self, site):
         super().__init__(site)
@@ -240,6 +289,16 @@ class FrictionCone(_SurfaceTerm):
             rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
         return ca.vertcat(*rows) / knot.weight, 0.0, np.inf
 
+    def reference(self, nk):
+        s = nk.surface(self.site.name)
+        m = s.friction / np.sqrt(2.0)
+        rows = []
+        for f in self.site.force_frames:
+            v = nk.force(self.site.name, f)
+            fn, f1, f2 = s.normal @ v, s.t1 @ v, s.t2 @ v
+            rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
+        return np.array(rows) / nk.weight
+
 
 class CopMargin(ConstraintTerm):
     """A robustness margin for a surface contact: its centre of pressure (the normal forces'
@@ -248,6 +307,8 @@ class CopMargin(ConstraintTerm):
     forces: sum_i fn_i (u_i - u_min - d) >= 0 and sum_i fn_i (u_max - d - u_i) >= 0 (same for v),
     divided by the weight; an unloaded contact satisfies it. The margin is capped at 45 % of the
     rectangle's half-size on each axis (so a small palm keeps a non-empty polygon)."""
+
+    label = "contact.<site>.cop_margin"
 
     def __init__(self, site, corners_uv: np.ndarray):
         self.site = site
@@ -277,6 +338,16 @@ class CopMargin(ConstraintTerm):
             rows[3] += fn * (self.hi[1] - dv - v)
         return ca.vertcat(*rows) / knot.weight, 0.0, np.inf
 
+    def reference(self, nk):
+        """The corners re-measured in the contact frame with Pinocchio (not the stored ``uv``)."""
+        s, M = nk.surface(self.site.name), nk.placement(self.site.frame)
+        uv = np.array([M.actInv(nk.placement(f)).translation[:2] for f in self.site.force_frames])
+        fn = np.array([s.normal @ nk.force(self.site.name, f) for f in self.site.force_frames])
+        lo, hi = uv.min(axis=0), uv.max(axis=0)
+        m = np.minimum(nk.inputs.stability_margin, 0.45 * (hi - lo))
+        return np.array([fn @ (uv[:, 0] - lo[0] - m[0]), fn @ (hi[0] - m[0] - uv[:, 0]),
+                         fn @ (uv[:, 1] - lo[1] - m[1]), fn @ (hi[1] - m[1] - uv[:, 1])]) / nk.weight
+
 
 class StaticEquilibrium(ConstraintTerm):
     """The floating-base rows of tau = g(q) - sum_k J_k^T f_k vanish (force and moment balance of
@@ -286,6 +357,9 @@ class StaticEquilibrium(ConstraintTerm):
 
     def constraint(self, knot):
         return knot.tau[:6] / knot.weight, 0.0, 0.0
+
+    def reference(self, nk):
+        return nk.tau[:6] / nk.weight
 
 
 class TorqueLimits(ConstraintTerm):
@@ -306,6 +380,11 @@ class TorqueLimits(ConstraintTerm):
 
     def constraint(self, knot):
         return knot.tau[6:] / knot.param(self.tau_max), -1.0, 1.0
+
+    def reference(self, nk):
+        inputs = nk.inputs
+        limits = np.array([inputs.torque_limits[j] * (1.0 - inputs.torque_margin) for j in self.joint_names])
+        return nk.tau[6:] / limits
 
 
 def _softplus(x, beta):
@@ -396,12 +475,25 @@ class FloorCollision(_ObstacleCollision):
         z0 = knot.param(self.floor_z)
         return self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c: c[2] - z0 - self.geo.clearance)
 
+    def reference(self, nk):
+        geo, z0 = self.geo, nk.inputs.environment.floor_z
+        rows = [nk.sphere_centre(s)[2] - z0 - (s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0))
+                for i, s in enumerate(geo.spheres) if self.rows is None or i in self.rows.spheres]
+        for b, bx in enumerate(geo.boxes):
+            if bx.link in self.contact_links:
+                continue
+            rows += [(nk.pos(bx.link) + nk.rot(bx.link) @ np.asarray(c, float))[2] - z0 - geo.clearance
+                     for k, c in enumerate(bx.corners) if self.rows is None or (b, k) in self.rows.corners]
+        return rows
+
 
 class BoxCollision(_ObstacleCollision):
     """Every collision sphere outside a box (a smoothed box distance >= radius, less
     ``contact_slack`` for links in contact with that box), every box corner of a link not in
     contact with it outside by ``clearance`` [m]. Parameters ``box.<name>.center`` and
     ``.half_size`` [m]."""
+
+    label = "collision.<box>"
 
     def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None):
         self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
@@ -423,6 +515,11 @@ class BoxCollision(_ObstacleCollision):
     def constraint(self, knot):
         return self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
                           lambda c: self._distance_sq(knot, c) - self.geo.clearance ** 2)
+
+    def reference(self, nk):
+        """None: the smoothed box distance has no closed form independent of the expression; its sign
+        is checked against the true distance (tests/test_terms.py)."""
+        return None
 
 
 class SelfCollision(ConstraintTerm):
@@ -446,6 +543,11 @@ class SelfCollision(ConstraintTerm):
             g.append(ca.sumsqr(geo.centre(knot, a) - geo.centre(knot, b)) - (a.radius + b.radius) ** 2)
             labels.append(f"{geo.sphere_label(i)}~{geo.sphere_label(j)}")
         return ca.vertcat(*g), 0.0, np.inf, labels
+
+    def reference(self, nk):
+        sp = self.geo.spheres
+        return [np.sum((nk.sphere_centre(sp[i]) - nk.sphere_centre(sp[j])) ** 2) - (sp[i].radius + sp[j].radius) ** 2
+                for i, j in self.pairs]
 
 
 class Priority(ConstraintTerm):
@@ -474,3 +576,10 @@ class Priority(ConstraintTerm):
         expr = sum((knot.param(self.select[g]) * knot.cached(t.name, lambda t=t: t.expression(knot))
                     for g, t in self.tracking.items()), ca.SX(0))
         return expr - knot.param(self.bound), -np.inf, 0.0
+
+    def reference(self, nk):
+        pr = nk.inputs.priority
+        value = sum(float(pr is not None and pr["group"] == g) * t.reference(nk)[0] for g, t in self.tracking.items())
+        return [value - (pr["bound"] if pr is not None else 1e9)]
+
+

@@ -6,8 +6,10 @@ required), builds its expression at one :class:`~toolbox.nlp.knot.Knot` (a cost 
 from the stage's inputs (:class:`StageInputs`). A stance is the terms at one knot; a motion
 segment the same terms at N knots (names get the knot's suffix: ``friction.l_hand@k3``).
 
-To add a cost: subclass :class:`CostTerm`, give ``name``, ``parameters()``, ``expression(knot)``,
-``weight(knot)`` and ``bind(inputs)``, and list it in :func:`toolbox.nlp.stage.stage_terms`.
+To add a cost: subclass :class:`CostTerm` (``name``, ``weight_name``, ``expression(knot)``,
+``reference(nk)``; its own parameters with ``term_parameters()`` / ``bind_inputs(inputs)``) and add
+one line to :data:`toolbox.nlp.registry.COSTS`: its default weights (which become the scenario
+keys ``planner.weights.<name>`` / ``motion.weights.<name>``), the problems it enters, its switch.
 """
 from __future__ import annotations
 
@@ -104,20 +106,54 @@ class Term:
     def build(self, knot: "Knot") -> None:  # pragma: no cover - overridden
         raise NotImplementedError
 
+    def reference(self, nk) -> Any:
+        """The term's value (a cost unweighted, a constraint's g) computed with numpy and Pinocchio
+        numerics from a :class:`toolbox.nlp.reference.NumericKnot`, independently of the CasADi
+        graph; None where no closed form is independent of the expression (say so in the term)."""
+        raise NotImplementedError(f"{type(self).__name__} has no numpy reference")
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r})"
 
 
 class CostTerm(Term):
-    """``weight(knot) * expression(knot)`` enters the objective; ``expression`` is a scalar."""
+    """``weight(knot) * expression(knot)`` enters the objective; ``expression`` is a scalar.
+
+    The weight is the parameter ``w_<weight_name>`` (``weight_name``: the cost's name in
+    :data:`toolbox.nlp.registry.COSTS`), bound from ``StageInputs.weights[weight_name]``; a subclass
+    adds its own parameters with ``term_parameters()`` and their values with ``bind_inputs()``.
+    ``terms(ctx)`` (a classmethod) gives the instances a problem with context ``ctx``
+    (:class:`toolbox.nlp.registry.TermContext`) needs; ``reference(nk)`` the unweighted value
+    computed with numpy from a :class:`toolbox.nlp.reference.NumericKnot`."""
 
     doc: str = ""
+    weight_name: str = ""
+    about: str = ""  # a few words for the weight option's doc: "weight of <about>"
+
+    def __init__(self):
+        self.w = ParameterSpec(f"w_{self.weight_name}", 1, doc=f"weight of the {self.weight_name} cost")
+
+    @classmethod
+    def terms(cls, ctx) -> list["CostTerm"]:
+        return [cls()]
+
+    def term_parameters(self) -> list[ParameterSpec]:
+        return []
+
+    def parameters(self) -> list[ParameterSpec]:
+        return [self.w] + self.term_parameters()
+
+    def bind_inputs(self, inputs: StageInputs) -> dict[str, Any]:
+        return {}
+
+    def bind(self, inputs: StageInputs) -> dict[str, Any]:
+        return {self.w.name: inputs.weights[self.weight_name], **self.bind_inputs(inputs)}
 
     def expression(self, knot: "Knot"):  # pragma: no cover - overridden
         raise NotImplementedError
 
     def weight(self, knot: "Knot"):
-        return 1.0
+        return knot.param(self.w)
 
     def build(self, knot: "Knot") -> None:
         declare(self, knot)

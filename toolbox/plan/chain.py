@@ -23,7 +23,7 @@ from toolbox.scene.environment import Environment
 from toolbox.errors import ToolboxError
 from toolbox.plan.options import PlannerOptions
 from toolbox.plan.paper import paper_stance
-from toolbox.plan.planner import Planner
+from toolbox.plan.planner import Planner, SolveRequest
 from toolbox.plan.result import Plan, Posture
 
 __all__ = ["plan_stages", "validate_stages", "PlanningError", "PIPELINES"]
@@ -89,8 +89,8 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
         if unload is not None and set(unload["sites"]) == breaking:
             post = lookahead_transition(planner, state.stance, name)  # solved with the stance
         else:
-            post = planner.solve(name, "transition", k - 1, common, state.held(common), state.q, state.q,
-                                 tracking=False)
+            post = planner.solve(name, "transition", k - 1, common,
+                                 SolveRequest(state.held(common), state.q, state.q, tracking=False))
         yield post  # the caller moves state.q on
     unload = ()
     arriving = tuple(s for s in stage.meta.get("arrive_unloaded", ()) if s in stage.sites)
@@ -101,8 +101,8 @@ def _nlp_postures(planner: Planner, k: int, stage: StageSpec, phase: int, state:
     lifted = tuple((c.site, c.surface) for c in state.contacts if not _same(c, stage.contacts)
                    and not any(d.site == c.site for d in stage.contacts))  # broken since the stance before
     post = planner.solve(stage.name or f"stage{stage.index}", "stance", stage.index, stage.contacts,
-                         state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"), phase=phase,
-                         unload=unload, lifted=lifted)
+                         SolveRequest(state.held(stage.contacts), state.q, state.q, hint=stage.meta.get("base_hint"),
+                                      phase=phase, unload=unload, lifted=lifted))
     post.phase = phase
     yield post
 

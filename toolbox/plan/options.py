@@ -7,7 +7,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from toolbox.options import NUMBER as _NUM
-from toolbox.options import OptionError, check_fields, opt, options_from_section, section_schema
+from toolbox.nlp.registry import weight_options
+from toolbox.options import OptionError, check_fields, opt, options_from_section, section_schema, weights_base
 
 __all__ = ["PlannerOptions", "OptionError", "planner_schema", "options_from_config"]
 
@@ -24,10 +25,16 @@ def _strategies() -> list[str]:
     return list(STRATEGIES)
 
 
+#: the stance NLPs' cost weights ``w_<cost>`` (planner.weights.<cost>), one per cost of the registry
+#: weighted in the planner (toolbox.nlp.registry.COSTS)
+StanceWeights = weights_base("StanceWeights", weight_options("planner"))
+
+
 @dataclass
-class PlannerOptions:
+class PlannerOptions(StanceWeights):
     """How the planner solves a scenario's stages. Construction validates every field and raises
-    :class:`OptionError` naming the scenario key, the value and what is allowed."""
+    :class:`OptionError` naming the scenario key, the value and what is allowed. The cost weights
+    ``w_<cost>`` come first, generated from the cost registry (:data:`StanceWeights`)."""
 
     solver: str = opt("ipopt", "solver", "solver backend: ipopt | ipopt-lbfgs | sqpmethod", (str,), _solvers,
                       cli="--solver")
@@ -37,10 +44,6 @@ class PlannerOptions:
                           (str,), ("soft", "hard"), cli="--priorities")
     transitions: bool = opt(True, "transitions", "solve transition postures between stances", (bool,))
     margin: float = opt(0.01, "margin", "force points kept this far inside surface bounds [m]", _NUM, minimum=0.0)
-    w_stability: float = opt(1.0, "weights.stability", "weight of the paper's stability cost", _NUM, minimum=0.0)
-    w_tracking: float = opt(10.0, "weights.tracking", "weight of reference tracking", _NUM, minimum=0.0)
-    w_posture: float = opt(0.01, "weights.posture", "weight of posture regularisation", _NUM, minimum=0.0)
-    w_force: float = opt(0.01, "weights.force", "weight of force regularisation", _NUM, minimum=0.0)
     soft_weight_low: float = opt(0.1, "soft_weight_low", "tracking weight of the lower-precedence contact of a chain",
                                  _NUM, minimum=0.0)
     torque_limits: dict = opt({}, "torque_limits", "joint -> torque limit [N m] overriding robot.yaml", (dict,))

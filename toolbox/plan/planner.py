@@ -3,6 +3,8 @@ inputs, and solves it through the initialisation strategies of the options, reco
 attempt. Phase priorities are soft (one solve) or hard (:func:`lexicographic`)."""
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
 from toolbox.scene.contacts import ContactSpec
@@ -15,7 +17,25 @@ from toolbox.plan.options import OptionError, PlannerOptions
 from toolbox.plan.result import Attempt, Posture, ProblemRecord
 from toolbox.plan.strategies import STRATEGIES, AttemptContext, Skip
 
-__all__ = ["Planner", "soft_weights", "lexicographic", "effective_torque_limits"]
+__all__ = ["Planner", "SolveRequest", "soft_weights", "lexicographic", "effective_torque_limits"]
+
+
+@dataclass(frozen=True)
+class SolveRequest:
+    """How :meth:`Planner.solve` solves a posture besides which one it is: the held contacts'
+    state (site -> (position, x-axis), :meth:`Planner.contact_state`), the start and reference
+    configurations, whether the references are tracked, a strategy ``hint``, the ``phase`` whose
+    priorities weight the tracking groups (None: none), the contacts the look-ahead knot unloads
+    and the (site, surface) of contacts lifted since the stance before."""
+
+    held_state: dict
+    q_start: np.ndarray
+    q_ref: np.ndarray
+    tracking: bool = True
+    hint: object = None
+    phase: int | None = None
+    unload: tuple[str, ...] = ()
+    lifted: tuple = ()
 
 
 def soft_weights(robot, sites, low: float = 0.1) -> dict[str, float]:
@@ -176,27 +196,24 @@ class Planner:
                              np.asarray(x0, float).copy(), dict(extra or {}))
 
     # ------------------------------------------------------------------
-    def solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-              phase: int | None = None, unload: tuple[str, ...] = (), lifted: tuple = ()) -> Posture:
-        """One posture. With a ``phase`` the tracking groups are weighted by the phase priorities:
-        soft (one solve) or hard (lexicographic: the higher group first, then both with the
-        higher group's optimum kept)."""
+    def solve(self, name, kind, stage_index, contacts, request: SolveRequest) -> Posture:
+        """One posture. With a ``request.phase`` the tracking groups are weighted by the phase
+        priorities: soft (one solve) or hard (lexicographic: the higher group first, then both
+        with the higher group's optimum kept)."""
         from toolbox.nlp.priorities import group_of, phase_weights
 
-        if phase is None or not tracking:
-            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
-                               unload=unload, lifted=lifted)
-        high, soft = phase_weights(phase)
-        groups = {group_of(self.robot, c.site) for c in contacts if c.reference is not None and c.site not in held_state}
+        if request.phase is None or not request.tracking:
+            return self._solve(name, kind, stage_index, contacts, request)
+        high, soft = phase_weights(request.phase)
+        groups = {group_of(self.robot, c.site) for c in contacts
+                  if c.reference is not None and c.site not in request.held_state}
         if self.options.priorities != "hard" or len(groups) < 2:
-            return self._solve(name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking, hint,
-                               group_weights=soft if self.options.priorities == "soft" else None, unload=unload,
-                               lifted=lifted)
+            return self._solve(name, kind, stage_index, contacts, request,
+                               group_weights=soft if self.options.priorities == "soft" else None)
 
         def one(gw, priority, start):
-            return self._solve(name, kind, stage_index, contacts, held_state, q_start if start is None else start,
-                               q_ref, tracking, hint if start is None else None, group_weights=gw, priority=priority,
-                               unload=unload, lifted=lifted)
+            restart = request if start is None else replace(request, q_start=start, hint=None)
+            return self._solve(name, kind, stage_index, contacts, restart, group_weights=gw, priority=priority)
 
         first, second = lexicographic(one, high, solution_of=lambda r: r.solution)
         if second is None:
@@ -271,21 +288,24 @@ class Planner:
         sol.time_s, sol.iterations = t, it
         return sol, built, p, rounds
 
-    def _solve(self, name, kind, stage_index, contacts, held_state, q_start, q_ref, tracking=True, hint=None,
-               group_weights=None, priority=None, unload: tuple[str, ...] = (), lifted: tuple = ()) -> Posture:
+    def _solve(self, name, kind, stage_index, contacts, request: SolveRequest, group_weights=None,
+               priority=None) -> Posture:
         """Solve through the options' initialisation strategies (in order, until one succeeds);
         keep the best solution (a success, or the smallest violation); record every attempt.
-        Each solve keeps the collision rows near its start point (:meth:`_solve_rows`)."""
+        Each solve keeps the collision rows near its start point (:meth:`_solve_rows`). The
+        request's ``phase`` is not used here (:meth:`solve` turns it into ``group_weights`` and
+        ``priority``)."""
+        held_state, q_start, q_ref = request.held_state, request.q_start, request.q_ref
         held = set(held_state)
-        base = self.structure(contacts, held, unload=unload, lifted=lifted)
+        base = self.structure(contacts, held, unload=request.unload, lifted=request.lifted)
         built = self.builder.get(self.near_rows(base, q_start))
-        kw = {"tracking": tracking, "group_weights": group_weights, "priority": priority}
+        kw = {"tracking": request.tracking, "group_weights": group_weights, "priority": priority}
 
         def parameters_of(other):
             return self.parameters(other, contacts, held_state, q_ref, **kw)
 
         p = parameters_of(built)
-        ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), hint, name, parameters_of)
+        ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), request.hint, name, parameters_of)
         attempts: list[Attempt] = []
         best: StageSolution | None = None
         best_x0, best_i, best_built, best_p, best_extra = None, -1, built, p, {}

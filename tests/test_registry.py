@@ -1,0 +1,112 @@
+"""The cost registry (toolbox.nlp.registry) and the motion's coupling terms (toolbox.motion.terms):
+every cost's weight is an option generated from its registry line, its switch removes it, bad
+lines are refused; the coupling terms' CasADi values equal their numpy references; the term list
+in docs/method.md is the generated one."""
+from __future__ import annotations
+
+import dataclasses
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from toolbox.errors import ToolboxError
+from toolbox.motion import terms as MT
+from toolbox.motion.settings import MotionSettings
+from toolbox.nlp import costs, registry
+from toolbox.nlp.stage import StageStructure, knot_terms, stage_terms
+from toolbox.plan.options import PlannerOptions
+
+from conftest import REPO
+
+STRUCTURE = StageStructure((("l_foot", True), ("r_hand", False)), ("floor", "table"), ("table",))
+
+
+def _defaults(cls) -> dict:
+    return {f.name: f.default for f in dataclasses.fields(cls)}
+
+
+def test_every_cost_weight_is_an_option_with_the_registry_default():
+    planner, motion = _defaults(PlannerOptions), _defaults(MotionSettings)
+    for name, e in registry.COSTS.items():
+        for section, fields in (("planner", planner), ("motion", motion)):
+            if section in e.weights:
+                assert fields[f"w_{name}"] == e.weights[section], (section, name)
+            else:
+                assert f"w_{name}" not in fields, (section, name)
+    for name, entry in MT.COUPLING.items():
+        if entry.weight is not None:
+            assert motion[f"w_{name}"] == entry.weight
+    keys = {f.metadata["key"] for f in dataclasses.fields(PlannerOptions)}
+    assert {"weights.stability", "weights.tracking", "weights.posture", "weights.force"} <= keys
+
+
+def test_weights_from_options_zero_the_costs_a_section_does_not_weight():
+    w = registry.weights_from(MotionSettings(w_posture=0.5), "motion")
+    assert w == {"stability": 0.0, "tracking": 0.0, "posture": 0.5, "force": 0.001}
+    assert registry.weights_from(PlannerOptions(), "planner", tracking=0.0)["tracking"] == 0.0
+
+
+def test_the_switch_removes_a_cost_and_its_constraint_partner(robot, monkeypatch):
+    from toolbox.nlp.stage import StageBuilder
+    from toolbox.kinematics import SymbolicKinematics
+
+    geometry = StageBuilder(robot, SymbolicKinematics(robot.model)).geometry
+    names = [t.name for t in stage_terms(robot, STRUCTURE, geometry)]
+    assert names[-6:] == ["stability", "tracking_legs", "tracking_arms", "priority", "posture", "force"]
+    monkeypatch.setitem(registry.COSTS, "tracking", dataclasses.replace(registry.COSTS["tracking"], active=False))
+    monkeypatch.setitem(registry.COSTS, "force", dataclasses.replace(registry.COSTS["force"], active=False))
+    names = [t.name for t in stage_terms(robot, STRUCTURE, geometry)]
+    assert names[-2:] == ["stability", "posture"] and "priority" not in names and "force" not in names
+    knot = [t.name for t in knot_terms(robot, STRUCTURE, geometry, None, None, None)]
+    assert "posture" in knot and "force" not in knot
+
+
+def test_bad_registry_lines_are_refused(monkeypatch):
+    monkeypatch.setattr(registry, "COSTS", dict(registry.COSTS))
+    with pytest.raises(ToolboxError, match="not a CostTerm subclass"):
+        registry.add_cost("nothing", dict, {"planner": 1.0}, ("stance",))
+    with pytest.raises(ToolboxError, match=r"Posture.weight_name is 'posture', expected 'upright'"):
+        registry.add_cost("upright", costs.Posture, {"planner": 1.0}, ("stance",))
+    with pytest.raises(ToolboxError, match="unknown scope 'segment'; allowed: stance, unload, knot"):
+        registry.add_cost("posture", costs.Posture, {"planner": 1.0}, ("segment",))
+
+
+def test_coupling_terms_against_their_numpy_references():
+    """The symbolic coupling costs and step rows, evaluated at random knot matrices, equal the
+    numpy references; the acceleration needs three knots."""
+    rng = np.random.default_rng(4)
+    nq, nf, n = 9, 6, 5
+    points = [("l_foot", "a"), ("r_hand", "c")]
+    Q, F = rng.normal(size=(nq, n)), rng.normal(size=(nf, n))
+    Qs, Fs = ca.SX.sym("Q", nq, n), ca.SX.sym("F", nf, n)
+    d = MT.matrix_differences(Qs, Fs)
+    terms = MT.coupling_terms(points, 300.0)
+    assert [type(t).__name__ for t in terms] == ["Velocity", "ForceRate", "Acceleration", "StepLimits"]
+    for t in terms[:3]:
+        got = float(ca.Function("v", [Qs, Fs], [t.value(d)])(Q, F))
+        assert got == pytest.approx(t.reference(Q, F), rel=1e-12), t.name
+    dq = np.diff(Q, axis=1)
+    assert terms[0].reference(Q, F) == pytest.approx(np.sum(dq ** 2))
+    assert terms[2].reference(Q, F) == pytest.approx(np.sum(np.diff(dq, axis=1) ** 2))
+    assert terms[2].reference(Q[:, :2], F[:, :2]) == 0.0
+    steps = terms[3]
+    values = {"step_joint": 0.05, "step_base": 0.01, "step_force": 15.0}
+    lim = tuple(ca.SX(values[s.name]) for s in steps.parameters())
+    rows = ca.Function("r", [Qs, Fs], [ca.horzcat(*[steps.rows(d.dq[:, i], d.df[:, i], lim) for i in range(n - 1)])])
+    ref = steps.reference(Q, F, values)
+    np.testing.assert_allclose(np.array(rows(Q, F)), ref, rtol=1e-12)
+    # by hand: site l_foot's load change over the first interval (force point 0's normal component)
+    assert ref[-2, 0] == pytest.approx(300.0 * (F[2, 1] - F[2, 0]) / 15.0)
+    assert ref.shape == (nq - 7 + 3 + 2, n - 1)
+
+
+def test_method_md_lists_the_registered_terms():
+    text = (REPO / "docs" / "method.md").read_text()
+    block = registry.terms_markdown(MT.coupling_table())
+    assert block in text, "regenerate docs/method.md's term list: toolbox.nlp.registry.terms_markdown(" \
+                          "toolbox.motion.terms.coupling_table())"
+    for e in registry.COSTS.values():
+        assert f"`{e.cls.__name__}`" in block
+    for c in registry.constraint_classes():
+        assert f"`{c.__name__}`" in block
