@@ -25,6 +25,7 @@ from toolbox.plan.options import PlannerOptions
 from toolbox.plan.paper import paper_stance
 from toolbox.plan.planner import Planner, SolveRequest
 from toolbox.plan.result import Plan, Posture
+from toolbox.solve.registry import StageSolution
 
 __all__ = ["plan_stages", "validate_stages", "PlanningError", "PIPELINES"]
 
@@ -121,7 +122,7 @@ def _paper_postures(planner: Planner, k: int, stage: StageSpec, phase: int, stat
 PIPELINES = {"nlp": _nlp_postures, "paper": _paper_postures}
 
 
-def lookahead_solution(robot, sol, name: str, sites) -> "StageSolution":
+def lookahead_solution(robot, sol, name: str, sites) -> StageSolution:
     """The look-ahead knot of a solved stance as a StageSolution of its own: q, the forces of every
     force point of ``sites`` (zero for the unloaded ones), the stance's solver record."""
     from toolbox.solve.registry import StageSolution

@@ -13,6 +13,7 @@ from toolbox.errors import ToolboxError, UnknownNameError
 from toolbox.nlp.stage import StageBuilder, StageStructure
 from toolbox.nlp.term import StageInputs
 from toolbox.solve.registry import StageSolution, solve_stage
+from toolbox.nlp.registry import weights_from
 from toolbox.plan.options import OptionError, PlannerOptions
 from toolbox.plan.result import Attempt, Posture, ProblemRecord
 from toolbox.plan.strategies import STRATEGIES, AttemptContext, Skip
@@ -147,8 +148,7 @@ class Planner:
                 raise ToolboxError(f"contact '{c.site}' on surface '{c.surface}': the site touches with its pad sphere "
                                    f"({self.robot.pads[frame].link}), modelled on horizontal surfaces only (normal +z); "
                                    f"this surface's normal is {np.round(n, 3).tolist()}")
-        w = {"stability": o.w_stability, "tracking": o.w_tracking if tracking else 0.0, "posture": o.w_posture,
-             "force": o.w_force}
+        w = weights_from(o, "planner", **({} if tracking else {"tracking": 0.0}))
         return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
