@@ -215,3 +215,23 @@ def test_the_checker_finds_an_arrow_up_and_ignores_type_checking(tmp_path):
 def test_every_unit_of_the_layers_exists(layer):
     for name in layer:
         assert (TOOLBOX / f"{name}.py").is_file() or (TOOLBOX / name / "__init__.py").is_file(), name
+
+
+MAX_FUNCTION_LINES = 120
+
+
+def long_functions(root: Path, limit: int = MAX_FUNCTION_LINES) -> list[str]:
+    out = []
+    for path in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > limit:
+                    out.append(f"{path.relative_to(root.parent)}:{node.lineno} {node.name}: {n} lines")
+    return out
+
+
+def test_no_function_over_120_lines(tmp_path):
+    assert long_functions(TOOLBOX) == []
+    root = _tree(tmp_path, {"big.py": "def f():\n" + "    x = 1\n" * 120})
+    assert long_functions(root) == ["toolbox/big.py:1 f: 121 lines"]

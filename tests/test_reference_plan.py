@@ -1,0 +1,106 @@
+"""The default scenario plans, moves and executes as it did when the reference was stored: every
+posture (base and joints), the motion (segment names, knot counts, the motion block sampled once a
+second) and check.json's verdicts (holds, execution) agree with ``tests/data/reference/table_climb.json``
+within solver tolerance. A refactor that changes behaviour fails here.
+
+The reference was written from main 067afa7 (before the layout of issue "Architecture you can see")
+by ``summarise`` on its ``climb run scenarios/table_climb.yaml`` output; to store a new one after an
+intended change of behaviour: ``write_reference(DIR)`` on a run's folder, and say why in the commit.
+"""
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+
+REFERENCE = Path(__file__).resolve().parent / "data" / "reference" / "table_climb.json"
+EVERY = 50  # one motion sample of 50 (once a second at the default 50 Hz)
+TOL_Q = 1e-4  # [rad] / [m]: postures and motion samples (Ipopt's tolerance 1e-6 on the scaled problem)
+
+
+def summarise(plan: dict, check: dict) -> dict:
+    """What the reference keeps of a run: postures, motion (sampled), verdicts."""
+    postures = [{"name": p["name"], "kind": p["kind"], "success": p["solver"]["success"],
+                 "base": p["base"]["position"] + p["base"]["quaternion"],
+                 "joints": [p["joints"][j] for j in sorted(p["joints"])]} for p in plan["postures"]]
+    out = {"status": plan["status"], "postures": postures, "motion": None, "check": {
+        "passed": check["passed"],
+        "holds": {p["name"]: p["passed"] for p in check["postures"]},
+        "executed": (check.get("execution") or {}).get("executed")}}
+    m = plan.get("motion")
+    if m is not None:
+        segs = plan["motion_plan"]["segments"]
+        out["motion"] = {"segments": [[s["name"], s["n_knots"]] for s in segs],
+                         "duration_s": m["t"][-1], "samples": len(m["t"]),
+                         "t": m["t"][::EVERY],
+                         "q": [m["base_position"][i] + m["base_quaternion"][i] + m["joints"][i]
+                               for i in range(0, len(m["t"]), EVERY)]}
+    return out
+
+
+def write_reference(run_dir) -> Path:
+    run_dir = Path(run_dir)
+    data = summarise(json.loads((run_dir / "plan.json").read_text()), json.loads((run_dir / "check.json").read_text()))
+    REFERENCE.parent.mkdir(parents=True, exist_ok=True)
+    REFERENCE.write_text(json.dumps(data, indent=0))
+    return REFERENCE
+
+
+def compare(got: dict, ref: dict) -> list[str]:
+    """Every difference beyond tolerance, as text (empty: the same run)."""
+    diffs = []
+    if got["status"] != ref["status"]:
+        diffs.append(f"status {got['status']} != {ref['status']}")
+    names = [p["name"] for p in got["postures"]]
+    if names != [p["name"] for p in ref["postures"]]:
+        return diffs + [f"postures {names} != {[p['name'] for p in ref['postures']]}"]
+    for g, r in zip(got["postures"], ref["postures"]):
+        d = float(np.abs(np.r_[g["base"], g["joints"]] - np.r_[r["base"], r["joints"]]).max())
+        if d > TOL_Q or g["success"] != r["success"]:
+            diffs.append(f"posture {g['name']}: differs by {d:.2e} (success {g['success']} vs {r['success']})")
+    gm, rm = got["motion"], ref["motion"]
+    if (gm is None) != (rm is None):
+        return diffs + [f"motion present {gm is not None} != {rm is not None}"]
+    if gm is not None:
+        if gm["segments"] != rm["segments"]:
+            diffs.append(f"segments {gm['segments']} != {rm['segments']}")
+        elif gm["samples"] != rm["samples"]:
+            diffs.append(f"motion samples {gm['samples']} != {rm['samples']}")
+        else:
+            d = float(np.abs(np.asarray(gm["q"]) - np.asarray(rm["q"])).max())
+            if d > TOL_Q:
+                diffs.append(f"motion differs by {d:.2e} at the 1 s samples")
+    if got["check"] != ref["check"]:
+        diffs.append(f"check {got['check']} != {ref['check']}")
+    return diffs
+
+
+def test_compare_finds_a_moved_posture_and_a_lost_verdict():
+    ref = json.loads(REFERENCE.read_text())
+    assert compare(ref, ref) == []
+    moved = json.loads(REFERENCE.read_text())
+    moved["postures"][3]["joints"][5] += 2 * TOL_Q
+    moved["check"]["executed"] = not ref["check"]["executed"]
+    diffs = compare(moved, ref)
+    assert len(diffs) == 2 and diffs[0].startswith(f"posture {ref['postures'][3]['name']}: differs by 2.00e-04")
+
+
+@pytest.mark.slow
+def test_default_climb_matches_the_stored_reference(tmp_path):
+    from toolbox.app.pipeline import plan_scenario
+    from toolbox.app.report import check_plan_file
+    from toolbox.io.plan_json import read_plan_json
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path)
+        check, _ = check_plan_file(paths["plan.json"])
+    got = summarise(read_plan_json(paths["plan.json"]), check)
+    ref = json.loads(REFERENCE.read_text())
+    assert ref["check"]["passed"] and ref["check"]["executed"]
+    assert compare(got, ref) == []
