@@ -232,6 +232,7 @@ def motion_forced(tmp_path_factory):
     return scenario, plan, read_plan_json(paths["plan.json"])
 
 
+@pytest.mark.slow  # plans a motion that fails and its adaptation
 def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
     """The knee's swing fails, so the stage it moves into (knee_up) is adapted: first
     arrive_unloaded (the contacts kept; the swing, forced, fails again), then step_up on top of it

@@ -8,6 +8,7 @@ import pytest
 from toolbox.cli import main
 
 
+@pytest.mark.slow  # climb bench --quick (about 2 min)
 def test_bench_quick_writes_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "--quick", "--json", str(out)]) == 0

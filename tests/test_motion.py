@@ -153,6 +153,7 @@ def test_the_motion_ends_in_the_last_stance_with_its_forces(shifted):
                                atol=1e-9)
 
 
+@pytest.mark.slow  # the default climb's first stance pair's motion
 def test_default_climb_first_pair_statics_at_every_knot(default_plan):
     """The default climb's first stance pair (standing -> both hands on the table: 4 segments)
     planned from its plan.json: every knot passes the independent Pinocchio statics check with its
@@ -266,6 +267,7 @@ def test_a_small_initial_barrier_is_a_capped_first_try_with_a_fallback(shifted):
 
 @pytest.mark.skipif(__import__("shutil").which(__import__("os").environ.get("CC", "gcc")) is None,
                     reason="no C compiler")
+@pytest.mark.slow  # compiles the knot functions and plans a motion twice
 def test_compiled_knot_functions_give_the_same_motion(shifted, tmp_path, monkeypatch):
     """motion.jit: the knot functions the segment NLPs map over their knots are compiled C, cached
     under $CLIMB_CACHE (nothing in the working directory). Ipopt takes the same iterates: the same

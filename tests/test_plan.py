@@ -146,6 +146,7 @@ def test_lbfgs_reaches_the_exact_hessian_cost(planned, planner):
     assert abs(lbfgs.cost - exact.cost) <= 1e-4 * abs(exact.cost)
 
 
+@pytest.mark.slow  # sqpmethod on the default climb's postures
 def test_sqpmethod_solves_stage0_at_least_as_well_as_ipopt(planned, planner):
     from toolbox.plan.chain import _start_posture
 

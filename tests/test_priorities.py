@@ -122,6 +122,7 @@ def _tracking(robot, q, contacts) -> float:
                      for c in contacts))
 
 
+@pytest.mark.slow  # the paper's pipeline on the whole default climb
 def test_paper_pipeline_mode(robot):
     """The paper's pipeline as a baseline: completes on the default scenario; every stance's
     posture admits contact forces, verified with the independent Pinocchio check."""

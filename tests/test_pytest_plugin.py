@@ -1,7 +1,10 @@
 """The pytest plugin users point at their own scenarios."""
+import pytest
+
 from conftest import REPO
 
 
+@pytest.mark.slow  # a whole scenario through the plugin
 def test_climb_check_fixture_passes_a_good_scenario(climb_check):
     """The whole check of a small scenario: postures, the motion (stand -> both hands on the
     table), statics at every knot, the PyBullet holds and the execution."""

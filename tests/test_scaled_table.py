@@ -14,6 +14,8 @@ import pytest
 
 from conftest import REPO
 
+pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (13 min)
+
 
 @pytest.fixture(scope="module")
 def scaled(tmp_path_factory):

@@ -13,6 +13,8 @@ from toolbox.app.sweep import collect_results, grid_points, parse_grid, point_id
 
 from conftest import REPO
 
+pytestmark = pytest.mark.slow  # sweeps of full runs on Dask workers
+
 def _motion_off() -> Path:
     """hands_on_table with the motion off (the sweep machinery is under test, not the motion)."""
     import tempfile
