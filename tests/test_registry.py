@@ -43,7 +43,9 @@ def test_every_cost_weight_is_an_option_with_the_registry_default():
 
 def test_weights_from_options_zero_the_costs_a_section_does_not_weight():
     w = registry.weights_from(MotionSettings(w_posture=0.5), "motion")
-    assert w == {"stability": 0.0, "tracking": 0.0, "posture": 0.5, "force": 0.001}
+    assert set(w) == set(registry.COSTS)
+    assert {k: w[k] for k in ("stability", "tracking", "posture", "force")} == \
+        {"stability": 0.0, "tracking": 0.0, "posture": 0.5, "force": 0.001}
     assert registry.weights_from(PlannerOptions(), "planner", tracking=0.0)["tracking"] == 0.0
 
 
@@ -53,11 +55,12 @@ def test_the_switch_removes_a_cost_and_its_constraint_partner(robot, monkeypatch
 
     geometry = StageBuilder(robot, SymbolicKinematics(robot.model)).geometry
     names = [t.name for t in stage_terms(robot, STRUCTURE, geometry)]
-    assert names[-6:] == ["stability", "tracking_legs", "tracking_arms", "priority", "posture", "force"]
+    known = ["stability", "tracking_legs", "tracking_arms", "priority", "posture", "force"]
+    assert [n for n in names if n in known] == known  # in registry order, the priority after the tracking
     monkeypatch.setitem(registry.COSTS, "tracking", dataclasses.replace(registry.COSTS["tracking"], active=False))
     monkeypatch.setitem(registry.COSTS, "force", dataclasses.replace(registry.COSTS["force"], active=False))
     names = [t.name for t in stage_terms(robot, STRUCTURE, geometry)]
-    assert names[-2:] == ["stability", "posture"] and "priority" not in names and "force" not in names
+    assert [n for n in names if n in known] == ["stability", "posture"]
     knot = [t.name for t in knot_terms(robot, STRUCTURE, geometry, None, None, None)]
     assert "posture" in knot and "force" not in knot
 
@@ -110,3 +113,28 @@ def test_method_md_lists_the_registered_terms():
         assert f"`{e.cls.__name__}`" in block
     for c in registry.constraint_classes():
         assert f"`{c.__name__}`" in block
+
+
+def test_a_missing_weight_names_the_cost(robot):
+    from toolbox.nlp.term import StageInputs
+    from toolbox.scene.environment import Environment
+
+    inputs = StageInputs(robot, Environment(0.0, 0.5, []), (), robot.q_home.copy(), {"posture": 0.01}, {})
+    with pytest.raises(ToolboxError, match=r"no weight for the cost 'force' \(weights given: posture\)"):
+        costs.ForceRegularisation().bind(inputs)
+
+
+def test_regenerating_the_docs_changes_nothing_when_current(tmp_path):
+    """toolbox.app.docs rewrites only the generated parts: on current docs nothing changes; a stale
+    term list is rewritten to the generated one and the rest of the file is kept."""
+    import shutil
+
+    from toolbox.app.docs import regenerate
+
+    for name in ("scenarios.md", "method.md"):
+        shutil.copy(REPO / "docs" / name, tmp_path / name)
+    assert regenerate(tmp_path) == []
+    text = (tmp_path / "method.md").read_text()
+    (tmp_path / "method.md").write_text(text.replace("| `posture` | `Posture` |", "| `posture` | `Old` |"))
+    assert regenerate(tmp_path) == [tmp_path / "method.md"]
+    assert (tmp_path / "method.md").read_text() == text

@@ -14,7 +14,9 @@ from toolbox.nlp import constraints as C
 from toolbox.nlp import costs
 from toolbox.nlp.problem import UnboundParameterError
 from toolbox.nlp.stage import StageBuilder, StageStructure, stage_terms
+from toolbox.nlp.registry import weights_from
 from toolbox.nlp.term import StageInputs
+from toolbox.plan.options import PlannerOptions
 
 ENV = Environment(0.0, 0.6, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
 CONTACTS = (ContactSpec("l_foot", "floor", np.array([0.0, 0.1, 0.0])), ContactSpec("r_knee", "floor", np.array([0.05, -0.1, 0.0])),
@@ -31,8 +33,8 @@ def setup(robot):
     built = builder.get(STRUCTURE)
     rng = np.random.default_rng(7)
     limits = {j: 50.0 for j in robot.joint_names}
-    inputs = StageInputs(robot, ENV, CONTACTS, robot.q_home.copy(), {"stability": 1.0, "tracking": 10.0, "posture": 0.01,
-                                                                     "force": 0.01}, limits,
+    weights = weights_from(PlannerOptions(), "planner")  # every registered cost's default weight
+    inputs = StageInputs(robot, ENV, CONTACTS, robot.q_home.copy(), weights, limits,
                          held={"l_foot": (np.array([0.01, 0.09, 0.0]), np.array([1.0, 0.05]))},
                          site_weights={"l_foot": 1.0, "r_knee": 1.0, "l_hand": 1.0, "r_elbow": 1.0},
                          priority={"group": "arms", "bound": 0.01}, stability_margin=0.02, torque_margin=0.1)
@@ -196,7 +198,7 @@ def test_torque_limits_and_equilibrium_properties(robot, setup):
     st = StageStructure((("l_foot", False), ("r_foot", False)), ("floor", "floor"), ("table",))
     built = builder.get(st)
     feet = (ContactSpec("l_foot", "floor"), ContactSpec("r_foot", "floor"))
-    base = dict(weights={"stability": 1.0, "tracking": 0.0, "posture": 0.01, "force": 0.01},
+    base = dict(weights=weights_from(PlannerOptions(), "planner", tracking=0.0),
                 site_weights={"l_foot": 1.0, "r_foot": 1.0})
     qh = robot.q_home.copy()
     p = built.bind(StageInputs(robot, ENV, feet, qh, torque_limits={j: 50.0 for j in robot.joint_names}, **base))

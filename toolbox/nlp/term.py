@@ -147,6 +147,12 @@ class CostTerm(Term):
         return {}
 
     def bind(self, inputs: StageInputs) -> dict[str, Any]:
+        if self.weight_name not in inputs.weights:
+            from toolbox.errors import ToolboxError
+
+            raise ToolboxError(f"stage inputs: no weight for the cost '{self.weight_name}' (weights given: "
+                               f"{', '.join(sorted(inputs.weights)) or 'none'}); "
+                               "toolbox.nlp.registry.weights_from(options, section) gives every registered cost's")
         return {self.w.name: inputs.weights[self.weight_name], **self.bind_inputs(inputs)}
 
     def expression(self, knot: "Knot"):  # pragma: no cover - overridden
