@@ -247,10 +247,16 @@ def _cmd_run(args) -> int:
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
     print(format_run(res["plan"], res["check"], res["statics"]))
+    if "robustness" in res["check"]:
+        from toolbox.app.report import format_robustness
+
+        print(format_robustness(res["check"]["robustness"]))
     t = res["check"].get("run_timings")
     if t:
         print(f"wall time {t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
-              f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, figures {t['figures_s']:.0f} s")
+              f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, "
+              + (f"robustness {t['robustness_s']:.0f} s, " if t.get("robustness_s") else "")
+              + f"figures {t['figures_s']:.0f} s")
     for kind, path in res["paths"].items():
         if kind != "figures":
             print(f"wrote {path}")
@@ -260,13 +266,39 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_execute(args) -> int:
-    from toolbox.app.report import execute_plan_file, format_execution
+    from toolbox.app.report import execute_plan_file, format_execution, format_robustness
 
-    execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures)
+    progress = (lambda r: print(f"  {r['case']:<16} {'executed' if r['executed'] else 'NOT executed'}", flush=True)) \
+        if args.robustness is not None and args.workers <= 1 else None
+    execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures,
+                                         robustness=args.robustness, workers=args.workers, progress=progress)
     print(format_execution(execution))
-    for path in paths:
-        print(f"wrote {path}")
-    return 0 if execution["executed"] else 1
+    ok = execution["executed"]
+    if args.robustness is not None:
+        block = json.loads(paths[0].read_text())["robustness"]
+        print(format_robustness(block))
+        ok = ok and block["all_required_executed"]
+        if args.markdown:
+            from toolbox.sim.robustness import robustness_markdown
+
+            _write_block(args.markdown, "robustness", robustness_markdown(block, f"`climb execute {args.plan} "
+                                                                                 f"--robustness {args.robustness}`:"))
+    for p in paths:
+        print(f"wrote {p}")
+    return 0 if ok else 1
+
+
+def _write_block(path, name: str, text: str) -> None:
+    """Replace the text between ``<!-- name -->`` and ``<!-- /name -->`` in the file ``path``."""
+    from toolbox.errors import ToolboxError
+
+    path = Path(path)
+    doc = path.read_text() if path.is_file() else ""
+    begin, end = f"<!-- {name} -->", f"<!-- /{name} -->"
+    if begin not in doc or end not in doc:
+        raise ToolboxError(f"{path}: no '{begin}' ... '{end}' block to write the table into")
+    a, b = doc.index(begin) + len(begin), doc.index(end)
+    path.write_text(doc[:a] + "\n" + text + doc[b:])
 
 
 def _cmd_check(args) -> int:
@@ -428,6 +460,15 @@ def _run_commands(sub) -> None:
     p.add_argument("plan", help="a plan.json with a motion block")
     p.add_argument("--video", action="store_true", help="also write DIR/figures/climb.mp4")
     p.add_argument("--no-figures", action="store_true", help="skip the contact-schedule figure")
+    p.add_argument("--robustness", nargs="?", const="all", default=None, metavar="CASES",
+                   help="also execute the motion under each perturbation alone: 'all' (the default), case names "
+                        "separated by commas (nominal, latency_1ms, latency_2ms, latency_5ms, gains_x0.5, gains_x2, "
+                        "friction_x0.7, mass_x1.1, noise_0.2deg, push_5Ns) or key=value (an ExecuteSettings field); "
+                        "check.json's robustness block, figures/robustness.png; exit 1 also when a required case "
+                        "(all but latency_5ms) is not executed")
+    p.add_argument("--workers", type=int, default=1, help="processes running the robustness cases (default 1)")
+    p.add_argument("--markdown", default=None, metavar="FILE",
+                   help="write the robustness table into FILE's <!-- robustness --> block (docs/verification.md)")
     p.set_defaults(func=_cmd_execute)
 
     p = sub.add_parser("plot", help="(re)draw the figures of an output folder")

@@ -206,11 +206,12 @@ def run_timings(clock: dict, plan) -> dict:
     """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
     (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
     (``checks_s``, with the execution when there is no video), the filmed execution
-    (``execution_video_s``), convergence record and figures (``figures_s``), ``total_s``."""
+    (``execution_video_s``), the robustness cases (``robustness_s``, 0 when off), convergence record
+    and figures (``figures_s``), ``total_s``."""
     first = clock.get("plan_and_motion_s", 0.0)
     motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
     out = {"plan_s": first - motion_s, "motion_s": motion_s}
-    for k in ("checks_s", "execution_video_s", "figures_s"):
+    for k in ("checks_s", "execution_video_s", "robustness_s", "figures_s"):
         out[k] = float(clock.get(k, 0.0))
     out["total_s"] = float(sum(v for k, v in clock.items() if k.endswith("_s")))
     return out
@@ -248,6 +249,13 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
+    ex = scenario.config["execution"]
+    if ex["robustness"] is not None and "execution" in result:
+        from toolbox.app.report import robustness_of_run
+
+        result["robustness"] = robustness_of_run(paths["plan.json"], result["execution"], ex["robustness"],
+                                                 ex["required"], ex["workers"], figures)
+        lap("robustness_s")
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(paths["plan.json"])
         (out / "convergence.json").write_text(json.dumps(conv))
@@ -263,6 +271,7 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
     motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
     wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
     executed = result.get("execution", {}).get("executed", not wanted)
+    robust = result.get("robustness", {}).get("all_required_executed", True)
     return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
             "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
-                           and motion_ok and executed)}
+                           and motion_ok and executed and robust)}

@@ -8,7 +8,8 @@ import numpy as np
 
 from toolbox.plan.adapt import describe_replaced
 
-__all__ = ["convergence_history", "make_figures", "check_plan_file", "execute_plan_file",
+__all__ = ["convergence_history", "make_figures", "check_plan_file", "execute_plan_file", "plan_and_robot",
+           "format_robustness", "robustness_of_run",
            "format_check", "format_execution", "format_run"]
 
 
@@ -70,13 +71,10 @@ def make_figures(out_dir: Path, robot, formats=("png", "pdf")) -> list[Path]:
     return paths
 
 
-def _plan_and_robot(plan_path: Path):
-    from toolbox.io.plan_json import read_plan_json, robot_for_plan
-    from toolbox.model.robot import Robot
+def plan_and_robot(plan_path: Path):
+    from toolbox.model.robot import plan_with_robot
 
-    plan = read_plan_json(plan_path)
-    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
-    return plan, robot_for_plan(Robot.load(urdf.parent), plan)
+    return plan_with_robot(plan_path)
 
 
 def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
@@ -85,23 +83,32 @@ def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path
     from toolbox.sim.pybullet_check import check_plan
 
     plan_path = Path(plan_path)
-    plan, robot = _plan_and_robot(plan_path)
+    plan, robot = plan_and_robot(plan_path)
     result = check_plan(plan, robot, settings, progress)
     path = plan_path.parent / "check.json"
     path.write_text(json.dumps(result, indent=1))
     return result, path
 
 
-def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bool = True) -> tuple[dict, list[Path]]:
+def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bool = True,
+                      robustness: str | None = None, workers: int = 1, progress=None) -> tuple[dict, list[Path]]:
     """Execute DIR/plan.json's motion block in PyBullet; writes the ``execution`` block of
     DIR/check.json (other blocks kept), the contact-schedule figure and, with ``video``,
-    DIR/figures/climb.mp4. Returns (execution block, paths written). Raises ToolboxError on a
-    missing or malformed motion block."""
+    DIR/figures/climb.mp4. ``robustness``: a case spec (:func:`toolbox.sim.robustness.parse_cases`,
+    e.g. ``"all"``): the same motion executed under each perturbation alone (``workers``
+    processes), check.json's ``robustness`` block and figures/robustness.png; the nominal case is
+    the execution above. Returns (execution block, paths written). Raises ToolboxError on a missing
+    or malformed motion block or a bad case spec."""
     from toolbox.io.motion_block import read_motion
     from toolbox.sim.execute import execute_motion
 
     plan_path = Path(plan_path)
-    plan, robot = _plan_and_robot(plan_path)
+    cases = None
+    if robustness is not None:
+        from toolbox.sim.robustness import parse_cases
+
+        cases = parse_cases(robustness)  # a bad spec fails before anything runs
+    plan, robot = plan_and_robot(plan_path)
     motion = read_motion(plan, robot, plan_path)
     out = plan_path.parent
     paths = []
@@ -120,11 +127,71 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     check["execution"] = execution
     path.write_text(json.dumps(check, indent=1))
     paths.insert(0, path)
+    if cases is not None:
+        check["robustness"] = _robustness(plan, robot, plan_path, motion, execution, cases, settings, workers, progress)
+        path.write_text(json.dumps(check, indent=1))
+        if figures:
+            from toolbox.plots.motion import plot_robustness
+
+            paths += plot_robustness(check["robustness"], out / "figures" / "robustness", ("png",))
     if figures:
         from toolbox.plots.motion import plot_contact_schedule
 
         paths += plot_contact_schedule(plan, execution, out / "figures" / "contact_schedule", ("png",))
     return execution, paths
+
+
+def _robustness(plan, robot, plan_path, motion, nominal: dict, cases: dict, settings, workers: int, progress,
+                required=None) -> dict:
+    """The robustness block, the nominal row from the execution already run."""
+    import dataclasses
+
+    from toolbox.sim.execute import ExecuteSettings
+    from toolbox.sim.robustness import _row, run_robustness
+
+    base = settings or ExecuteSettings()
+    others = {n: c for n, c in cases.items() if n != "nominal"}
+    block = run_robustness(plan, robot, others, base, workers, plan_path, motion, progress, required)
+    block["cases"].insert(0, _row("nominal", {}, nominal, nominal["wall_s"], True))
+    block["required"].insert(0, "nominal")
+    block["all_required_executed"] = all(r["executed"] for r in block["cases"] if r["required"])
+    block["settings"] = dataclasses.asdict(base)
+    return block
+
+
+def robustness_of_run(plan_path, execution: dict, spec: str, required=None, workers: int = 1,
+                      figures: bool = True) -> dict:
+    """check.json's robustness block for a run whose nominal ``execution`` is done (climb run with
+    the scenario's ``execution.robustness``); written into DIR/check.json, figure beside it."""
+    from toolbox.io.motion_block import read_motion
+    from toolbox.sim.robustness import parse_cases
+
+    plan_path = Path(plan_path)
+    plan, robot = plan_and_robot(plan_path)
+    block = _robustness(plan, robot, plan_path, read_motion(plan, robot, plan_path), execution, parse_cases(spec),
+                        None, workers, None, required)
+    path = plan_path.parent / "check.json"
+    check = json.loads(path.read_text()) if path.is_file() else {}
+    check["robustness"] = block
+    path.write_text(json.dumps(check, indent=1))
+    if figures:
+        from toolbox.plots.motion import plot_robustness
+
+        plot_robustness(block, plan_path.parent / "figures" / "robustness", ("png",))
+    return block
+
+
+def format_robustness(block: dict) -> str:
+    """The robustness table as text, one line per case."""
+    lines = [f"robustness: {sum(r['executed'] for r in block['cases'])} of {len(block['cases'])} cases executed"
+             f" ({block['wall_s']:.0f} s, {block['workers']} worker(s))"]
+    for r in block["cases"]:
+        verdict = "executed" if r["executed"] else "NOT executed" + ("" if r["required"] else " (reported)")
+        where = f"; {r['failed_in']}" if r["failed_in"] else ""
+        fell = f", fell at {r['fell_at_s']:.2f} s" if r["fell_at_s"] is not None else ""
+        lines.append(f"  {r['case']:<16} {verdict:<26} worst {1e3 * r['max_base_deviation_m']:7.1f} mm, final "
+                     f"{1e3 * r['final_base_error_m']:6.1f} mm{fell}{where}")
+    return "\n".join(lines)
 
 
 def format_run(plan, result: dict, statics: list | None = None) -> str:

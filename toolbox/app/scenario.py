@@ -61,6 +61,14 @@ SCHEMA: dict[str, Any] = {
     },
     "planner": section_schema(PlannerOptions),  # generated from PlannerOptions (toolbox.plan.options)
     "motion": section_schema(MotionSettings),  # generated from MotionSettings (toolbox.motion.settings)
+    "execution": {
+        "robustness": ((str, type(None)), None, "climb run also executes the motion under one perturbation at a "
+                                               "time: a case spec as `climb execute --robustness` takes ('all', case "
+                                               "names, key=value; docs/verification.md); null: off"),
+        "required": ((list, type(None)), None, "the cases that must execute for climb run to pass (default: every "
+                                              "named case run but latency_5ms; ad hoc key=value cases are reported)"),
+        "workers": ((int,), 1, "processes running the robustness cases"),
+    },
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
         "figure_formats": ((list,), ["png", "pdf"], "figure file formats"),
@@ -275,7 +283,30 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
         raise ScenarioError(path, exc.key, exc.reason, lines.get(exc.key)) from None
     if not options.pads:
         robot = robot.without_pads()
+    _check_execution(path, cfg["execution"], lines)
     return Scenario(path, cfg, robot, env, stages, options, demo, packaged, motion)
+
+
+def _check_execution(path, ex: dict, lines: dict) -> None:
+    """The ``execution`` section: the robustness spec parses and every required case is in it."""
+    if ex["workers"] < 1:
+        raise ScenarioError(path, "execution.workers", f"expected an integer >= 1, got {ex['workers']!r}",
+                            lines.get("execution.workers"))
+    if ex["robustness"] is None:
+        if ex["required"]:
+            raise ScenarioError(path, "execution.required", "needs execution.robustness (the cases to run)",
+                                lines.get("execution.required"))
+        return
+    from toolbox.sim.robustness import parse_cases
+
+    try:
+        cases = parse_cases(ex["robustness"])
+    except ToolboxError as exc:
+        raise ScenarioError(path, "execution.robustness", str(exc), lines.get("execution.robustness")) from None
+    unknown = [c for c in ex["required"] or [] if c not in cases]
+    if unknown:
+        raise ScenarioError(path, "execution.required", f"case {unknown[0]!r} is not run; the cases run: "
+                            f"{', '.join(cases)}", lines.get("execution.required"))
 
 
 def _explicit_stages(path, items, robot, env) -> list[StageSpec]:

@@ -424,3 +424,14 @@ def random_configuration(model, rng: np.random.Generator, base_box: float = 1.0)
         elif j.nq == 1:
             q[j.idx_q] = rng.uniform(lo[j.idx_q], hi[j.idx_q])
     return q
+
+
+def plan_with_robot(plan_path) -> tuple[dict, "Robot"]:
+    """(plan.json as a dict, the robot it was planned for, with the plan's effective torque limits):
+    the robot folder is the one holding the URDF plan.json names (relative to plan.json)."""
+    from toolbox.io.plan_json import read_plan_json, robot_for_plan
+
+    plan_path = Path(plan_path)
+    plan = read_plan_json(plan_path)
+    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
+    return plan, robot_for_plan(Robot.load(urdf.parent), plan)

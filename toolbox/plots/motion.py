@@ -6,7 +6,7 @@ import numpy as np
 
 from toolbox.plots import STYLE, save
 
-__all__ = ["plot_contact_schedule"]
+__all__ = ["plot_contact_schedule", "plot_robustness"]
 
 
 def plot_contact_schedule(plan: dict, execution: dict | None, path_stem, formats=("png", "pdf")) -> list:
@@ -71,4 +71,26 @@ def plot_contact_schedule(plan: dict, execution: dict | None, path_stem, formats
             fig.suptitle(f"contact schedule — {verdict}", fontsize=10)
         paths = save(fig, path_stem, formats)
         plt.close(fig)
+    return paths
+
+
+def plot_robustness(block: dict, stem, formats=("png",)) -> list:
+    """The robustness table as bars: the worst base deviation of each case [mm], failed cases red
+    (hatched when reported, not required), the judged limit dashed."""
+    import matplotlib.pyplot as plt
+
+    rows = block["cases"]
+    limit = 1e3 * float(block.get("settings", {}).get("max_base_deviation_m", 0.05))
+    fig, ax = plt.subplots(figsize=(7.5, 3.2))
+    for i, r in enumerate(rows):
+        color = "#4c8c4a" if r["executed"] else "#c0392b"
+        ax.bar(i, min(1e3 * r["max_base_deviation_m"], 4 * limit), color=color, hatch=None if r["required"] else "//")
+    ax.axhline(limit, color="k", ls="--", lw=0.8, label=f"judged limit {limit:.0f} mm")
+    ax.set_xticks(range(len(rows)), [r["case"] for r in rows], rotation=35, ha="right", fontsize=8)
+    ax.set_ylabel("worst base deviation [mm]")
+    ax.set_title("the motion under one perturbation at a time (red: not executed)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    paths = save(fig, stem, formats)
+    plt.close(fig)
     return paths

@@ -26,7 +26,11 @@ import numpy as np
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
 
-__all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED"]
+__all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED", "PERTURBATIONS"]
+
+#: the settings that perturb the execution (toolbox.sim.robustness)
+PERTURBATIONS = ("latency_s", "position_noise_rad", "noise_seed", "gain_scale", "friction_scale", "mass_scale",
+                 "push_N_s", "push_direction", "push_at_s", "push_duration_s")
 
 JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching", "fallen")
 REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, touching fraction)",
@@ -50,6 +54,38 @@ class ExecuteSettings:
     fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or its z-axis
                                          # more than 90 degrees from the planned one
     trace_rate_hz: float = 50.0          # rate of the executed trace in the result (for plots)
+    # what a robot would see (toolbox.sim.robustness runs one perturbation at a time):
+    latency_s: float = 0.0               # the controller acts on the joint state measured this long ago
+    position_noise_rad: float = 0.0      # white noise (standard deviation) on every measured joint angle
+    noise_seed: int = 0
+    gain_scale: float = 1.0              # kp and kd of every joint times this
+    friction_scale: float = 1.0          # the floor's and every box's friction times this
+    mass_scale: float = 1.0              # every link's mass and inertia times this (the plan keeps its own)
+    push_N_s: float = 0.0                # an impulse on the base (the root link's origin), world frame ...
+    push_direction: tuple = (1.0, 0.0, 0.0)  # ... along this direction (normalised) ...
+    push_at_s: float = -1.0              # ... starting at this time (< 0: half the motion's duration) ...
+    push_duration_s: float = 0.1         # ... spread over this long (force = impulse / duration)
+
+    def __post_init__(self):
+        from toolbox.errors import ToolboxError
+
+        def need(ok, key, what):
+            if not ok:
+                raise ToolboxError(f"execution.{key}: expected {what}, got {getattr(self, key)!r}")
+        need(0 < self.time_step <= 1e-3 + 1e-12, "time_step", "0 < dt <= 0.001 s")
+        for key in ("latency_s", "position_noise_rad", "push_N_s"):
+            need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
+        need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
+        for key in ("gain_scale", "friction_scale", "mass_scale", "push_duration_s"):
+            need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) > 0, key, "a number > 0")
+        d = np.asarray(self.push_direction, float)
+        need(d.shape == (3,) and np.linalg.norm(d) > 0, "push_direction", "a non-zero 3-vector")
+
+    @property
+    def perturbed(self) -> dict:
+        """The perturbation fields that differ from the nominal execution."""
+        nominal = ExecuteSettings()
+        return {k: getattr(self, k) for k in PERTURBATIONS if getattr(self, k) != getattr(nominal, k)}
 
 
 
@@ -128,6 +164,95 @@ class _SegmentStats:
                 "saturated_joints": sorted(self.saturated)}
 
 
+
+class _Reference:
+    """The controller's references at time s [s]: q_ref (linear between samples), qd_ref (their
+    finite difference), tau_ff (linear) and the planned normal forces; the final sample held after
+    the motion's end with qd_ref = 0."""
+
+    def __init__(self, m):
+        self.m = m
+        self.dq = np.diff(m.q[:, 7:], axis=0) / np.diff(m.t)[:, None]
+
+    def at(self, s: float):
+        m = self.m
+        if s < m.duration:
+            k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
+            a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+            fn = (1 - a) * m.normal[k] + a * m.normal[k + 1] if m.normal.size else None
+            return (1 - a) * m.q[k] + a * m.q[k + 1], self.dq[k], (1 - a) * m.tau_ff[k] + a * m.tau_ff[k + 1], fn
+        return m.q[-1], np.zeros(m.q.shape[1] - 7), m.tau_ff[-1], (m.normal[-1] if m.normal.size else None)
+
+
+class _Sensor:
+    """What the controller sees of the joint state: delayed by ``latency_s`` (whole time steps) and
+    the angles with white noise of ``position_noise_rad``."""
+
+    def __init__(self, settings: "ExecuteSettings"):
+        self.delay = int(round(settings.latency_s / settings.time_step))
+        self.noise = float(settings.position_noise_rad)
+        self.rng = np.random.default_rng(settings.noise_seed)
+        self.buffer: list = []
+
+    def measure(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.noise > 0:
+            q = q + self.rng.normal(0.0, self.noise, q.shape)
+        self.buffer.append((q, v))
+        if len(self.buffer) > self.delay + 1:
+            self.buffer.pop(0)
+        return self.buffer[0]  # the oldest kept: ``delay`` steps ago (the first one until then)
+
+
+def _push_force(settings: "ExecuteSettings", duration: float, s: float) -> np.ndarray | None:
+    """The push's force [N] at time s, None outside it."""
+    if settings.push_N_s <= 0:
+        return None
+    t0 = settings.push_at_s if settings.push_at_s >= 0 else 0.5 * duration
+    if not t0 <= s < t0 + settings.push_duration_s:
+        return None
+    d = np.asarray(settings.push_direction, float)
+    return d / np.linalg.norm(d) * settings.push_N_s / settings.push_duration_s
+
+
+def _perturbed_environment(environment: dict, scale: float) -> dict:
+    """The plan's environment with the floor's and every box's friction times ``scale``."""
+    if scale == 1.0:
+        return environment
+    env = dict(environment)
+    fr = float(env.get("friction", 0.5))
+    env["friction"] = fr * scale
+    env["boxes"] = [{**b, "friction": float(b.get("friction", fr)) * scale} for b in env.get("boxes", [])]
+    return env
+
+class _Trace:
+    """The executed trace at ``trace_rate_hz``: base position, planned base, realised normal force
+    and touching share per contact site (means over each trace interval)."""
+
+    def __init__(self, links: dict, settings: "ExecuteSettings"):
+        self.links = links
+        self.every = max(1, int(round(1.0 / (settings.trace_rate_hz * settings.time_step))))
+        self.data = {"t": [], "base_position": [], "planned_base_position": [], "sites": list(links), "normal": [],
+                     "touching": []}
+        self.acc, self.touch, self.n = np.zeros(len(links)), np.zeros(len(links)), 0
+
+    def add(self, step: int, s: float, base, q_ref, contacts: dict) -> None:
+        for i, site in enumerate(self.links):
+            self.acc[i] += sum(v for (lk, _), v in contacts.items() if lk == self.links[site])
+            self.touch[i] += any(lk == self.links[site] for lk, _ in contacts)
+        self.n += 1
+        if step % self.every == 0:
+            d = self.data
+            d["t"].append(s)
+            d["base_position"].append([float(x) for x in base])
+            d["planned_base_position"].append([float(x) for x in q_ref[:3]])
+            d["normal"].append([float(x) for x in self.acc / self.n])
+            d["touching"].append([float(x) for x in self.touch / self.n])
+            self.acc[:] = 0.0
+            self.touch[:] = 0.0
+            self.n = 0
+
+
+
 def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                    on_frame: Optional[Callable[[World, float], None]] = None, frame_rate: float = 25.0,
                    motion=None) -> dict:
@@ -139,10 +264,6 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     from toolbox.io.motion_block import read_motion
 
     settings = settings or ExecuteSettings()
-    if not 0 < settings.time_step <= 1e-3 + 1e-12:
-        from toolbox.errors import ToolboxError
-
-        raise ToolboxError(f"ExecuteSettings.time_step: expected 0 < dt <= 0.001 s, got {settings.time_step!r}")
     m = motion if motion is not None else read_motion(plan, robot)
     limits = effective_torque_limits(robot, plan)
     links = _site_links(robot)
@@ -155,40 +276,29 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     dt = settings.time_step
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
-    dq = np.diff(m.q[:, 7:], axis=0) / np.diff(m.t)[:, None]
+    ref, sensor = _Reference(m), _Sensor(settings)
+    kp, kd = m.kp * settings.gain_scale, m.kd * settings.gain_scale
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
-    trace_every = max(1, int(round(1.0 / (settings.trace_rate_hz * dt))))
-    trace = {"t": [], "base_position": [], "planned_base_position": [], "sites": list(links), "normal": [],
-             "touching": []}
-    acc = np.zeros(len(links))
-    touch_acc = np.zeros(len(links))
-    acc_n = 0
+    trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
     final_touch = {s: 0 for s in last["contacts"]}
     fallen, fell_at, max_dev = False, None, 0.0
     wall = _time.perf_counter()
-    with World(robot, plan["environment"], dt, settings.solver_iterations) as world:
-        world.set_state(m.q[0], np.concatenate([np.zeros(6), dq[0]]))
+    with World(robot, _perturbed_environment(plan["environment"], settings.friction_scale), dt,
+               settings.solver_iterations) as world:
+        world.scale_masses(settings.mass_scale)
+        world.set_state(m.q[0], np.concatenate([np.zeros(6), ref.dq[0]]))
         world.torque_control()
         step = 0
         for step in range(n_total + 1):
             s = step * dt
-            if s < m.duration:
-                k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
-                a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
-                q_ref = (1 - a) * m.q[k] + a * m.q[k + 1]
-                qd_ref = dq[k]
-                ff = (1 - a) * m.tau_ff[k] + a * m.tau_ff[k + 1]
-                fn = (1 - a) * m.normal[k] + a * m.normal[k + 1] if m.normal.size else None
-            else:
-                q_ref, qd_ref, ff = m.q[-1], np.zeros(len(robot.joint_names)), m.tau_ff[-1]
-                fn = m.normal[-1] if m.normal.size else None
+            q_ref, qd_ref, ff, fn = ref.at(s)
             if on_frame is not None and step % frame_every == 0:
                 on_frame(world, s)
             if step == n_total:
                 break
-            qj, vj = world.joint_state()
-            tau = pd_torque(m.kp, m.kd, q_ref[7:], qd_ref, qj, vj, ff)
+            qj, vj = sensor.measure(*world.joint_state())
+            tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
             ratio = np.abs(tau) / limits
             base, quat = world.base()
             dev = float(np.linalg.norm(base - q_ref[:3]))
@@ -202,26 +312,16 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 for site in final_touch:
                     if any(lk == links[site] for lk, _ in contacts):
                         final_touch[site] += 1
-            for i, site in enumerate(links):
-                f = sum(v for (lk, _), v in contacts.items() if lk == links[site])
-                acc[i] += f
-                touch_acc[i] += any(lk == links[site] for lk, _ in contacts)
-            acc_n += 1
-            if step % trace_every == 0:
-                trace["t"].append(s)
-                trace["base_position"].append([float(x) for x in base])
-                trace["planned_base_position"].append([float(x) for x in q_ref[:3]])
-                trace["normal"].append([float(x) for x in acc / acc_n])
-                trace["touching"].append([float(x) for x in touch_acc / acc_n])
-                acc[:] = 0.0
-                touch_acc[:] = 0.0
-                acc_n = 0
+            trace.add(step, s, base, q_ref, contacts)
             # tilted more than 90 degrees away from the plan (the base itself may pitch past the
             # horizontal on purpose: the waist bent over the table)
             if base[2] < settings.fallen_height_ratio * q_ref[2] or _z_axis(quat) @ _z_axis(q_ref[3:7]) < 0.0:
                 fallen, fell_at = True, s
                 break
             world.apply_torques(np.clip(tau, -limits, limits))
+            push = _push_force(settings, m.duration, s)
+            if push is not None:
+                world.push_base(push)
             world.step()
         base_end = world.base()[0]
     final_error = float(np.linalg.norm(base_end - m.q[-1, :3]))
@@ -242,4 +342,5 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             "final_contacts_touching": final_contacts, "fallen": fallen, "fell_at_s": fell_at,
             "duration_s": m.duration, "simulated_s": step * dt, "wall_s": _time.perf_counter() - wall,
             "segments": segments, "judged": list(JUDGED), "reported_not_judged": list(REPORTED_NOT_JUDGED),
-            "settings": asdict(settings), "trace": trace}
+            "settings": asdict(settings), "perturbed": settings.perturbed,
+            "trace": trace.data}

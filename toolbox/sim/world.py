@@ -190,6 +190,27 @@ class World:
     def step(self) -> None:
         self.pb.stepSimulation(physicsClientId=self.cid)
 
+    def scale_masses(self, scale: float) -> None:
+        """Every link's mass and rotational inertia times ``scale`` (model error; 1: unchanged)."""
+        if scale == 1.0:
+            return
+        pb, cid = self.pb, self.cid
+        for i in [-1] + list(range(pb.getNumJoints(self.body, physicsClientId=cid))):
+            info = pb.getDynamicsInfo(self.body, i, physicsClientId=cid)
+            pb.changeDynamics(self.body, i, mass=info[0] * scale,
+                              localInertiaDiagonal=[x * scale for x in info[2]], physicsClientId=cid)
+
+    def push_base(self, force) -> None:
+        """An external force [N] (world frame) on the root link's origin for the next step."""
+        pos = self.base()[0]
+        self.pb.applyExternalForce(self.body, -1, [float(x) for x in force], [float(x) for x in pos],
+                                   self.pb.WORLD_FRAME, physicsClientId=self.cid)
+
+    def total_mass(self) -> float:
+        pb, cid = self.pb, self.cid
+        return float(sum(pb.getDynamicsInfo(self.body, i, physicsClientId=cid)[0]
+                         for i in [-1] + list(range(pb.getNumJoints(self.body, physicsClientId=cid)))))
+
     # ------------------------------------------------------------------ state
     def joint_state(self) -> tuple[np.ndarray, np.ndarray]:
         """(joint angles [rad], joint velocities [rad/s]), ``robot.joint_names`` order."""
