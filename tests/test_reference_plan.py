@@ -90,17 +90,39 @@ def test_compare_finds_a_moved_posture_and_a_lost_verdict():
     assert len(diffs) == 2 and diffs[0].startswith(f"posture {ref['postures'][3]['name']}: differs by 2.00e-04")
 
 
-@pytest.mark.slow
-def test_default_climb_matches_the_stored_reference(tmp_path):
+@pytest.fixture(scope="module")
+def default_climb(tmp_path_factory):
+    """The default scenario planned with its motion (once for the slow tests below): plan.json."""
     from toolbox.app.pipeline import plan_scenario
+
+    out = tmp_path_factory.mktemp("default_climb")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out)
+    return paths["plan.json"]
+
+
+@pytest.mark.slow
+def test_default_climb_matches_the_stored_reference(default_climb):
     from toolbox.app.report import check_plan_file
     from toolbox.io.plan_json import read_plan_json
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        _, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path)
-        check, _ = check_plan_file(paths["plan.json"])
-    got = summarise(read_plan_json(paths["plan.json"]), check)
+        check, _ = check_plan_file(default_climb)
+    got = summarise(read_plan_json(default_climb), check)
     ref = json.loads(REFERENCE.read_text())
     assert ref["check"]["passed"] and ref["check"]["executed"]
     assert compare(got, ref) == []
+
+
+@pytest.mark.slow
+def test_default_climb_executes_in_mujoco_too(default_climb):
+    """The second simulator: the default climb's motion, planned as in the reference, executes in
+    MuJoCo (worst base deviation 14.5 mm, final 4.6 mm when measured; PyBullet 20.4 / 2.6 mm)."""
+    pytest.importorskip("mujoco", reason="mujoco not installed")
+    from toolbox.app.report import execute_plan_file
+
+    mj, _ = execute_plan_file(default_climb, figures=False, simulator="mujoco")
+    assert mj["executed"], mj["reasons"]
+    assert mj["max_base_deviation_m"] < 0.03 and mj["final_base_error_m"] < 0.01

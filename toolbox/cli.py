@@ -242,15 +242,18 @@ def _sim_progress(r):
 
 def _cmd_run(args) -> int:
     from toolbox.app.pipeline import run_scenario
-    from toolbox.app.report import format_run
+    from toolbox.app.report import format_execution, format_run
 
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
     print(format_run(res["plan"], res["check"], res["statics"]))
-    if "robustness" in res["check"]:
-        from toolbox.app.report import format_robustness
+    from toolbox.app.report import format_robustness
 
-        print(format_robustness(res["check"]["robustness"]))
+    for key, block in res["check"].items():
+        if key.startswith("execution_"):
+            print(f"{key[len('execution_'):]}: " + format_execution(block).splitlines()[-1])
+        elif key.startswith("robustness"):
+            print(format_robustness(block).replace("robustness:", f"{key}:", 1))
     t = res["check"].get("run_timings")
     if t:
         print(f"wall time {t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
@@ -271,18 +274,23 @@ def _cmd_execute(args) -> int:
     progress = (lambda r: print(f"  {r['case']:<16} {'executed' if r['executed'] else 'NOT executed'}", flush=True)) \
         if args.robustness is not None and args.workers <= 1 else None
     execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures,
-                                         robustness=args.robustness, workers=args.workers, progress=progress)
+                                         robustness=args.robustness, workers=args.workers, progress=progress,
+                                         simulator=args.sim)
+    print(f"simulator: {args.sim}")
     print(format_execution(execution))
     ok = execution["executed"]
     if args.robustness is not None:
-        block = json.loads(paths[0].read_text())["robustness"]
+        from toolbox.app.report import robustness_key
+
+        block = json.loads(paths[0].read_text())[robustness_key(args.sim)]
         print(format_robustness(block))
         ok = ok and block["all_required_executed"]
         if args.markdown:
             from toolbox.sim.robustness import robustness_markdown
 
-            _write_block(args.markdown, "robustness", robustness_markdown(block, f"`climb execute {args.plan} "
-                                                                                 f"--robustness {args.robustness}`:"))
+            sim = "" if args.sim == "pybullet" else f" --sim {args.sim}"
+            _write_block(args.markdown, robustness_key(args.sim),
+                         robustness_markdown(block, f"`climb execute {args.plan}{sim} --robustness {args.robustness}`:"))
     for p in paths:
         print(f"wrote {p}")
     return 0 if ok else 1
@@ -467,6 +475,8 @@ def _run_commands(sub) -> None:
                         "check.json's robustness block, figures/robustness.png; exit 1 also when a required case "
                         "(all but latency_5ms) is not executed")
     p.add_argument("--workers", type=int, default=1, help="processes running the robustness cases (default 1)")
+    p.add_argument("--sim", default="pybullet", metavar="SIMULATOR",
+                   help="pybullet (default; check.json's execution block) or mujoco (execution_mujoco)")
     p.add_argument("--markdown", default=None, metavar="FILE",
                    help="write the robustness table into FILE's <!-- robustness --> block (docs/verification.md)")
     p.set_defaults(func=_cmd_execute)

@@ -206,7 +206,8 @@ def run_timings(clock: dict, plan) -> dict:
     """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
     (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
     (``checks_s``, with the execution when there is no video), the filmed execution
-    (``execution_video_s``), the robustness cases (``robustness_s``, 0 when off), convergence record
+    (``execution_video_s``), the other simulators' executions and the robustness cases
+    (``robustness_s``, 0 when off), convergence record
     and figures (``figures_s``), ``total_s``."""
     first = clock.get("plan_and_motion_s", 0.0)
     motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
@@ -249,13 +250,8 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
-    ex = scenario.config["execution"]
-    if ex["robustness"] is not None and "execution" in result:
-        from toolbox.app.report import robustness_of_run
-
-        result["robustness"] = robustness_of_run(paths["plan.json"], result["execution"], ex["robustness"],
-                                                 ex["required"], ex["workers"], figures)
-        lap("robustness_s")
+    _other_simulators(scenario, result, paths["plan.json"], figures)
+    lap("robustness_s")
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(paths["plan.json"])
         (out / "convergence.json").write_text(json.dumps(conv))
@@ -271,7 +267,25 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
     motion_ok = plan.motion_plan is None or plan.motion_plan["success"]
     wanted = scenario.motion.enabled and scenario.options.mode == "nlp"
     executed = result.get("execution", {}).get("executed", not wanted)
-    robust = result.get("robustness", {}).get("all_required_executed", True)
+    robust = all(b["all_required_executed"] for k, b in result.items() if k.startswith("robustness"))
+    robust = robust and all(b["executed"] for k, b in result.items() if k.startswith("execution_"))
     return {"scenario": scenario, "plan": plan, "check": result, "statics": statics, "paths": paths,
             "passed": bool(plan.success and result["passed"] and all(r["passed"] for r in statics)
                            and motion_ok and executed and robust)}
+
+
+def _other_simulators(scenario, result: dict, plan_json, figures: bool) -> None:
+    """The scenario's ``execution`` section: the motion executed in its other simulators
+    (``execution_<sim>``) and the robustness cases in each (``robustness[_<sim>]``), into ``result``
+    and check.json (run_scenario judges them all)."""
+    from toolbox.app.report import execute_plan_file, execution_key, robustness_key, robustness_of_run
+
+    ex = scenario.config["execution"]
+    if "execution" not in result:  # no motion was executed
+        return
+    for sim in ex["simulators"]:
+        if sim != "pybullet":
+            result[execution_key(sim)], _ = execute_plan_file(plan_json, figures=False, simulator=sim)
+        if ex["robustness"] is not None and sim in ex["simulators"]:
+            result[robustness_key(sim)] = robustness_of_run(plan_json, result[execution_key(sim)], ex["robustness"],
+                                                            ex["required"], ex["workers"], figures, sim)

@@ -9,7 +9,7 @@ import numpy as np
 from toolbox.plan.adapt import describe_replaced
 
 __all__ = ["convergence_history", "make_figures", "check_plan_file", "execute_plan_file", "plan_and_robot",
-           "format_robustness", "robustness_of_run",
+           "format_robustness", "robustness_of_run", "execution_key",
            "format_check", "format_execution", "format_run"]
 
 
@@ -91,7 +91,8 @@ def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path
 
 
 def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bool = True,
-                      robustness: str | None = None, workers: int = 1, progress=None) -> tuple[dict, list[Path]]:
+                      robustness: str | None = None, workers: int = 1, progress=None,
+                      simulator: str | None = None) -> tuple[dict, list[Path]]:
     """Execute DIR/plan.json's motion block in PyBullet; writes the ``execution`` block of
     DIR/check.json (other blocks kept), the contact-schedule figure and, with ``video``,
     DIR/figures/climb.mp4. ``robustness``: a case spec (:func:`toolbox.sim.robustness.parse_cases`,
@@ -103,6 +104,12 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     from toolbox.sim.execute import execute_motion
 
     plan_path = Path(plan_path)
+    if simulator is not None:  # validated by ExecuteSettings: an unknown name is a ToolboxError
+        import dataclasses
+
+        from toolbox.sim.execute import ExecuteSettings
+
+        settings = dataclasses.replace(settings or ExecuteSettings(), simulator=simulator)
     cases = None
     if robustness is not None:
         from toolbox.sim.robustness import parse_cases
@@ -124,16 +131,17 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
         check = json.loads(path.read_text()) if path.is_file() else {}
     except json.JSONDecodeError:
         check = {}
-    check["execution"] = execution
+    check[execution_key(execution["settings"]["simulator"])] = execution
     path.write_text(json.dumps(check, indent=1))
     paths.insert(0, path)
     if cases is not None:
-        check["robustness"] = _robustness(plan, robot, plan_path, motion, execution, cases, settings, workers, progress)
+        check[robustness_key(execution["settings"]["simulator"])] = _robustness(plan, robot, plan_path, motion, execution, cases, settings, workers, progress)
         path.write_text(json.dumps(check, indent=1))
         if figures:
             from toolbox.plots.motion import plot_robustness
 
-            paths += plot_robustness(check["robustness"], out / "figures" / "robustness", ("png",))
+            key = robustness_key(execution["settings"]["simulator"])
+            paths += plot_robustness(check[key], out / "figures" / key, ("png",))
     if figures:
         from toolbox.plots.motion import plot_contact_schedule
 
@@ -160,7 +168,7 @@ def _robustness(plan, robot, plan_path, motion, nominal: dict, cases: dict, sett
 
 
 def robustness_of_run(plan_path, execution: dict, spec: str, required=None, workers: int = 1,
-                      figures: bool = True) -> dict:
+                      figures: bool = True, simulator: str = "pybullet") -> dict:
     """check.json's robustness block for a run whose nominal ``execution`` is done (climb run with
     the scenario's ``execution.robustness``); written into DIR/check.json, figure beside it."""
     from toolbox.io.motion_block import read_motion
@@ -168,17 +176,29 @@ def robustness_of_run(plan_path, execution: dict, spec: str, required=None, work
 
     plan_path = Path(plan_path)
     plan, robot = plan_and_robot(plan_path)
+    from toolbox.sim.execute import ExecuteSettings
+
     block = _robustness(plan, robot, plan_path, read_motion(plan, robot, plan_path), execution, parse_cases(spec),
-                        None, workers, None, required)
+                        ExecuteSettings(simulator=simulator), workers, None, required)
     path = plan_path.parent / "check.json"
     check = json.loads(path.read_text()) if path.is_file() else {}
-    check["robustness"] = block
+    check[robustness_key(simulator)] = block
     path.write_text(json.dumps(check, indent=1))
     if figures:
         from toolbox.plots.motion import plot_robustness
 
-        plot_robustness(block, plan_path.parent / "figures" / "robustness", ("png",))
+        plot_robustness(block, plan_path.parent / "figures" / robustness_key(simulator), ("png",))
     return block
+
+
+def execution_key(simulator: str) -> str:
+    """check.json's key of an execution in ``simulator``: ``execution`` (PyBullet, the plain verdict) or
+    ``execution_<simulator>``."""
+    return "execution" if simulator == "pybullet" else f"execution_{simulator}"
+
+
+def robustness_key(simulator: str) -> str:
+    return "robustness" if simulator == "pybullet" else f"robustness_{simulator}"
 
 
 def format_robustness(block: dict) -> str:

@@ -68,6 +68,8 @@ SCHEMA: dict[str, Any] = {
         "required": ((list, type(None)), None, "the cases that must execute for climb run to pass (default: every "
                                               "named case run but latency_5ms; ad hoc key=value cases are reported)"),
         "workers": ((int,), 1, "processes running the robustness cases"),
+        "simulators": ((list,), ["pybullet"], "where climb run executes the motion (and its robustness cases): "
+                                              "pybullet, mujoco; every one is judged"),
     },
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
@@ -292,6 +294,12 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
     if ex["workers"] < 1:
         raise ScenarioError(path, "execution.workers", f"expected an integer >= 1, got {ex['workers']!r}",
                             lines.get("execution.workers"))
+    from toolbox.sim.execute import SIMULATORS
+
+    bad = [x for x in ex["simulators"] if x not in SIMULATORS]
+    if bad or not ex["simulators"]:
+        raise ScenarioError(path, "execution.simulators", f"expected a list of {', '.join(SIMULATORS)}, got "
+                            f"{ex['simulators']!r}", lines.get("execution.simulators"))
     if ex["robustness"] is None:
         if ex["required"]:
             raise ScenarioError(path, "execution.required", "needs execution.robustness (the cases to run)",

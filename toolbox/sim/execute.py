@@ -26,7 +26,10 @@ import numpy as np
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
 
-__all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED", "PERTURBATIONS"]
+__all__ = ["ExecuteSettings", "execute_motion", "JUDGED", "REPORTED_NOT_JUDGED", "PERTURBATIONS", "SIMULATORS"]
+
+#: the simulators an execution may run in
+SIMULATORS = ("pybullet", "mujoco")
 
 #: the settings that perturb the execution (toolbox.sim.robustness)
 PERTURBATIONS = ("latency_s", "position_noise_rad", "noise_seed", "gain_scale", "friction_scale", "mass_scale",
@@ -54,6 +57,7 @@ class ExecuteSettings:
     fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or its z-axis
                                          # more than 90 degrees from the planned one
     trace_rate_hz: float = 50.0          # rate of the executed trace in the result (for plots)
+    simulator: str = "pybullet"          # pybullet | mujoco (toolbox.sim.mujoco_world)
     # what a robot would see (toolbox.sim.robustness runs one perturbation at a time):
     latency_s: float = 0.0               # the controller acts on the joint state measured this long ago
     position_noise_rad: float = 0.0      # white noise (standard deviation) on every measured joint angle
@@ -73,6 +77,7 @@ class ExecuteSettings:
             if not ok:
                 raise ToolboxError(f"execution.{key}: expected {what}, got {getattr(self, key)!r}")
         need(0 < self.time_step <= 1e-3 + 1e-12, "time_step", "0 < dt <= 0.001 s")
+        need(self.simulator in SIMULATORS, "simulator", " or ".join(SIMULATORS))
         for key in ("latency_s", "position_noise_rad", "push_N_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
         need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
@@ -214,6 +219,19 @@ def _push_force(settings: "ExecuteSettings", duration: float, s: float) -> np.nd
     return d / np.linalg.norm(d) * settings.push_N_s / settings.push_duration_s
 
 
+def _world_class(simulator: str):
+    """PyBullet's World or MuJoCo's (an error naming the missing package when it is not installed)."""
+    if simulator == "mujoco":
+        from toolbox.sim.mujoco_world import MujocoWorld, mujoco_available
+
+        if not mujoco_available():
+            from toolbox.errors import ToolboxError
+
+            raise ToolboxError("execution.simulator: mujoco is not installed (pip install mujoco)")
+        return MujocoWorld
+    return World
+
+
 def _perturbed_environment(environment: dict, scale: float) -> dict:
     """The plan's environment with the floor's and every box's friction times ``scale``."""
     if scale == 1.0:
@@ -284,8 +302,8 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     final_touch = {s: 0 for s in last["contacts"]}
     fallen, fell_at, max_dev = False, None, 0.0
     wall = _time.perf_counter()
-    with World(robot, _perturbed_environment(plan["environment"], settings.friction_scale), dt,
-               settings.solver_iterations) as world:
+    with _world_class(settings.simulator)(robot, _perturbed_environment(plan["environment"], settings.friction_scale),
+                                          dt, settings.solver_iterations) as world:
         world.scale_masses(settings.mass_scale)
         world.set_state(m.q[0], np.concatenate([np.zeros(6), ref.dq[0]]))
         world.torque_control()
