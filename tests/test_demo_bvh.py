@@ -152,10 +152,17 @@ def test_excerpt_writer_round_trip(tmp_path):
 def test_units_warning_without_side_file(tmp_path):
     from toolbox.demo.io import load_demonstration
 
-    with pytest.warns(UserWarning, match=r"tiny.bvh: BVH files do not state their units .* assuming metres "
-                                         r"\(the first frame's skeleton is then 20 m tall\)"):
+    # 19 units tall (the 95th percentile over frames): no candidate unit gives 1.4-2.1 m (CMU's: 1.07 m)
+    with pytest.warns(UserWarning, match=r"tiny.bvh: BVH files do not state their units .* no unit makes the skeleton "
+                                         r"1.4-2.1 m tall \(.*CMU's 0.0254 / 0.45 m: 1.07 m\); assuming metres "
+                                         r"\(the skeleton is then 19 m tall\)"):
         demo = load_demonstration(_tiny(tmp_path))
     assert demo.markers.names == ["Hips", "Knee", "Knee_End"] and demo.obstacle.boxes == []
+    # no head or feet among its joints: the up axis is not inferred, +y is assumed and said so
+    with pytest.warns(UserWarning, match=r"tiny.bvh: BVH files do not state their up axis and it could not be "
+                                         r"inferred .*assuming \+y"):
+        demo = load_demonstration(_tiny(tmp_path))
+    assert demo.markers.positions["Knee_End"][0] == pytest.approx([0.0, 0.0, 80.0])  # metres, file Y up
 
 
 def test_cmu_units_inferred_without_side_file(tmp_path):
@@ -163,7 +170,13 @@ def test_cmu_units_inferred_without_side_file(tmp_path):
     shutil.copy(cmu, tmp_path / "cmu.bvh")  # no side file beside the copy
     from toolbox.demo.io import load_demonstration
 
-    with pytest.warns(UserWarning, match=r"cmu.bvh: .*the joint names are the CMU skeleton's: assuming CMU's "
-                                         r"0.0254 / 0.45 m per unit"):
+    with pytest.warns(UserWarning, match=r"cmu.bvh: the recording does not state units, up_axis, forward_axis; "
+                                         r"inferred up axis \+y .*units CMU's 0.0254 / 0.45 m \(the skeleton is then "
+                                         r"1.50 m tall.*forward axis \+x .*Set units, up_axis, forward_axis in the side "
+                                         r"file .*the joint names are the CMU skeleton's"):
         demo = load_demonstration(tmp_path / "cmu.bvh")
     assert demo.markers.positions["Hips"][0, 2] == pytest.approx(1.005, abs=0.002)  # metres, Y up
+    # the inferred frame is the side file's (scenarios/demos: up y, forward +x, CMU units)
+    side = read_bvh(cmu, units=CMU_UNIT, up_axis="y", forward_axis="x")
+    for name in ("Hips", "LeftToeBase", "RightHand", "Head_End"):
+        assert np.allclose(demo.markers.positions[name], side.positions[name], atol=1e-9), name

@@ -13,7 +13,7 @@ import numpy as np
 
 from toolbox.errors import DemonstrationError
 
-__all__ = ["LENGTH_UNITS", "length_scale", "parse_axis", "axes_matrix", "to_toolbox"]
+__all__ = ["LENGTH_UNITS", "CMU_UNITS", "length_scale", "parse_axis", "axes_matrix", "to_toolbox"]
 
 #: metres per unit, by the unit names recordings use (lower case)
 LENGTH_UNITS: dict[str, float] = {
@@ -22,6 +22,9 @@ LENGTH_UNITS: dict[str, float] = {
     "mm": 0.001, "millimeter": 0.001, "millimeters": 0.001, "millimetre": 0.001, "millimetres": 0.001,
     "in": 0.0254, "inch": 0.0254, "inches": 0.0254, "ft": 0.3048, "feet": 0.3048,
 }
+
+#: metres per unit of the CMU database's BVH conversions (0.45 units per inch)
+CMU_UNITS = 0.0254 / 0.45
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 

@@ -27,9 +27,10 @@ channels, then its rotation channels applied in the order they are declared (``Z
 Yrotation Xrotation`` is R = Rz(a) Ry(b) Rx(c), angles in degrees). A joint's world position is
 its parent's world transform applied to that translation. Every joint (and every End Site,
 named ``<joint>_End``) becomes a "marker" at its world position, so the rest of the toolbox
-treats a BVH file like a marker recording. BVH files carry neither units nor the up axis: both
-come from the side file (``units``, ``up_axis``, ``forward_axis``; default Y up, as most BVH
-exporters write).
+treats a BVH file like a marker recording. BVH files carry neither units nor axes: they come
+from the side file (``units``, ``up_axis``, ``forward_axis``) or, on import without them, are
+inferred from the skeleton (:mod:`toolbox.demo.infer`; Y up when the head and feet are not
+found, as most BVH exporters write).
 """
 from __future__ import annotations
 
@@ -39,14 +40,12 @@ from pathlib import Path
 import numpy as np
 
 from toolbox.errors import DemonstrationError
-from toolbox.demo.axes import axes_matrix, to_toolbox
+from toolbox.demo.axes import CMU_UNITS, axes_matrix, to_toolbox
 from toolbox.demo.model import MarkerData
 
-__all__ = ["BVHJoint", "BVHMotion", "parse_bvh", "bvh_positions", "read_bvh", "write_bvh", "CMU_UNITS",
+__all__ = ["BVHJoint", "BVHMotion", "parse_bvh", "bvh_positions", "read_bvh", "bvh_markers", "write_bvh", "CMU_UNITS",
            "looks_like_cmu"]
 
-#: metres per unit of the CMU database's BVH conversions (0.45 units per inch)
-CMU_UNITS = 0.0254 / 0.45
 _CMU_JOINTS = {"LHipJoint", "RHipJoint", "LowerBack", "Neck1", "LFingers", "RFingers"}
 
 
@@ -256,12 +255,19 @@ def read_bvh(path: Path | str, units=1.0, up_axis: str = "y", forward_axis: str 
 
     ``units``: metres per file unit or a unit name (BVH files do not say); ``up_axis`` and
     ``forward_axis``: signed axis names of the file (see :mod:`toolbox.demo.axes`)."""
+    return bvh_markers(parse_bvh(path), units, up_axis, forward_axis)
+
+
+def bvh_markers(motion: BVHMotion, units=1.0, up_axis: str = "y", forward_axis: str | None = None,
+                positions: dict[str, np.ndarray] | None = None) -> MarkerData:
+    """:func:`read_bvh` on a parsed file; ``positions``: its :func:`bvh_positions` (file units
+    and axes) when already computed."""
     from toolbox.demo.axes import length_scale
 
-    motion = parse_bvh(path)
     scale = length_scale(units, motion.source, "units")
     R = axes_matrix(up_axis, forward_axis, motion.source)
-    pos = {n: to_toolbox(p, R, scale) for n, p in bvh_positions(motion).items()}
+    raw = bvh_positions(motion) if positions is None else positions
+    pos = {n: to_toolbox(p, R, scale) for n, p in raw.items()}
     times = np.arange(motion.values.shape[0]) / motion.rate_hz
     return MarkerData(times, pos, motion.rate_hz, motion.source)
 

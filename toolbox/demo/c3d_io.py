@@ -9,20 +9,27 @@ What the reader takes from the file itself:
 - **non-marker points**: labels listed in ``POINT:ANGLES``, ``FORCES``, ``MOMENTS``, ``POWERS``,
   ``SCALARS`` or ``REACTIONS`` (Vicon model outputs) are kept apart, in
   :attr:`MarkerData.other` (file units, not converted), never among the markers.
-- **units**: ``POINT:UNITS``, NUL- or space-padded, one string or one per point (mm, cm, m).
+- **units**: ``POINT:UNITS``, NUL- or space-padded, one string or one per point (mm, cm, m);
+  without it (and without ``units`` from the side file) inferred from the skeleton's height
+  (:mod:`toolbox.demo.infer`, warned), else mm.
 - **time**: the first frame's index (``header first_frame``, as ezc3d reports it) over the rate:
   a recording starting at frame 704 at 200 Hz starts at 3.52 s.
 - **missing samples**: a residual < 0 (ezc3d gives NaN) is NaN.
 - **never-visible markers** are dropped with a warning (unless listed in ``keep``: then it is an
   error, since the mapping needs them).
 - **broken files**: empty, shorter than a header, a wrong magic byte, unreadable by ezc3d, or
-  truncated (more than one 512-byte block left after the last whole frame: ezc3d trims its own
-  header to what it could read, so this is checked from the file size) raise
-  :class:`DemonstrationError`.
+  truncated (the file ends inside a frame before the header's last frame: ezc3d trims its own
+  header to what it could read, so the declared count is read from the file's header bytes and
+  compared with the file size) raise :class:`DemonstrationError`. Bytes after the declared last
+  frame (beyond its 512-byte block: padding, extra frames) are ignored with a warning; a file
+  ending exactly on a frame boundary before the declared last frame is read to that frame with a
+  warning (a wrong header count and a cut between frames look alike).
 - **up axis**: ``POINT:Y_SCREEN`` names the axis drawn vertically (its letter is used, not its
   sign: Qualisys writes ``-Z`` for a Z-up lab), with ``POINT:X_SCREEN`` as the forward axis when it
-  is perpendicular to it; without Y_SCREEN, Z up is assumed with a warning. ``up_axis`` /
-  ``forward_axis`` arguments (from the side file) override the file.
+  is perpendicular to it; without Y_SCREEN the up axis is inferred from the skeleton (the head
+  highest, the feet lowest), else Z up is assumed with a warning; without a usable X_SCREEN the
+  forward axis is inferred from the direction of travel (:mod:`toolbox.demo.infer`). ``up_axis``
+  / ``forward_axis`` arguments (from the side file) override the file.
 """
 from __future__ import annotations
 
@@ -32,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from toolbox.errors import DemonstrationError
-from toolbox.demo.axes import axes_matrix, length_scale, to_toolbox
+from toolbox.demo.axes import axes_matrix, length_scale, parse_axis, to_toolbox
 from toolbox.demo.model import MarkerData
 
 __all__ = ["read_c3d", "write_c3d", "c3d_labels", "NON_MARKER_GROUPS"]
@@ -60,11 +67,12 @@ def _open(path: Path):
         raise DemonstrationError(src, "C3D", f"cannot be read ({type(exc).__name__}: {exc})") from None
 
 
-def _leftover_bytes(path: Path, c, n_points: int, n_frames: int) -> int | None:
-    """Bytes of the file's data section beyond the ``n_frames`` frames ezc3d read (ezc3d trims
-    its header and POINT:FRAMES to what a truncated file holds, so this is checked from the file
-    size). A complete file leaves only its last block's padding (at most 512 bytes); a
-    truncated one leaves a partial frame. None when the layout cannot be computed."""
+def _declared_layout(path: Path, c) -> tuple[int, int, int] | None:
+    """(first byte of the data section, bytes per frame, frames declared) from the file's own
+    header: words 2 (points), 3 (analog samples per frame), 4 and 5 (first and last frame), 9
+    (data start block); the word size from POINT:SCALE's sign (float 4 bytes, integer 2).
+    ezc3d trims its header and POINT:FRAMES to what a truncated file holds, so the declared
+    count is read from the bytes. None when the header cannot be decoded."""
     import struct
 
     try:
@@ -73,18 +81,52 @@ def _leftover_bytes(path: Path, c, n_points: int, n_frames: int) -> int | None:
             fh.seek(max(head[0] - 1, 0) * 512)
             pblock = fh.read(4)
         big = len(pblock) == 4 and pblock[3] == 86  # processor 84 Intel, 85 DEC, 86 MIPS (big-endian)
-        start = (struct.unpack(">H" if big else "<H", head[16:18])[0] - 1) * 512
-        params = c["parameters"]
-        scale = float((_values(params["POINT"], "SCALE") or [-1.0])[0])
+        w = struct.unpack((">" if big else "<") + "9H", head[:18])  # words 1..9 (7-8: the scale float)
+        n_points, n_analog, first, last, block = w[1], w[2], w[3], w[4], w[8]
+        scale = float((_values(c["parameters"]["POINT"], "SCALE") or [-1.0])[0])
         word = 4 if scale < 0 else 2
-        analog = c["header"].get("analogs", {})
-        n_analog = int(analog.get("size", 0) or 0)
-        a_rate, p_rate = float(analog.get("frame_rate", 0) or 0), float(c["header"]["points"]["frame_rate"] or 0)
-        per_frame = int(round(a_rate / p_rate)) if n_analog and p_rate else 0
-        frame_bytes = word * (4 * n_points + n_analog * per_frame)
-        return path.stat().st_size - start - n_frames * frame_bytes
-    except (KeyError, IndexError, ValueError, struct.error, ZeroDivisionError, TypeError):
+        declared = last - first + 1
+        frames_param = int(float((_values(c["parameters"]["POINT"], "FRAMES") or [0])[0]))
+        if last == 0xFFFF and frames_param > declared:  # more than 65535 frames: POINT:FRAMES holds the count
+            declared = frames_param
+        if block < 2 or declared < 0:
+            return None
+        return (block - 1) * 512, word * (4 * n_points + n_analog), declared
+    except (KeyError, IndexError, ValueError, struct.error, TypeError):
         return None
+
+
+def _check_length(path: Path, c, n_read: int) -> int:
+    """The number of frames to keep. The header's declared frames when the file holds them all:
+    bytes after them (padding beyond the last 512-byte block, extra frames) are ignored with a
+    warning naming how many. A file that ends inside a frame before the declared last one is
+    truncated (:class:`DemonstrationError`); one that ends exactly on a frame boundary before it
+    (the Optotrak sample: header 1149 frames, 29 in the file) is read to its last whole frame
+    with a warning, since a wrong header count and a cut between frames look the same."""
+    src = str(path)
+    layout = _declared_layout(path, c)
+    if layout is None:
+        return n_read
+    start, frame_bytes, declared = layout
+    size = path.stat().st_size
+    need = start + declared * frame_bytes
+    if size < need:
+        whole, part = divmod(max(size - start, 0), frame_bytes) if frame_bytes else (0, 0)
+        if part or not whole:
+            raise DemonstrationError(src, "C3D", f"truncated: the header declares {declared} frames ({need} bytes) but "
+                                                 f"the file has {size} bytes ({whole} whole frames and {part} bytes of "
+                                                 "the next); the file was cut while being written or copied")
+        warnings.warn(f"{src}: the header declares {declared} frames but the file holds {whole} whole frames, ending "
+                      f"on a frame boundary (a wrong frame count, or a cut between frames); read the {whole}",
+                      stacklevel=3)
+        return min(whole, n_read)
+    padded = -(-need // 512) * 512
+    if size > padded:
+        extra = size - need
+        frames = extra // frame_bytes if frame_bytes else 0
+        warnings.warn(f"{src}: {extra} bytes after the declared last frame (header frame {declared}; room for "
+                      f"{frames} more frames) ignored; read the {declared} declared frames", stacklevel=3)
+    return min(declared, n_read) if declared else n_read
 
 
 def _values(group: dict, key: str) -> list:
@@ -146,19 +188,59 @@ def _unit_scales(point: dict, n: int, src: str) -> np.ndarray:
     return np.array([length_scale(u, src, f"POINT:UNITS[{i}]") for i, u in enumerate(tokens[:n])])
 
 
-def _up_forward(point: dict, src: str, up: str | None, forward: str | None) -> tuple[str, str | None]:
+def _up_forward(point: dict, up: str | None, forward: str | None) -> tuple[str | None, str | None]:
+    """The up and forward axes from the arguments, else POINT:Y_SCREEN / X_SCREEN (None where
+    neither says)."""
     if up is not None:
         return up, forward
     ys = [_clean(v) for v in _values(point, "Y_SCREEN")]
     xs = [_clean(v) for v in _values(point, "X_SCREEN")]
     if not ys or not ys[0]:
-        warnings.warn(f"{src}: the file does not say which axis is up (no POINT:Y_SCREEN); assuming +Z. "
-                      "Set up_axis in the side file if it is not", stacklevel=3)
-        return "z", forward
+        return None, forward
     up = ys[0].lstrip("+-")
     if forward is None and xs and xs[0] and xs[0].lstrip("+-").lower() != up.lower():
         forward = xs[0].lstrip("+-")
     return up, forward
+
+
+def _frame(point: dict, src: str, file_pos: dict[str, np.ndarray], index: dict[str, int], units, up_axis,
+           forward_axis, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(metres per unit of each of the ``n`` points, rotation to the toolbox's axes): the
+    arguments (side file), else the file's POINT:UNITS / Y_SCREEN / X_SCREEN, else inferred
+    from the skeleton (:mod:`toolbox.demo.infer`, warned), else mm and +Z (warned).
+    ``file_pos``: the markers in the file's units and axes, ``index`` their point indices."""
+    from toolbox.demo.infer import infer_frame, inferred_warning
+
+    stated_units = units is not None or any(_clean(u) for u in _values(point, "UNITS"))
+    up, forward = _up_forward(point, up_axis, forward_axis)
+    keys = ("up_axis" if up_axis is not None else "POINT:Y_SCREEN",
+            "forward_axis" if forward_axis is not None else "POINT:X_SCREEN")
+    for value, key in zip((up, forward), keys):
+        if value is not None:
+            parse_axis(value, src, key)  # a bad axis is an error before anything is inferred
+    scales = None
+    if units is not None:
+        scales = np.full(n, length_scale(units, src, "units"))
+    elif stated_units:
+        scales = _unit_scales(point, n, src)
+    if scales is None or up is None or forward is None:
+        pos = file_pos if scales is None else {k: v * scales[index[k]] for k, v in file_pos.items()}
+        inf = infer_frame(pos, None if scales is None else 1.0, up, forward, default_up="z", default_units=0.001)
+        msg = inferred_warning(src, inf)
+        if msg:
+            warnings.warn(msg, stacklevel=3)
+        if scales is None:
+            if inf.units is None:
+                warnings.warn(f"{src}: POINT:UNITS is missing or empty and no unit makes the skeleton 1.4-2.1 m "
+                              "tall; assuming mm. Set units in the side file if it is not", stacklevel=3)
+            scales = np.full(n, inf.units or 0.001)
+        up = up or inf.up
+        forward = forward or inf.forward
+        if up is None:
+            warnings.warn(f"{src}: the file does not say which axis is up (no POINT:Y_SCREEN); assuming +Z. "
+                          "Set up_axis in the side file if it is not", stacklevel=3)
+            up = "z"
+    return scales, axes_matrix(up, forward, src, keys)
 
 
 def c3d_labels(path: Path | str) -> list[str]:
@@ -189,10 +271,9 @@ def read_c3d(path: Path | str, up_axis: str | None = None, forward_axis: str | N
     n, T = int(data.shape[1]), int(data.shape[2])
     if T == 0:
         raise DemonstrationError(src, "C3D", "has no frames")
-    left = _leftover_bytes(path, c, n, T)
-    if left is not None and left > 512:
-        raise DemonstrationError(src, "C3D", f"truncated: {left} bytes after the last whole frame ({T} frames read); "
-                                             "the file was cut while being written or copied")
+    keep_frames = _check_length(path, c, T)
+    if keep_frames < T:  # a reader that took frames beyond the declared last one
+        data, T = data[:, :, :keep_frames], keep_frames
     if n == 0:
         raise DemonstrationError(src, "C3D", "has no points (POINT:USED = 0)")
     rate = float(c["header"]["points"]["frame_rate"]) or float((_values(point, "RATE") or [0])[0])
@@ -200,19 +281,15 @@ def read_c3d(path: Path | str, up_axis: str | None = None, forward_axis: str | N
         raise DemonstrationError(src, "POINT:RATE", f"expected a positive frame rate [Hz], got {rate}")
     raw = _raw_labels(point, n, src)
     labels = _unique(raw, src)
-    scales = np.full(n, length_scale(units, src, "units")) if units is not None else _unit_scales(point, n, src)
-    up, forward = _up_forward(point, src, up_axis, forward_axis)
-    keys = ("up_axis" if up_axis is not None else "POINT:Y_SCREEN",
-            "forward_axis" if forward_axis is not None else "POINT:X_SCREEN")
-    R = axes_matrix(up, forward, src, keys)
-    resid = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float).reshape(n, T) if \
+    resid = np.asarray(c["data"]["meta_points"]["residuals"], dtype=float).reshape(n, -1)[:, :T] if \
         "meta_points" in c["data"] else np.zeros((n, T))
     other_labels = {}
     for g in NON_MARKER_GROUPS:
         for x in _values(point, g):
             if _clean(x):
                 other_labels[_clean(x)] = g.lower()
-    positions: dict[str, np.ndarray] = {}
+    file_pos: dict[str, np.ndarray] = {}
+    index: dict[str, int] = {}
     other: dict[str, np.ndarray] = {}
     other_kinds: dict[str, str] = {}
     dropped = []
@@ -229,7 +306,9 @@ def read_c3d(path: Path | str, up_axis: str | None = None, forward_axis: str | N
                                                                  "marker mapping needs it")
             dropped.append(lab)
             continue
-        positions[lab] = to_toolbox(xyz, R, scales[i])
+        file_pos[lab], index[lab] = xyz, i
+    scales, R = _frame(point, src, file_pos, index, units, up_axis, forward_axis, n)
+    positions = {lab: to_toolbox(xyz, R, scales[index[lab]]) for lab, xyz in file_pos.items()}
     for lab in dropped:
         warnings.warn(f"{src}: marker '{lab}' is never visible (all {T} samples missing); dropped", stacklevel=2)
     if not positions:

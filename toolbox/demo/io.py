@@ -130,6 +130,43 @@ def _number(side: dict, key: str, default: float, source: str) -> float:
     return float(v)
 
 
+def _read_bvh_inferred(path: Path, units, up, forward) -> MarkerData:
+    """A BVH file's joints [m, toolbox axes]: the side file's units and axes where given, the
+    others inferred from the skeleton (:mod:`toolbox.demo.infer`) with a warning saying what
+    and how to override; metres when no unit makes the skeleton human-sized (warned)."""
+    from toolbox.demo.axes import CMU_UNITS, length_scale, parse_axis
+    from toolbox.demo.bvh import bvh_markers, bvh_positions, looks_like_cmu, parse_bvh
+    from toolbox.demo.infer import HUMAN_HEIGHT, infer_frame, inferred_warning
+
+    for value, key in ((up, "up_axis"), (forward, "forward_axis")):
+        if value is not None:
+            parse_axis(value, str(path), key)  # a bad axis is an error before anything is inferred
+    motion = parse_bvh(path)
+    raw = bvh_positions(motion)
+    scale = None if units is None else length_scale(units, str(path), "units")
+    inf = infer_frame(raw, scale, up, forward, default_up="y")
+    cmu = looks_like_cmu(motion.names)
+    if scale is None and inf.units is None and cmu:
+        inf.units, inf.unit_name = CMU_UNITS, "CMU's 0.0254 / 0.45 m"
+        inf.notes.append("units CMU's 0.0254 / 0.45 m per unit (the CMU skeleton's joint names)")
+    msg = inferred_warning(str(path), inf)
+    if msg:
+        if cmu and inf.unit_name and inf.unit_name.startswith("CMU"):
+            msg += " (the joint names are the CMU skeleton's: CMU's 0.0254 / 0.45 m per unit)"
+        warnings.warn(msg, stacklevel=4)
+    if scale is None and inf.units is None:
+        lo, hi = HUMAN_HEIGHT
+        heights = ", ".join(f"{n}: {h:.3g} m" for n, h in inf.heights.items())
+        warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; no unit makes the "
+                      f"skeleton {lo:g}-{hi:g} m tall ({heights}); assuming metres (the skeleton is then "
+                      f"{inf.heights['m']:.3g} m tall). Set units in the side file", stacklevel=4)
+    if up is None and inf.up is None:
+        warnings.warn(f"{path}: BVH files do not state their up axis and it could not be inferred (no head and "
+                      "feet among the joint names); assuming +y, as most BVH exporters write. Set up_axis in the "
+                      "side file if it is not", stacklevel=4)
+    return bvh_markers(motion, scale or inf.units or 1.0, up or inf.up or "y", forward or inf.forward, raw)
+
+
 def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
     """The recording's markers [m, toolbox axes] with the side file's units, axes and mapping."""
     from toolbox.demo.mapping import apply_mapping
@@ -144,22 +181,7 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
 
         markers = read_c3d(path, up, forward, units, keep=[str(v) for v in mapping.values()])
     elif fmt == "bvh":
-        from toolbox.demo.bvh import read_bvh
-
-        from toolbox.demo.bvh import CMU_UNITS, looks_like_cmu, parse_bvh
-
-        if units is None and looks_like_cmu(parse_bvh(path).names):
-            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; the joint "
-                          f"names are the CMU skeleton's: assuming CMU's 0.0254 / 0.45 m per unit", stacklevel=3)
-            units = CMU_UNITS
-            markers = read_bvh(path, units, up or "y", forward)
-        else:
-            markers = read_bvh(path, 1.0 if units is None else units, up or "y", forward)
-        if units is None:
-            z0 = np.array([p[0, 2] for p in markers.positions.values()])
-            warnings.warn(f"{path}: BVH files do not state their units and no side file gives 'units'; assuming "
-                          f"metres (the first frame's skeleton is then {np.nanmax(z0) - np.nanmin(z0):.3g} m tall)",
-                          stacklevel=3)
+        markers = _read_bvh_inferred(path, units, up, forward)
     elif fmt == "motive-csv":
         from toolbox.demo.motive_csv import read_motive_csv
 

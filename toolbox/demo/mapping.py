@@ -6,8 +6,9 @@ The toolbox names the body parts it uses (:data:`TOOLBOX_MARKERS`): the contact 
 shoulders, head). A side file's ``markers: {l_knee: LKNE, ...}`` renames the recording's labels
 to these names when it is loaded (:func:`apply_mapping`); every other label is kept as it is.
 :func:`suggest_mapping` proposes a mapping from a file's labels for the common conventions
-(Vicon Plug-in Gait, CMU / BVH joint names, OptiTrack Motive skeleton markers, ISB anatomical
-labels as in Qualisys' sets), and :func:`side_file_skeleton` writes a side file to edit
+(:mod:`toolbox.demo.conventions`: Vicon Plug-in Gait, CMU / BVH joint names, OptiTrack Motive
+skeleton markers, ISB anatomical labels as in Qualisys' sets, Character Creator / iClone,
+Mixamo, SMPL / AMASS, Xsens MVN, the Unreal mannequin, Rokoko), and :func:`side_file_skeleton` writes a side file to edit
 (``climb demo map FILE``).
 """
 from __future__ import annotations
@@ -24,79 +25,12 @@ from toolbox.demo.model import MarkerData
 __all__ = ["TOOLBOX_MARKERS", "CONVENTIONS", "apply_mapping", "suggest_mapping", "recording_labels",
            "side_file_skeleton", "did_you_mean"]
 
-#: body part -> what it stands for
-TOOLBOX_MARKERS: dict[str, str] = {
-    "l_ankle": "left ankle (lateral malleolus / BVH foot joint)", "r_ankle": "right ankle",
-    "l_knee": "left knee (lateral epicondyle / BVH leg joint)", "r_knee": "right knee",
-    "l_hip": "left hip (ASIS / BVH up-leg joint)", "r_hip": "right hip",
-    "l_wrist": "left wrist (radial styloid / BVH hand joint)", "r_wrist": "right wrist",
-    "l_elbow": "left elbow (lateral epicondyle / BVH forearm joint)", "r_elbow": "right elbow",
-    "l_shoulder": "left shoulder (acromion / BVH arm joint)", "r_shoulder": "right shoulder",
-    "head": "head (top or front)",
-}
-
-# convention -> body part -> candidate labels (first found wins; compared case-insensitively,
-# after any "Subject:" prefix); "{S}" is L or R, "{Side}" Left or Right, "{s}" l or r.
-_PATTERNS: dict[str, dict[str, list[str]]] = {
-    "Plug-in Gait (Vicon)": {
-        "ankle": ["{S}ANK"], "knee": ["{S}KNE"], "hip": ["{S}ASI"], "wrist": ["{S}WRA", "{S}WRB", "{S}WRI"],
-        "elbow": ["{S}ELB"], "shoulder": ["{S}SHO"], "head": ["LFHD", "RFHD", "HEAD"]},
-    "CMU / BVH joints": {
-        "ankle": ["{Side}Foot", "{Side}Ankle"], "knee": ["{Side}Leg", "{Side}Knee", "{Side}LowerLeg", "{Side}Shin"],
-        "hip": ["{Side}UpLeg", "{Side}Hip", "{Side}Thigh", "{Side}UpperLeg"],
-        "wrist": ["{Side}Hand", "{Side}Wrist"], "elbow": ["{Side}ForeArm", "{Side}Elbow", "{Side}LowerArm"],
-        "shoulder": ["{Side}Arm", "{Side}UpperArm", "{Side}Shoulder"], "head": ["Head", "Head_End"]},
-    "OptiTrack Motive skeleton": {
-        "ankle": ["{S}AnkleOut", "{S}Ankle"], "knee": ["{S}KneeOut", "{S}Knee"], "hip": ["Waist{S}Front", "{S}Hip"],
-        "wrist": ["{S}WristOut", "{S}WristIn", "{S}Wrist"], "elbow": ["{S}ElbowOut", "{S}Elbow"],
-        "shoulder": ["{S}ShoulderTop", "{S}Shoulder"], "head": ["HeadTop", "HeadFront"]},
-    "ISB anatomical (Qualisys)": {
-        "ankle": ["{S}_FAL", "{S}_LM"], "knee": ["{S}_FLE", "{S}_LE"], "hip": ["{S}_IAS", "{S}_ASIS"],
-        "wrist": ["{S}_RSP", "{S}_US"], "elbow": ["{S}_HLE", "{S}_LHE"], "shoulder": ["{S}_SAE", "{S}_SAJ", "{S}_AC"],
-        "head": ["HEAD", "L_HDF", "R_HDF"]},
-    "toolbox": {part: [f"{{s}}_{part}"] for part in ("ankle", "knee", "hip", "wrist", "elbow", "shoulder")}
-    | {"head": ["head"]},
-}
-
-#: convention -> body part -> candidates, expanded per side
-CONVENTIONS: dict[str, dict[str, list[str]]] = {}
-for _conv, _parts in _PATTERNS.items():
-    CONVENTIONS[_conv] = {}
-    for _part, _cands in _parts.items():
-        if _part == "head":
-            CONVENTIONS[_conv]["head"] = list(_cands)
-            continue
-        for _s, _S, _Side in (("l", "L", "Left"), ("r", "R", "Right")):
-            CONVENTIONS[_conv][f"{_s}_{_part}"] = [c.format(s=_s, S=_S, Side=_Side) for c in _cands]
+from toolbox.demo.conventions import CONVENTIONS, SIGNATURES, TOOLBOX_MARKERS, suggest_mapping  # noqa: F401
 
 
 def did_you_mean(name: str, valid, n: int = 3) -> str:
     close = difflib.get_close_matches(str(name), [str(v) for v in valid], n=n, cutoff=0.5)
     return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
-
-
-def _bare(label: str) -> str:
-    return label.rsplit(":", 1)[-1].lower()
-
-
-def suggest_mapping(labels) -> tuple[dict[str, str], str]:
-    """The best convention's mapping {body part: label} for these labels, and its name (the
-    convention that maps the most body parts)."""
-    labels = list(labels)
-    index = {}
-    for lab in labels:
-        index.setdefault(_bare(lab), lab)
-    best: tuple[dict[str, str], str] = ({}, "none")
-    for conv, parts in CONVENTIONS.items():
-        found = {}
-        for part, cands in parts.items():
-            for c in cands:
-                if c.lower() in index:
-                    found[part] = index[c.lower()]
-                    break
-        if len(found) > len(best[0]):
-            best = (found, conv)
-    return best
 
 
 def apply_mapping(markers: MarkerData, mapping: dict, source: str, key: str = "markers") -> MarkerData:
@@ -163,6 +97,29 @@ def recording_labels(path: Path | str) -> list[str]:
                                                   f"{', '.join(sorted(FORMATS))}")
 
 
+def _bvh_frame_lines(path: Path, labels: list[str]) -> list[str]:
+    """Side-file lines for a BVH file's units and axes: inferred from the skeleton
+    (:mod:`toolbox.demo.infer`), CMU's units for the CMU joint names, else placeholders."""
+    from toolbox.demo.bvh import CMU_UNITS, bvh_positions, looks_like_cmu, parse_bvh
+    from toolbox.demo.infer import infer_frame
+
+    inf = infer_frame(bvh_positions(parse_bvh(path)), default_up="y")
+    plain = lambda axis: axis.lstrip("+") if axis else None  # noqa: E731
+    lines = ["# BVH files state neither units nor axes: metres per file unit (or mm, cm, m, in) and the",
+             "# file's up and forward (climbing direction) axes."]
+    if inf.units is not None:
+        lines.append(f"units: {inf.units:.9g}   # inferred: {inf.unit_name}, the skeleton {inf.height_m:.2f} m tall")
+    elif looks_like_cmu(labels):
+        lines.append(f"units: {CMU_UNITS:.9f}   # the CMU skeleton's joints: CMU's 0.45 units per inch")
+    else:
+        lines.append("units: 1.0   # not inferred: no unit makes the skeleton 1.4-2.1 m tall; edit")
+    lines.append(f"up_axis: {plain(inf.up)}   # inferred: the head highest, the feet lowest" if inf.up
+                 else "up_axis: y   # not inferred (head or feet not found); edit")
+    lines.append(f"forward_axis: {plain(inf.forward)}   # inferred from the travel or the facing" if inf.forward
+                 else "forward_axis: z   # not inferred; edit")
+    return lines
+
+
 def side_file_skeleton(path: Path | str) -> tuple[str, dict[str, str], str]:
     """A side file (YAML text) to edit for ``path``: the suggested mapping, the axes and units
     the file does not state, placeholders for obstacles and tags. Returns (text, mapping,
@@ -183,13 +140,7 @@ def side_file_skeleton(path: Path | str) -> tuple[str, dict[str, str], str]:
     lines.append(yaml.safe_dump({"markers": mapping or {}}, sort_keys=False).rstrip())
     lines.append(f"# Labels in the file: {', '.join(labels[:60])}{' ...' if len(labels) > 60 else ''}")
     if bvh:
-        from toolbox.demo.bvh import CMU_UNITS, looks_like_cmu
-
-        cmu = looks_like_cmu(labels)
-        lines += ["# BVH files state neither units nor axes: metres per file unit (or mm, cm, m, in) and the",
-                  "# file's up and forward (climbing direction) axes.",
-                  f"units: {CMU_UNITS:.9f}   # the CMU skeleton's joints: CMU's 0.45 units per inch" if cmu
-                  else "units: 1.0", "up_axis: y", "forward_axis: z"]
+        lines += _bvh_frame_lines(path, labels)
     else:
         lines += ["# Axes and units are read from the file; uncomment to override.",
                   "# units: mm", "# up_axis: z", "# forward_axis: x"]
