@@ -11,7 +11,6 @@ import pytest
 from toolbox.errors import ToolboxError
 from toolbox.app.sweep import collect_results, grid_points, parse_grid, point_id, run_point, run_sweep
 
-from conftest import REPO
 
 pytestmark = pytest.mark.slow  # sweeps of full runs on Dask workers
 

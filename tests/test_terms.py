@@ -11,7 +11,6 @@ import pytest
 from toolbox.scene.contacts import ContactSpec
 from toolbox.scene.environment import Box, Environment
 from toolbox.nlp import constraints as C
-from toolbox.nlp import costs
 from toolbox.nlp.problem import UnboundParameterError
 from toolbox.nlp.stage import StageBuilder, StageStructure, stage_terms
 from toolbox.nlp.registry import weights_from

@@ -170,14 +170,15 @@ def _cmd_demo_show(args) -> int:
 
 
 def _cmd_demo_map(args) -> int:
+    from toolbox.demo.conventions import CONVENTIONS
     from toolbox.demo.mapping import TOOLBOX_MARKERS, side_file_skeleton
 
     text, mapping, conv = side_file_skeleton(args.file)
     if mapping:
         print(f"{args.file}: {conv} convention, {len(mapping)} of {len(TOOLBOX_MARKERS)} body parts found")
     else:
-        print(f"{args.file}: no known convention matched (Plug-in Gait, CMU / BVH joints, OptiTrack skeleton, "
-              "ISB anatomical): map the body parts by hand")
+        known = ", ".join(c for c in CONVENTIONS if c != "toolbox")
+        print(f"{args.file}: no known convention matched ({known}): map the body parts by hand")
     for part in TOOLBOX_MARKERS:
         print(f"  {part:11s} <- {mapping.get(part, '(not found)')}")
     if args.out:

@@ -285,7 +285,7 @@ def _other_simulators(scenario, result: dict, plan_json, figures: bool) -> None:
         return
     for sim in ex["simulators"]:
         if sim != "pybullet":
-            result[execution_key(sim)], _ = execute_plan_file(plan_json, figures=False, simulator=sim)
+            result[execution_key(sim)], _ = execute_plan_file(plan_json, video=figures, figures=False, simulator=sim)
         if ex["robustness"] is not None and sim in ex["simulators"]:
             result[robustness_key(sim)] = robustness_of_run(plan_json, result[execution_key(sim)], ex["robustness"],
                                                             ex["required"], ex["workers"], figures, sim)

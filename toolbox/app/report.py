@@ -122,7 +122,10 @@ def execute_plan_file(plan_path, settings=None, video: bool = False, figures: bo
     if video:
         from toolbox.sim.video import record_execution
 
-        execution, mp4 = record_execution(plan, robot, out / "figures" / "climb.mp4", settings, motion=motion)
+        sim = getattr(settings, "simulator", "pybullet")
+        name = "climb.mp4" if sim == "pybullet" else f"climb_{sim}.mp4"
+        execution, mp4 = record_execution(plan, robot, out / "figures" / name, settings, motion=motion,
+                                          still=None if sim == "pybullet" else out / "figures" / f"climb_{sim}.png")
         paths.append(mp4)
     else:
         execution = execute_motion(plan, robot, settings, motion=motion)

@@ -54,16 +54,22 @@ def _model(robot, environment: dict, time_step: float):
     for g in spec.geoms:  # the robot's: no friction of their own, no self-collision (as PyBullet's URDF load)
         g.friction = [0.0, 0.0, 0.0]
         g.condim, g.contype, g.conaffinity = 3, 1, 0
+        g.rgba = [0.35, 0.5, 0.8, 1.0]  # as PyBullet's film colours it
     fr = float(environment.get("friction", 0.5))
     floor = spec.worldbody.add_geom()
     floor.name, floor.type = "floor", mujoco.mjtGeom.mjGEOM_PLANE
     floor.size, floor.pos = [20.0, 20.0, 0.1], [0.0, 0.0, float(environment.get("floor_z", 0.0))]
     floor.friction, floor.condim, floor.contype, floor.conaffinity = [fr, 0.0, 0.0], 3, 0, 1
+    floor.rgba = [0.85, 0.85, 0.82, 1.0]
+    light = spec.worldbody.add_light()
+    light.pos, light.dir, light.diffuse = [0.0, -2.0, 4.0], [0.1, 0.4, -1.0], [0.8, 0.8, 0.8]
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     for b in environment.get("boxes", []):
         g = spec.worldbody.add_geom()
         g.name, g.type = b["name"], mujoco.mjtGeom.mjGEOM_BOX
         g.size, g.pos = [s / 2 for s in b["size"]], list(b["center"])
         g.friction, g.condim, g.contype, g.conaffinity = [float(b.get("friction", fr)), 0.0, 0.0], 3, 0, 1
+        g.rgba = [0.75, 0.55, 0.35, 1.0]
     return spec.compile(), base.name
 
 
@@ -99,9 +105,6 @@ class MujocoWorld:
 
     def __exit__(self, *exc) -> None:
         self.close()
-
-    def close(self) -> None:
-        pass
 
     # ------------------------------------------------------------------ setup
     def set_state(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
@@ -172,3 +175,28 @@ class MujocoWorld:
 
     def touching(self) -> set[tuple[str, str]]:
         return set(self.contacts())
+
+    # ------------------------------------------------------------------ pictures
+    def render(self, camera) -> np.ndarray:
+        """(height, width, 3) uint8 RGB image from MuJoCo's offscreen renderer (EGL): the side view
+        of ``camera`` (a :class:`toolbox.sim.video.Camera`: its target, distance and elevation)."""
+        mj = self.mj
+        if getattr(self, "_renderer", None) is None:
+            self.model.vis.global_.offwidth = max(self.model.vis.global_.offwidth, camera.width)
+            self.model.vis.global_.offheight = max(self.model.vis.global_.offheight, camera.height)
+            self._renderer = mj.Renderer(self.model, camera.height, camera.width)
+            self._camera = mj.MjvCamera()
+            self._camera.type = mj.mjtCamera.mjCAMERA_FREE
+        cam = self._camera
+        cam.lookat[:] = camera.target
+        cam.distance = float(np.hypot(camera.distance, camera.elevation))
+        cam.azimuth = 90.0  # looking along +y from the -y side
+        cam.elevation = -float(np.degrees(np.arctan2(camera.elevation, camera.distance)))
+        self._renderer.update_scene(self.data, cam)
+        return self._renderer.render().copy()
+
+    def close(self) -> None:
+        renderer = getattr(self, "_renderer", None)
+        if renderer is not None:
+            renderer.close()
+            self._renderer = None

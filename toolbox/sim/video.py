@@ -1,4 +1,5 @@
-"""DIR/figures/climb.mp4: the executed motion filmed in PyBullet's headless TinyRenderer.
+"""DIR/figures/climb.mp4: the executed motion filmed in PyBullet's headless TinyRenderer (or, executed in
+MuJoCo, MuJoCo's offscreen renderer: DIR/figures/climb_mujoco.mp4).
 
 A side view (camera on the -y side looking along +y, the robot climbing along +x) framing the
 robot's start and the boxes, in real time: one frame every 1 / fps s of simulated time, written
@@ -23,6 +24,7 @@ class Camera:
 
         self.width, self.height = int(width), int(height)
         target = [float(x) for x in target]
+        self.target, self.distance, self.elevation = target, float(distance), float(elevation)
         eye = [target[0], target[1] - distance, target[2] + elevation]
         self.view = pb.computeViewMatrix(eye, target, [0, 0, 1])
         self.projection = pb.computeProjectionMatrixFOV(fov_deg, self.width / self.height, 0.05, 20.0)
@@ -66,10 +68,13 @@ def record_execution(plan: dict, robot, path, settings=None, fps: int = 25, widt
                                 ffmpeg_log_level="error")
     try:
         def on_frame(world, t):
-            if not frames:  # the URDF's grey primitives, coloured for contrast with the floor
-                for link in world.link_names:
-                    world.pb.changeVisualShape(world.body, link, rgbaColor=robot_rgba, physicsClientId=world.cid)
-            img = render_frame(world, camera)
+            if hasattr(world, "render"):  # MuJoCo's renderer
+                img = world.render(camera)
+            else:
+                if not frames:  # the URDF's grey primitives, coloured for contrast with the floor
+                    for link in world.link_names:
+                        world.pb.changeVisualShape(world.body, link, rgbaColor=robot_rgba, physicsClientId=world.cid)
+                img = render_frame(world, camera)
             writer.append_data(img)
             frames.append(t)
             if still is not None and abs(t - 0.5 * motion.duration) < 0.5 / fps:
