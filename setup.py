@@ -1,6 +1,6 @@
 """Build: besides the ``toolbox`` package, the robot folders and the scenarios ship inside the
 package as ``toolbox/_data/{robots,scenarios}`` so that a wheel (a non-editable install) has its
-COMAN model and its packaged scenarios (see toolbox/data.py)."""
+COMAN model and its packaged scenarios (see toolbox/model/data.py)."""
 import shutil
 from pathlib import Path
 

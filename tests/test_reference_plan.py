@@ -1,6 +1,7 @@
 """The default scenario plans, moves and executes as it did when the reference was stored: every
 posture (base and joints), the motion (segment names, knot counts, the motion block sampled once a
-second) and check.json's verdicts (holds, execution) agree with ``tests/data/reference/table_climb.json``
+second), check.json's verdicts (holds, execution) and the execution's worst base deviation and final
+base error (to 0.1 mm) agree with ``tests/data/reference/table_climb.json``
 within solver tolerance. A refactor that changes behaviour fails here.
 
 The reference was written from main 067afa7 (before the layout of issue "Architecture you can see")
@@ -21,6 +22,7 @@ from conftest import REPO
 REFERENCE = Path(__file__).resolve().parent / "data" / "reference" / "table_climb.json"
 EVERY = 50  # one motion sample of 50 (once a second at the default 50 Hz)
 TOL_Q = 1e-4  # [rad] / [m]: postures and motion samples (Ipopt's tolerance 1e-6 on the scaled problem)
+TOL_EXECUTION_M = 1e-4  # [m]: the execution's worst base deviation and final base error
 
 
 def summarise(plan: dict, check: dict) -> dict:
@@ -31,7 +33,8 @@ def summarise(plan: dict, check: dict) -> dict:
     out = {"status": plan["status"], "postures": postures, "motion": None, "check": {
         "passed": check["passed"],
         "holds": {p["name"]: p["passed"] for p in check["postures"]},
-        "executed": (check.get("execution") or {}).get("executed")}}
+        "executed": (check.get("execution") or {}).get("executed")},
+        "execution": {k: (check.get("execution") or {}).get(k) for k in ("max_base_deviation_m", "final_base_error_m")}}
     m = plan.get("motion")
     if m is not None:
         segs = plan["motion_plan"]["segments"]
@@ -77,6 +80,10 @@ def compare(got: dict, ref: dict) -> list[str]:
                 diffs.append(f"motion differs by {d:.2e} at the 1 s samples")
     if got["check"] != ref["check"]:
         diffs.append(f"check {got['check']} != {ref['check']}")
+    for key, r in ref["execution"].items():  # PyBullet is deterministic: the same run to 0.1 mm
+        g = got["execution"][key]
+        if (g is None) != (r is None) or (r is not None and abs(g - r) > TOL_EXECUTION_M):
+            diffs.append(f"execution {key} {g} != {r}")
     return diffs
 
 
@@ -86,8 +93,10 @@ def test_compare_finds_a_moved_posture_and_a_lost_verdict():
     moved = json.loads(REFERENCE.read_text())
     moved["postures"][3]["joints"][5] += 2 * TOL_Q
     moved["check"]["executed"] = not ref["check"]["executed"]
+    moved["execution"]["final_base_error_m"] += 2 * TOL_EXECUTION_M
     diffs = compare(moved, ref)
-    assert len(diffs) == 2 and diffs[0].startswith(f"posture {ref['postures'][3]['name']}: differs by 2.00e-04")
+    assert len(diffs) == 3 and diffs[0].startswith(f"posture {ref['postures'][3]['name']}: differs by 2.00e-04")
+    assert diffs[2].startswith("execution final_base_error_m")
 
 
 @pytest.fixture(scope="module")

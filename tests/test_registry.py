@@ -138,3 +138,30 @@ def test_regenerating_the_docs_changes_nothing_when_current(tmp_path):
     (tmp_path / "method.md").write_text(text.replace("| `posture` | `Posture` |", "| `posture` | `Old` |"))
     assert regenerate(tmp_path) == [tmp_path / "method.md"]
     assert (tmp_path / "method.md").read_text() == text
+
+
+def test_coupling_terms_against_loops_written_out():
+    """Independent of the terms' own differences: the costs and the step rows computed with plain
+    loops over intervals and force points (sites grouped by name here, not by StepLimits)."""
+    rng = np.random.default_rng(9)
+    nq, n = 10, 6
+    points = [("r_hand", "p0"), ("l_foot", "a"), ("r_hand", "p1"), ("l_foot", "b")]
+    Q, F = rng.normal(size=(nq, n)), rng.normal(size=(3 * len(points), n))
+    vel = sum(float(np.sum((Q[:, k + 1] - Q[:, k]) ** 2)) for k in range(n - 1))
+    acc = sum(float(np.sum((Q[:, k + 1] - 2 * Q[:, k] + Q[:, k - 1]) ** 2)) for k in range(1, n - 1))
+    rate = sum(float(np.sum((F[:, k + 1] - F[:, k]) ** 2)) for k in range(n - 1))
+    v, r, a, steps = MT.coupling_terms(points, 250.0)
+    Qs, Fs = ca.SX.sym("Q", nq, n), ca.SX.sym("F", 3 * len(points), n)
+    d = MT.matrix_differences(Qs, Fs)
+    for term, want in ((v, vel), (a, acc), (r, rate)):
+        got = float(ca.Function("c", [Qs, Fs], [term.value(d)])(Q, F))
+        assert got == pytest.approx(want, rel=1e-12) and term.reference(Q, F) == pytest.approx(want, rel=1e-12)
+    limits = {"step_joint": 0.1, "step_base": 0.02, "step_force": 20.0}
+    rows = steps.reference(Q, F, limits)
+    for k in range(n - 1):
+        dq = Q[:, k + 1] - Q[:, k]
+        want = list(dq[7:] / 0.1) + list(dq[:3] / 0.02)
+        for site in ("l_foot", "r_hand"):  # sorted by name
+            load = sum(250.0 * (F[3 * j + 2, k + 1] - F[3 * j + 2, k]) for j, (s, _) in enumerate(points) if s == site)
+            want.append(load / 20.0)
+        np.testing.assert_allclose(rows[:, k], want, rtol=1e-12)

@@ -58,14 +58,15 @@ def test_the_sensor_delays_whole_steps_and_adds_noise():
 
 def test_the_push_is_its_impulse_over_its_window():
     st = ExecuteSettings(push_N_s=5.0, push_direction=(0.0, 2.0, 0.0), push_duration_s=0.1)
-    assert _push_force(st, 4.0, 1.99) is None and _push_force(st, 4.0, 2.1) is None
-    np.testing.assert_allclose(_push_force(st, 4.0, 2.0), [0.0, 50.0, 0.0])
-    dt, total = 1e-3, np.zeros(3)
-    for k in range(4000):
-        f = _push_force(st, 4.0, k * dt)
-        total += 0 if f is None else f * dt
-    np.testing.assert_allclose(total, [0.0, 5.0, 0.0], rtol=1e-9)
-    assert _push_force(ExecuteSettings(), 4.0, 2.0) is None
+    assert _push_force(st, 4.0, 1999) is None and _push_force(st, 4.0, 2100) is None
+    np.testing.assert_allclose(_push_force(st, 4.0, 2000), [0.0, 50.0, 0.0])
+    for duration in (4.0, 5.19, 7.777):  # any motion length: exactly 100 steps, exactly 5 N s
+        pushed = [f for f in (_push_force(st, duration, k) for k in range(8000)) if f is not None]
+        assert len(pushed) == 100
+        np.testing.assert_allclose(sum(pushed) * 1e-3, [0.0, 5.0, 0.0], rtol=1e-12)
+    assert _push_force(ExecuteSettings(), 4.0, 2000) is None
+    with pytest.raises(ToolboxError, match=r"execution.latency_s: expected a whole number of time steps"):
+        ExecuteSettings(latency_s=0.0005)
 
 
 def test_masses_scale_in_pybullet(robot):

@@ -325,3 +325,42 @@ def test_lifted_rows_against_pinocchio_and_their_sign(robot, setup):
     up = robot.q_home.copy()
     up[2] += 0.05
     assert np.max(_rows(built, fn, built.problem.pack({"q": up}), p, "lifted.r_foot")) == 0.0
+
+
+def test_lookahead_and_lifted_terms_against_their_references(robot, setup):
+    """The terms only a look-ahead knot (``unload``) or a lifted contact brings (Coincident at the
+    second knot, Lifted, and every other term there), against their numpy references at random
+    configurations and forces of both knots."""
+    from dataclasses import replace
+
+    from toolbox.nlp.reference import NumericKnot
+    from toolbox.nlp.stage import UNLOAD
+    from toolbox.nlp.term import StageInputs
+
+    builder, _, inputs, _, _, _, _, _ = setup
+    built = builder.get(replace(STRUCTURE, unload=("r_knee",), lifted=(("r_foot", "floor"),)))
+    inp = StageInputs(**{**{k: getattr(inputs, k) for k in ("robot", "environment", "contacts", "q_ref", "weights",
+                                                             "torque_limits", "held", "site_weights", "priority",
+                                                             "stability_margin", "torque_margin")},
+                         "lift_clearance": 0.03})
+    p = built.bind(inp)
+    fn = built.problem.term_function()
+    rng = np.random.default_rng(21)
+    q1, q2 = robot.random_configuration(rng, 0.3), robot.random_configuration(rng, 0.3)
+    f1 = rng.normal(size=3 * len(built.force_points))
+    f2 = rng.normal(size=3 * len(built.unload_points))
+    x = built.problem.pack({"q": q1, "f": f1, "q" + UNLOAD: q2, "f" + UNLOAD: f2})
+    W = builder.weight
+    stance = NumericKnot(robot, inp, q1, {pt: W * f1[3 * k:3 * k + 3] for k, pt in enumerate(built.force_points)}, W)
+    ahead = NumericKnot(robot, inp, q2, {pt: W * f2[3 * k:3 * k + 3] for k, pt in enumerate(built.unload_points)}, W,
+                        anchor=stance)
+    names = set()
+    for terms, nk, suffix in ((built.terms, stance, ""), (built.unload_terms, ahead, UNLOAD)):
+        for term in terms:
+            want = term.reference(nk)
+            if want is None:
+                continue
+            got = _value(built, fn, x, p, term.name + suffix)
+            np.testing.assert_allclose(got, np.asarray(want, float), rtol=1e-9, atol=1e-10, err_msg=term.name + suffix)
+            names.add(type(term).__name__ + suffix)
+    assert {"Lifted", "Coincident" + UNLOAD, "FrictionCone" + UNLOAD, "StaticEquilibrium" + UNLOAD} <= names

@@ -272,6 +272,9 @@ def _cmd_run(args) -> int:
 def _cmd_execute(args) -> int:
     from toolbox.app.report import execute_plan_file, format_execution, format_robustness
 
+    if args.markdown and args.robustness is None:
+        raise ToolboxError("climb execute: --markdown writes the robustness table: give --robustness too")
+
     progress = (lambda r: print(f"  {r['case']:<16} {'executed' if r['executed'] else 'NOT executed'}", flush=True)) \
         if args.robustness is not None and args.workers <= 1 else None
     execution, paths = execute_plan_file(args.plan, video=args.video, figures=not args.no_figures,

@@ -27,7 +27,7 @@ def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = N
     execute. ``motion``: False skips the motion (None: as the scenario says)."""
     from toolbox.io.plan_json import read_plan_json
     from toolbox.app.report import check_plan_file, format_check
-    from toolbox.app.pipeline import format_summary, plan_scenario
+    from toolbox.app.pipeline import execute_as_scenario_says, format_summary, plan_scenario
     from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, plan, paths = plan_scenario(path, out_dir, overrides={"motion.enabled": False} if motion is False else None)
@@ -51,6 +51,13 @@ def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = N
         if ex is not None and not ex["executed"]:
             problems.append(f"PyBullet: the motion does not execute (worst base deviation {ex['max_base_deviation_m']:.3f} m, "
                             f"final base error {ex['final_base_error_m']:.3f} m, fallen {ex['fallen']})")
+        execute_as_scenario_says(scenario, check, paths["plan.json"], figures=False)  # its execution section
+        for key, block in check.items():
+            if key.startswith("execution_") and not block["executed"]:
+                problems.append(f"{key[len('execution_'):]}: the motion does not execute ({'; '.join(block['reasons'])})")
+            if key.startswith("robustness") and not block["all_required_executed"]:
+                failed = [r["case"] for r in block["cases"] if r["required"] and not r["executed"]]
+                problems.append(f"{key}: required cases not executed: {', '.join(failed)}")
     if problems:
         report = format_summary(plan) + ("\n" + format_check(result["check"]) if "check" in result else "")
         raise AssertionError(f"scenario {path} failed:\n  " + "\n  ".join(problems) + "\n" + report)

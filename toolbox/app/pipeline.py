@@ -3,9 +3,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from toolbox.errors import ToolboxError
 from toolbox.options import options_to_dict
 
-__all__ = ["plan_scenario", "plan_scenario_motion", "run_scenario", "run_timings", "format_summary"]
+__all__ = ["plan_scenario", "plan_scenario_motion", "run_scenario", "run_timings", "format_summary",
+           "execute_as_scenario_says"]
 
 
 def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | None = None):
@@ -250,7 +252,7 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
-    _other_simulators(scenario, result, paths["plan.json"], figures)
+    execute_as_scenario_says(scenario, result, paths["plan.json"], figures)
     lap("robustness_s")
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(paths["plan.json"])
@@ -274,7 +276,7 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
                            and motion_ok and executed and robust)}
 
 
-def _other_simulators(scenario, result: dict, plan_json, figures: bool) -> None:
+def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> None:
     """The scenario's ``execution`` section: the motion executed in its other simulators
     (``execution_<sim>``) and the robustness cases in each (``robustness[_<sim>]``), into ``result``
     and check.json (run_scenario judges them all)."""
@@ -285,7 +287,16 @@ def _other_simulators(scenario, result: dict, plan_json, figures: bool) -> None:
         return
     for sim in ex["simulators"]:
         if sim != "pybullet":
-            result[execution_key(sim)], _ = execute_plan_file(plan_json, video=figures, figures=False, simulator=sim)
+            try:
+                result[execution_key(sim)], _ = execute_plan_file(plan_json, video=figures, figures=False,
+                                                                  simulator=sim)
+            except ToolboxError as exc:  # the film failed (no renderer): the execution without it
+                if not figures:
+                    raise
+                import warnings
+
+                warnings.warn(f"{sim} execution not filmed: {exc}", stacklevel=2)
+                result[execution_key(sim)], _ = execute_plan_file(plan_json, figures=False, simulator=sim)
         if ex["robustness"] is not None and sim in ex["simulators"]:
             result[robustness_key(sim)] = robustness_of_run(plan_json, result[execution_key(sim)], ex["robustness"],
                                                             ex["required"], ex["workers"], figures, sim)

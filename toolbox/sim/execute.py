@@ -81,6 +81,8 @@ class ExecuteSettings:
         for key in ("latency_s", "position_noise_rad", "push_N_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
         need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
+        steps = self.latency_s / self.time_step
+        need(abs(steps - round(steps)) < 1e-6, "latency_s", f"a whole number of time steps ({self.time_step} s)")
         for key in ("gain_scale", "friction_scale", "mass_scale", "push_duration_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) > 0, key, "a number > 0")
         d = np.asarray(self.push_direction, float)
@@ -208,15 +210,19 @@ class _Sensor:
         return self.buffer[0]  # the oldest kept: ``delay`` steps ago (the first one until then)
 
 
-def _push_force(settings: "ExecuteSettings", duration: float, s: float) -> np.ndarray | None:
-    """The push's force [N] at time s, None outside it."""
+def _push_force(settings: "ExecuteSettings", duration: float, step: int) -> np.ndarray | None:
+    """The push's force [N] at control step ``step``, None outside it: whole steps from
+    round(t0 / dt), round(push_duration_s / dt) of them (at least one), the force the impulse over
+    that many steps, so the impulse is exactly ``push_N_s`` whatever the motion's duration."""
     if settings.push_N_s <= 0:
         return None
+    dt = settings.time_step
     t0 = settings.push_at_s if settings.push_at_s >= 0 else 0.5 * duration
-    if not t0 <= s < t0 + settings.push_duration_s:
+    k0, n = int(round(t0 / dt)), max(1, int(round(settings.push_duration_s / dt)))
+    if not k0 <= step < k0 + n:
         return None
     d = np.asarray(settings.push_direction, float)
-    return d / np.linalg.norm(d) * settings.push_N_s / settings.push_duration_s
+    return d / np.linalg.norm(d) * settings.push_N_s / (n * dt)
 
 
 def _world_class(simulator: str):
@@ -337,7 +343,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 fallen, fell_at = True, s
                 break
             world.apply_torques(np.clip(tau, -limits, limits))
-            push = _push_force(settings, m.duration, s)
+            push = _push_force(settings, m.duration, step)
             if push is not None:
                 world.push_base(push)
             world.step()

@@ -7,7 +7,7 @@ URDF import fixes the root link to the world). The floor is a plane, the boxes a
 plan's positions; friction as in PyBullet: the floor's / box's coefficient (the robot's geoms carry
 none, and MuJoCo takes the larger of the two), sliding friction only (``condim`` 3: no torsional or
 rolling friction, as PyBullet's defaults), and no self-collision (PyBullet loads the URDF without it). Joint torques are applied as generalised forces on the
-joints' degrees of freedom, the push on the root link at its centre of mass. Contacts are MuJoCo's
+joints' degrees of freedom, the push on the root link's origin (as in PyBullet). Contacts are MuJoCo's
 soft ones (its default solver parameters), which makes the verdict an independent check of Bullet's.
 """
 from __future__ import annotations
@@ -128,8 +128,12 @@ class MujocoWorld:
         self.data.qfrc_applied[self.vadr] = tau
 
     def push_base(self, force) -> None:
-        """An external force [N] (world frame) on the root link, at its centre of mass, for the next step."""
+        """An external force [N] (world frame) on the root link's origin (as PyBullet's), for the next
+        step: MuJoCo applies a body's force at its centre of mass, so with the moment of the offset."""
+        force = np.asarray(force, float)
+        offset = self.data.xpos[self.base_id] - self.data.xipos[self.base_id]  # origin - centre of mass
         self._force[:3] = force
+        self._force[3:] = np.cross(offset, force)
 
     def step(self) -> None:
         self.data.xfrc_applied[self.base_id] = self._force
@@ -184,7 +188,14 @@ class MujocoWorld:
         if getattr(self, "_renderer", None) is None:
             self.model.vis.global_.offwidth = max(self.model.vis.global_.offwidth, camera.width)
             self.model.vis.global_.offheight = max(self.model.vis.global_.offheight, camera.height)
-            self._renderer = mj.Renderer(self.model, camera.height, camera.width)
+            try:
+                self._renderer = mj.Renderer(self.model, camera.height, camera.width)
+            except Exception as exc:  # no EGL (or the MUJOCO_GL backend chosen does not work here)
+                import os
+
+                raise ToolboxError(f"MuJoCo cannot render with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r} "
+                                   f"({type(exc).__name__}: {exc}); set MUJOCO_GL=egl, or skip the video "
+                                   "(--no-figures / without --video)") from None
             self._camera = mj.MjvCamera()
             self._camera.type = mj.mjtCamera.mjCAMERA_FREE
         cam = self._camera
