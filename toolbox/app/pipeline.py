@@ -252,8 +252,8 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
-    execute_as_scenario_says(scenario, result, paths["plan.json"], figures)
-    lap("robustness_s")
+    if execute_as_scenario_says(scenario, result, paths["plan.json"], figures):
+        lap("robustness_s")
     if plan.postures and plan.success and scenario.options.mode == "nlp":
         conv = convergence_history(paths["plan.json"])
         (out / "convergence.json").write_text(json.dumps(conv))
@@ -276,15 +276,16 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
                            and motion_ok and executed and robust)}
 
 
-def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> None:
+def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> bool:
     """The scenario's ``execution`` section: the motion executed in its other simulators
     (``execution_<sim>``) and the robustness cases in each (``robustness[_<sim>]``), into ``result``
-    and check.json (run_scenario judges them all)."""
+    and check.json (run_scenario judges them all). True when it ran anything."""
     from toolbox.app.report import execute_plan_file, execution_key, robustness_key, robustness_of_run
 
     ex = scenario.config["execution"]
     if "execution" not in result:  # no motion was executed
-        return
+        return False
+    ran = False
     for sim in ex["simulators"]:
         if sim != "pybullet":
             try:
@@ -300,3 +301,5 @@ def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -
         if ex["robustness"] is not None and sim in ex["simulators"]:
             result[robustness_key(sim)] = robustness_of_run(plan_json, result[execution_key(sim)], ex["robustness"],
                                                             ex["required"], ex["workers"], figures, sim)
+        ran = ran or sim != "pybullet" or ex["robustness"] is not None
+    return ran
