@@ -293,7 +293,7 @@ def _cmd_execute(args) -> int:
             from toolbox.sim.robustness import robustness_markdown
 
             sim = "" if args.sim == "pybullet" else f" --sim {args.sim}"
-            _write_block(args.markdown, robustness_key(args.sim),
+            _write_block(args.markdown, args.block or robustness_key(args.sim),
                          robustness_markdown(block, f"`climb execute {args.plan}{sim} --robustness {args.robustness}`:"))
     for p in paths:
         print(f"wrote {p}")
@@ -482,7 +482,9 @@ def _run_commands(sub) -> None:
     p.add_argument("--sim", default="pybullet", metavar="SIMULATOR",
                    help="pybullet (default; check.json's execution block) or mujoco (execution_mujoco)")
     p.add_argument("--markdown", default=None, metavar="FILE",
-                   help="write the robustness table into FILE's <!-- robustness --> block (docs/verification.md)")
+                   help="write the robustness table into FILE's <!-- robustness --> block (docs/verification.md; "
+                        "robustness_mujoco with --sim mujoco)")
+    p.add_argument("--block", default=None, metavar="NAME", help="with --markdown: the block's name instead")
     p.set_defaults(func=_cmd_execute)
 
     p = sub.add_parser("plot", help="(re)draw the figures of an output folder")
