@@ -47,6 +47,22 @@ def default_plan(tmp_path_factory):
     return scenario, plan, paths, out
 
 
+@pytest.fixture(scope="session")
+def shift_weight_plan(tmp_path_factory):
+    """The shift-weight scenario planned with its motion, once per session: its plan.json (tests that
+    execute it write check.json beside it)."""
+    import warnings
+
+    from toolbox.app.pipeline import plan_scenario
+
+    out = tmp_path_factory.mktemp("shift_weight")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
+    assert plan.success and plan.motion_plan["success"], plan.failure
+    return paths["plan.json"]
+
+
 def scenario_copy(tmp_path, name: str, extra: str = "") -> Path:
     """A packaged scenario copied to ``tmp_path`` with absolute paths (and ``extra`` YAML appended)."""
     text = (REPO / "scenarios" / f"{name}.yaml").read_text()

@@ -4,7 +4,6 @@ simulator names refused."""
 from __future__ import annotations
 
 import json
-import warnings
 
 import numpy as np
 import pytest
@@ -12,7 +11,6 @@ import pytest
 from toolbox.errors import ToolboxError
 from toolbox.sim.execute import ExecuteSettings
 
-from conftest import REPO
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco not installed")
 
@@ -62,15 +60,9 @@ def test_standing_at_home_the_feet_carry_the_weight(robot):
     assert not any(body == "table" for _, body in contacts)
 
 
-@pytest.fixture(scope="module")
-def shift_plan(tmp_path_factory):
-    from toolbox.app.pipeline import plan_scenario
-
-    out = tmp_path_factory.mktemp("shift_weight_mj")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        _, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
-    return paths["plan.json"]
+@pytest.fixture
+def shift_plan(shift_weight_plan):
+    return shift_weight_plan
 
 
 def test_shift_weight_forces_agree_between_the_simulators(shift_plan):

@@ -4,7 +4,6 @@ fail reported as failed, the perturbations themselves checked in isolation, bad 
 from __future__ import annotations
 
 import json
-import warnings
 
 import numpy as np
 import pytest
@@ -13,19 +12,11 @@ from toolbox.errors import ToolboxError
 from toolbox.sim.execute import ExecuteSettings, _push_force, _Sensor
 from toolbox.sim.robustness import CASES, REQUIRED, parse_cases
 
-from conftest import REPO
 
 
-@pytest.fixture(scope="module")
-def shift_plan(tmp_path_factory):
-    from toolbox.app.pipeline import plan_scenario
-
-    out = tmp_path_factory.mktemp("shift_weight")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        _, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
-    assert plan.success and plan.motion_plan["success"]
-    return paths["plan.json"]
+@pytest.fixture
+def shift_plan(shift_weight_plan):
+    return shift_weight_plan
 
 
 def test_nominal_executes_and_gains_x20_is_reported_failed(shift_plan):

@@ -304,14 +304,10 @@ def test_lifted_rows_against_pinocchio_and_their_sign(robot, setup):
     with the sole on the floor."""
     from dataclasses import replace
 
-    from toolbox.nlp.term import StageInputs
 
     builder, _, inputs, _, _, _, _, _ = setup
     built = builder.get(replace(STRUCTURE, lifted=(("r_foot", "floor"),)))
-    inp = StageInputs(**{**{k: getattr(inputs, k) for k in ("robot", "environment", "contacts", "q_ref", "weights",
-                                                             "torque_limits", "held", "site_weights", "priority",
-                                                             "stability_margin", "torque_margin")},
-                         "lift_clearance": 0.03})
+    inp = replace(inputs, lift_clearance=0.03)
     p = built.bind(inp)
     fn = built.problem.term_function()
     site = robot.contact_site("r_foot")
@@ -335,14 +331,10 @@ def test_lookahead_and_lifted_terms_against_their_references(robot, setup):
 
     from toolbox.nlp.reference import NumericKnot
     from toolbox.nlp.stage import UNLOAD
-    from toolbox.nlp.term import StageInputs
 
     builder, _, inputs, _, _, _, _, _ = setup
     built = builder.get(replace(STRUCTURE, unload=("r_knee",), lifted=(("r_foot", "floor"),)))
-    inp = StageInputs(**{**{k: getattr(inputs, k) for k in ("robot", "environment", "contacts", "q_ref", "weights",
-                                                             "torque_limits", "held", "site_weights", "priority",
-                                                             "stability_margin", "torque_margin")},
-                         "lift_clearance": 0.03})
+    inp = replace(inputs, lift_clearance=0.03)
     p = built.bind(inp)
     fn = built.problem.term_function()
     rng = np.random.default_rng(21)
