@@ -31,36 +31,40 @@ def rng():
     return np.random.default_rng(12345)
 
 
+def plan_quietly(scenario, out, overrides: dict | None = None):
+    """``plan_scenario`` with its warnings (filled marker gaps, inferred axes) silenced:
+    (scenario, plan, paths)."""
+    import warnings
+
+    from toolbox.app.pipeline import plan_scenario
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return plan_scenario(scenario, out, overrides=overrides)
+
+
 @pytest.fixture(scope="session")
 def default_plan(tmp_path_factory):
     """The default scenario's postures planned once per session (the motion off: the whole climb
     runs in CI through the README's command): (scenario, plan, paths, out_dir)."""
-    import warnings
-
-    from toolbox.app.pipeline import plan_scenario
-
     out = tmp_path_factory.mktemp("default_plan")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out,
-                                              overrides={"motion.enabled": False})
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "table_climb.yaml", out, {"motion.enabled": False})
     return scenario, plan, paths, out
 
 
 @pytest.fixture(scope="session")
-def shift_weight_plan(tmp_path_factory):
-    """The shift-weight scenario planned with its motion, once per session: its plan.json (tests that
-    execute it write check.json beside it)."""
-    import warnings
-
-    from toolbox.app.pipeline import plan_scenario
-
-    out = tmp_path_factory.mktemp("shift_weight")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        _, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
+def shift_weight_planned(tmp_path_factory):
+    """The shift-weight scenario planned with its motion, once per session: (scenario, plan, paths);
+    tests that execute it write check.json beside plan.json."""
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "shift_weight.yaml", tmp_path_factory.mktemp("shift_weight"))
     assert plan.success and plan.motion_plan["success"], plan.failure
-    return paths["plan.json"]
+    return scenario, plan, paths
+
+
+@pytest.fixture(scope="session")
+def shift_weight_plan(shift_weight_planned):
+    """The shift-weight scenario's plan.json (see shift_weight_planned)."""
+    return shift_weight_planned[2]["plan.json"]
 
 
 def scenario_copy(tmp_path, name: str, extra: str = "") -> Path:

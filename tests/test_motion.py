@@ -12,7 +12,6 @@ from toolbox.scene.contacts import ContactSpec
 from toolbox.motion.segments import pair_segments
 from toolbox.io.plan_json import read_plan_json
 
-from conftest import REPO
 
 
 def _c(*pairs):
@@ -40,15 +39,8 @@ def test_segments_of_the_default_pairs(robot):
 
 
 @pytest.fixture(scope="module")
-def shifted(tmp_path_factory):
-    import warnings
-
-    from toolbox.app.pipeline import plan_scenario
-
-    out = tmp_path_factory.mktemp("shift_weight")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "shift_weight.yaml", out)
+def shifted(shift_weight_planned):
+    scenario, plan, paths = shift_weight_planned
     return scenario, plan, read_plan_json(paths["plan.json"]), paths
 
 

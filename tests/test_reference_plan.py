@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, plan_quietly
 
 REFERENCE = Path(__file__).resolve().parent / "data" / "reference" / "table_climb.json"
 EVERY = 50  # one motion sample of 50 (once a second at the default 50 Hz)
@@ -102,12 +102,7 @@ def test_compare_finds_a_moved_posture_and_a_lost_verdict():
 @pytest.fixture(scope="module")
 def default_climb(tmp_path_factory):
     """The default scenario planned with its motion (once for the slow tests below): plan.json."""
-    from toolbox.app.pipeline import plan_scenario
-
-    out = tmp_path_factory.mktemp("default_climb")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        _, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", out)
+    _, _, paths = plan_quietly(REPO / "scenarios" / "table_climb.yaml", tmp_path_factory.mktemp("default_climb"))
     return paths["plan.json"]
 
 

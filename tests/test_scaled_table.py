@@ -8,11 +8,10 @@ motion against the issue's limits (worst base deviation <= 5 cm, final error <= 
 contacts touching the table). About 10 minutes on a 2-core machine."""
 from __future__ import annotations
 
-import warnings
 
 import pytest
 
-from conftest import REPO
+from conftest import REPO, plan_quietly
 
 pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (13 min)
 
@@ -20,12 +19,8 @@ pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and e
 @pytest.fixture(scope="module")
 def scaled(tmp_path_factory):
     from toolbox.io.plan_json import read_plan_json
-    from toolbox.app.pipeline import plan_scenario
 
-    out = tmp_path_factory.mktemp("scaled")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb_scaled.yaml", out)
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "table_climb_scaled.yaml", tmp_path_factory.mktemp("scaled"))
     return scenario, read_plan_json(paths["plan.json"])
 
 
