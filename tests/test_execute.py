@@ -106,6 +106,12 @@ def _broken(stance, edit):
     (lambda m: m["segments"][0].pop("moving"), "motion.segments[0].moving: missing"),
     (lambda m: m["controller"].__setitem__("kp", {"LHipSag": 1.0}), "motion.controller.kp: no gain for joint"),
     (lambda m: m["forces"]["normal"].pop(), "motion.forces.normal: 100 samples, but t has 101"),
+    (lambda m: m["controller"]["schedule"].append(m["controller"]["schedule"][0]),
+     "motion.controller.schedule: expected a list with one entry per segment (1), got 2"),
+    (lambda m: m["controller"]["schedule"][0].__setitem__("segment", "other"),
+     "motion.controller.schedule[0]: expected the gains of segment 'hold stage0'"),
+    (lambda m: m["controller"]["schedule"][0]["kd"].pop("RWrj2"),
+     "motion.controller.schedule[0].kd: no gain for joint 'RWrj2'"),
 ])
 def test_bad_motion_blocks_name_the_field(stance, robot, edit, message):
     with pytest.raises(ToolboxError) as exc:

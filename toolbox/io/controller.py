@@ -15,6 +15,27 @@ Default gains (:func:`default_gains`), designed for an explicit time step ``dt``
   1 ms with kd = 3 the arm-yaw joints (ShYaw, I = 0.0013 kg m^2; ForearmPlate, I = 0.0008) chatter
   at ~23 rad/s rms (measured, docs/verification.md); the cap gives ShYaw kd = 0.63 and the ankles
   kd ~ 1.0 (a swinging foot), the rest keep kd = kp / 100.
+
+These are the posture holds' gains and the motion's fallback. The motion executes with gains
+scheduled per segment (:func:`scheduled_gains`, plan.json ``motion.controller.schedule``), designed
+for a joint loop that sees the state ``DESIGN_LATENCY_S`` (2 ms) late at 1 kHz. For a segment with the
+planned contacts C, at the segment's middle sample q:
+
+- ``G_c`` is the joint block of the contact-constrained inverse inertia
+  ``M^-1 - M^-1 J^T (J M^-1 J^T)^+ J M^-1`` (Pinocchio's CRBA and frame Jacobians; J stacks the
+  contacts held: a sole as a rigid 6-D contact, a palm, knee or elbow as a 3-D point, because a palm
+  on an edge rolls), ``G_f`` the same without contacts (every limb free);
+- stiffness ``kp_j = min(6 tau_max_j, omega^2 / (G_c)_jj)``: joint j alone reaches at most the
+  bandwidth ``omega = PHASE_BUDGET / (latency + 1.5 dt)`` (80 rad/s for 2 ms at 1 kHz: the phase the
+  latency, the zero-order hold and the explicit step cost at omega stays below 0.28 rad);
+- damping ``kd_j = min(2 zeta sqrt(kp_j / (G_c)_jj), D_BOUND / (dt sum_i |(G_f)_ji|))``: the
+  row-sum bound makes every eigenvalue of ``dt G Kd`` at most ``D_BOUND`` (0.25) for *any* contact
+  state (the constrained G is below the free one), below the 0.62 at which a damping loop two steps
+  late turns unstable, so a foot that leaves the ground early cannot chatter.
+
+The swinging limb's joints thus get the free limb's gains (ShYaw 10 N m/rad instead of 300) and
+the stance legs keep their stiffness. ``tests/test_controller.py`` checks the design against the
+eigenvalues of the discrete closed loop with the latency (not against its own bound).
 """
 from __future__ import annotations
 
@@ -22,7 +43,16 @@ import numpy as np
 
 from toolbox.errors import ToolboxError
 
-__all__ = ["default_gains", "gain_arrays"]
+__all__ = ["default_gains", "gain_arrays", "scheduled_gains", "constrained_mobility", "DESIGN_LATENCY_S"]
+
+#: the joint loop's latency the scheduled gains are designed for [s]
+DESIGN_LATENCY_S = 0.002
+#: phase [rad] the latency, hold and step may cost at the bandwidth omega
+PHASE_BUDGET = 0.28
+#: damping ratio of a joint alone
+DAMPING_RATIO = 0.8
+#: bound on the eigenvalues of dt G Kd (discrete damping loop)
+D_BOUND = 0.25
 
 
 def default_gains(robot, time_step: float = 1e-3) -> dict:
@@ -67,3 +97,53 @@ def gain_arrays(controller: dict, joint_names, where: str = "motion.controller")
             raise ToolboxError(f"{where}.{key}: gains must be finite and >= 0")
         out.append(arr)
     return out[0], out[1]
+
+
+def constrained_mobility(robot, q: np.ndarray, sites=()) -> np.ndarray:
+    """The joint block (nj x nj) of the inverse inertia at ``q`` with the contact ``sites`` held: a
+    surface site on a leg chain as a rigid 6-D contact of its frame, any other site as a 3-D point
+    (module docstring); no sites: every limb free."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    Minv = np.linalg.inv(M)
+    if sites:
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        rows = []
+        for name in sites:
+            site = robot.contact_site(name)
+            J = pin.getFrameJacobian(model, data, robot.frame_id(site.frame), pin.LOCAL_WORLD_ALIGNED)
+            rigid = site.kind == "surface" and robot.chains[site.chain].group == "leg"
+            rows.append(J if rigid else J[:3])
+        J = np.vstack(rows)
+        MJ = Minv @ J.T
+        Minv = Minv - MJ @ np.linalg.pinv(J @ MJ, rcond=1e-9) @ MJ.T
+    return Minv[6:, 6:]
+
+
+def _designed(robot, q, sites, latency_s: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    Gc, Gf = constrained_mobility(robot, q, sites), constrained_mobility(robot, q)
+    omega = PHASE_BUDGET / (latency_s + 1.5 * dt)
+    inertia = 1.0 / np.clip(np.diag(Gc), 1e-12, None)
+    tau = np.array([robot.torque_limits[n] for n in robot.joint_names])
+    kp = np.minimum(6.0 * tau, omega ** 2 * inertia)
+    kd = np.minimum(2.0 * DAMPING_RATIO * np.sqrt(kp * inertia), D_BOUND / (dt * np.abs(Gf).sum(axis=1)))
+    return kp, kd
+
+
+def scheduled_gains(robot, t, q, segments, latency_s: float = DESIGN_LATENCY_S, time_step: float = 1e-3) -> list[dict]:
+    """Per motion segment ``{"segment": name, "kp": {joint: N m/rad}, "kd": {joint: N m s/rad}}``,
+    designed at the segment's middle sample for its ``contacts`` (module docstring)."""
+    t = np.asarray(t, float)
+    out = []
+    for seg in segments:
+        k = min(int(np.searchsorted(t, 0.5 * (float(seg["t0"]) + float(seg["t1"])))), len(t) - 1)
+        kp, kd = _designed(robot, np.asarray(q[k], float), list(seg.get("contacts", [])), latency_s, time_step)
+        out.append({"segment": seg["name"],
+                    "kp": {n: float(round(v, 3)) for n, v in zip(robot.joint_names, kp)},
+                    "kd": {n: float(round(v, 4)) for n, v in zip(robot.joint_names, kd)}})
+    return out

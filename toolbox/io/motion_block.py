@@ -59,7 +59,9 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     forces: {site: (N, n_points, 3)} planned world forces [N] at the site's ``force_frames`` (0
        when the site is not in contact); sites absent carry no force.
     normals: {site: surface normal} for the planned normal force per site (+z when absent).
-    controller: {"kp": number | {joint: number}, "kd": ...}; default :func:`toolbox.io.controller.default_gains`.
+    controller: {"kp": number | {joint: number}, "kd": ..., optional "schedule": [{"segment", "kp", "kd"}]}
+       (per-segment gains, one entry per segment in order); default :func:`toolbox.io.controller.default_gains`
+       plus the latency-designed :func:`toolbox.io.controller.scheduled_gains`.
     tau_ff: (N, nj) feed-forward torques [N m]; default g(q) - sum J^T f from ``forces`` with
        Pinocchio numerics (:func:`toolbox.check.statics.contact_torques`).
     rate_hz: the sampling rate [Hz]; default 1 / the largest spacing of t.
@@ -88,9 +90,10 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
         tau_ff = np.array([contact_torques(robot, q[k], [(f, vectors[k, i]) for i, (_, f) in enumerate(points)])[6:]
                            for k in range(n)])
     if controller is None:
-        from toolbox.io.controller import default_gains
+        from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, scheduled_gains
 
-        controller = default_gains(robot)
+        controller = {**default_gains(robot), "schedule": scheduled_gains(robot, t, q, segments),
+                      "design_latency_s": DESIGN_LATENCY_S}
     if rate_hz is None:
         rate_hz = float(1.0 / np.max(np.diff(t))) if n > 1 else MIN_RATE_HZ
     quat = q[:, 3:7] / np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
@@ -100,7 +103,7 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
         "tau_ff": _f(tau_ff),
         "segments": [{k: (seg.get(k) if k != "contacts" else list(seg.get(k, []))) for k in SEGMENT_KEYS}
                      for seg in segments],
-        "controller": {"kp": controller["kp"], "kd": controller["kd"]},
+        "controller": {k: controller[k] for k in ("kp", "kd", "schedule", "design_latency_s") if k in controller},
         "forces": {"sites": sites, "normal": _f(site_normal_forces(robot, sites, vectors, normals)),
                    "points": points, "vectors": _f(vectors)},
     }
@@ -190,6 +193,7 @@ def validate_motion(plan: dict, path=None, robot=None) -> None:
     if not isinstance(m["controller"], dict):
         raise ToolboxError(f"{where}.controller: expected a mapping with kp and kd")
     gain_arrays(m["controller"], names, f"{where}.controller")
+    _validate_schedule(m["controller"], m["segments"], names, f"{where}.controller.schedule")
     fo = m["forces"]
     if not isinstance(fo, dict):
         raise ToolboxError(f"{where}.forces: expected a mapping")
@@ -236,10 +240,37 @@ class Motion:
     normal: np.ndarray          # (N, n_sites) planned normal force per site [N]
     points: list[list[str]]     # [site, frame] per force point (may be empty)
     vectors: np.ndarray | None  # (N, n_points, 3) planned world forces [N], or None
+    schedule: list | None = None  # per segment (kp, kd) arrays, or None: kp, kd throughout
+
+    def gains(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(kp, kd) at time s [s]: the scheduled segment's (the last one's after the motion), else kp, kd."""
+        if not self.schedule:
+            return self.kp, self.kd
+        for seg, gains in zip(self.segments, self.schedule):
+            if s < seg["t1"]:
+                return gains
+        return self.schedule[-1]
 
     @property
     def duration(self) -> float:
         return float(self.t[-1])
+
+
+def _validate_schedule(controller: dict, segments: list, names, where: str) -> None:
+    """The optional per-segment gains: one ``{"segment", "kp", "kd"}`` per segment, in order."""
+    from toolbox.io.controller import gain_arrays
+
+    if "schedule" not in controller:
+        return
+    sched = controller["schedule"]
+    if not isinstance(sched, list) or len(sched) != len(segments):
+        raise ToolboxError(f"{where}: expected a list with one entry per segment ({len(segments)}), "
+                           f"got {len(sched) if isinstance(sched, list) else type(sched).__name__}")
+    for i, (entry, seg) in enumerate(zip(sched, segments)):
+        if not isinstance(entry, dict) or entry.get("segment") != seg["name"]:
+            raise ToolboxError(f"{where}[{i}]: expected the gains of segment '{seg['name']}' "
+                               f"({{segment, kp, kd}}), got segment {entry.get('segment') if isinstance(entry, dict) else entry!r}")
+        gain_arrays(entry, names, f"{where}[{i}]")
 
 
 def read_motion(plan: dict, robot, path=None) -> Motion:
@@ -253,8 +284,9 @@ def read_motion(plan: dict, robot, path=None) -> Motion:
     from toolbox.io.controller import gain_arrays
 
     kp, kd = gain_arrays(m["controller"], robot.joint_names)
+    schedule = [gain_arrays(e, robot.joint_names) for e in m["controller"].get("schedule", [])] or None
     fo = m["forces"]
     normal = np.asarray(fo["normal"], float).reshape(len(t), len(fo["sites"]))
     vectors = np.asarray(fo["vectors"], float) if fo.get("points") else None
     return Motion(float(m["rate_hz"]), t, q, np.asarray(m["tau_ff"], float)[:, order], list(m["segments"]), kp, kd,
-                  list(fo["sites"]), normal, [list(p) for p in fo.get("points", [])], vectors)
+                  list(fo["sites"]), normal, [list(p) for p in fo.get("points", [])], vectors, schedule)

@@ -301,7 +301,6 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
     ref, sensor = _Reference(m), _Sensor(settings)
-    kp, kd = m.kp * settings.gain_scale, m.kd * settings.gain_scale
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
@@ -322,6 +321,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             if step == n_total:
                 break
             qj, vj = sensor.measure(*world.joint_state())
+            kp, kd = (settings.gain_scale * g for g in m.gains(s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
             ratio = np.abs(tau) / limits
             base, quat = world.base()
