@@ -75,7 +75,9 @@ def test_tau_ff_is_gravity_minus_contact_jacobians(stance, robot):
 def test_motion_block_fields(stance, robot):
     m = stance["motion"]
     assert set(m) == {"rate_hz", "joint_names", "t", "base_position", "base_quaternion", "joints", "tau_ff",
-                      "segments", "controller", "forces"}
+                      "segments", "controller", "forces", "feed_forward"}
+    assert m["feed_forward"]["model"] == "inverse_dynamics" and m["feed_forward"]["max_force_correction_N"] < 1e-6
+    assert [e["segment"] for e in m["controller"]["schedule"]] == [s["name"] for s in m["segments"]]
     assert m["joint_names"] == robot.joint_names and m["rate_hz"] >= 50
     assert set(m["segments"][0]) == {"name", "kind", "from", "to", "t0", "t1", "contacts", "moving"}
     assert set(m["forces"]) == {"sites", "normal", "points", "vectors"}

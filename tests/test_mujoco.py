@@ -67,7 +67,8 @@ def shift_plan(shift_weight_plan):
 
 def test_shift_weight_forces_agree_between_the_simulators(shift_plan):
     """The weight shift's realised normal forces per foot, mean over the segment, in MuJoCo and in
-    PyBullet: each within 12 % of the robot's weight of the planned ones and of each other."""
+    PyBullet: each within 12 % of the robot's weight of the planned ones and of each other; both
+    simulators say executed (the single-foot final hold included)."""
     from toolbox.app.report import execute_plan_file
 
     pb, _ = execute_plan_file(shift_plan, figures=False)
@@ -88,6 +89,7 @@ def test_shift_weight_forces_agree_between_the_simulators(shift_plan):
             assert abs(m["realised_normal_N"] - m["planned_normal_N"]) < 0.12 * weight
             assert abs(m["realised_normal_N"] - c["realised_normal_N"]) < 0.12 * weight
     assert mj["segments"][0]["max_base_deviation_m"] < 0.02 and pb["segments"][0]["max_base_deviation_m"] < 0.02
+    assert pb["executed"] and mj["executed"], (pb["reasons"], mj["reasons"])  # the two verdicts agree
 
 
 def test_bad_simulator_names_are_refused(shift_plan, capsys):

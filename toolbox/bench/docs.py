@@ -223,6 +223,12 @@ def _motion_tables(mo: dict) -> list[str]:
             f"{1e3 * mo['max_base_deviation_m']:.1f} mm, final base error {1e3 * mo['final_base_error_m']:.1f} mm"
             if "execute_s" in mo else "") + ".", "",
          ]
+    rb = mo.get("robustness")
+    if rb:
+        L += [f"The full robustness table of that motion (`climb execute --robustness all`, every case of "
+              f"docs/verification.md): {rb['cases']} executions in {_fmt(rb['wall_s'])} s on {rb['workers']} processes "
+              f"(`motion.robustness.wall_s`), {rb['executed']} executed"
+              + (f" (not: {', '.join(rb['failed'])})" if rb["failed"] else "") + ".", ""]
     j = mo.get("jit") or {}
     jit = "plan_s" in j
     if jit:

@@ -1,5 +1,6 @@
 """`climb bench`'s motion keys: planning the motion between a scenario's stances (every segment)
-and executing it in PyBullet, timed (``motion.plan_s``, ``motion.execute_s``)."""
+and executing it in PyBullet, timed (``motion.plan_s``, ``motion.execute_s``), and the full robustness
+table of that motion (``motion.robustness.wall_s``)."""
 from __future__ import annotations
 
 import os
@@ -7,7 +8,7 @@ import tempfile
 import time
 import warnings
 
-__all__ = ["bench_motion", "format_motion"]
+__all__ = ["bench_motion", "bench_robustness", "format_motion"]
 
 
 def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool = True) -> dict:
@@ -55,7 +56,21 @@ def bench_motion(scenario: str = "table_climb", compare: bool = False, jit: bool
             out["executed"] = bool(ex["executed"])
             out["max_base_deviation_m"] = float(ex["max_base_deviation_m"])
             out["final_base_error_m"] = float(ex["final_base_error_m"])
+            out["robustness"] = bench_robustness(data, sc.robot, path)
     return out
+
+
+def bench_robustness(plan: dict, robot, plan_path, workers: int = 2) -> dict:
+    """The full robustness table (toolbox.sim.robustness, every case) of the plan, timed: ``wall_s``
+    with ``workers`` processes, the cases and how many executed."""
+    from toolbox.sim.robustness import parse_cases, run_robustness
+
+    t0 = time.perf_counter()
+    block = run_robustness(plan, robot, parse_cases("all"), workers=workers, plan_path=plan_path)
+    return {"wall_s": time.perf_counter() - t0, "workers": workers, "cases": len(block["cases"]),
+            "executed": sum(bool(r["executed"]) for r in block["cases"]),
+            "all_required_executed": bool(block["all_required_executed"]),
+            "failed": [r["case"] for r in block["cases"] if not r["executed"]]}
 
 
 def _segment_records(mp: dict) -> list[dict]:
@@ -140,6 +155,10 @@ def format_motion(r: dict) -> str:
         lines.append(f"  execution {'EXECUTED' if r['executed'] else 'NOT executed'}: motion.execute_s "
                      f"{r['execute_s']:.1f} s, worst base deviation {1e3 * r['max_base_deviation_m']:.1f} mm, final "
                      f"base error {1e3 * r['final_base_error_m']:.1f} mm")
+    rb = r.get("robustness")
+    if rb:
+        lines.append(f"  robustness: {rb['executed']} of {rb['cases']} cases executed in {rb['wall_s']:.1f} s "
+                     f"({rb['workers']} workers; motion.robustness_s)" + (f"; failed: {', '.join(rb['failed'])}" if rb["failed"] else ""))
     for solver, v in r.get("solvers", {}).items():
         lines.append(f"  {solver} on {' -> '.join(v['pair'])}: {'planned' if v['success'] else 'FAILED'} in "
                      f"{v['plan_s']:.1f} s ({sum(s['iterations'] for s in v['per_segment'])} it)"

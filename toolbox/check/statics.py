@@ -13,7 +13,7 @@ from toolbox.scene.environment import Box, Environment
 from toolbox.errors import ToolboxError
 from toolbox.kinematics.floating_base import posture_q
 
-__all__ = ["cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
+__all__ = ["dynamic_feed_forward", "cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
            "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
            "unload_posture", "contact_moved"]
 
@@ -156,6 +156,59 @@ def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
         J = robot.contact_point(data, frame)[1]
         tau -= J.T @ np.asarray(force, float)
     return tau
+
+
+def _mean_rates(model, t: np.ndarray, q: np.ndarray, window_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity (central difference of neighbours) and acceleration (difference of the mean
+    velocities over ``window_s`` before and after) at every sample of a configuration path."""
+    import pinocchio as pin
+
+    n = len(t)
+    v, a = np.zeros((n, model.nv)), np.zeros((n, model.nv))
+    for k in range(1, n - 1):
+        v[k] = pin.difference(model, q[k - 1], q[k + 1]) / (t[k + 1] - t[k - 1])
+        lo = int(np.searchsorted(t, t[k] - window_s - 1e-9))
+        hi = min(int(np.searchsorted(t, t[k] + window_s + 1e-9, side="right")) - 1, n - 1)
+        lo, hi = min(lo, k - 1), max(hi, k + 1)
+        before = pin.difference(model, q[lo], q[k]) / (t[k] - t[lo])
+        after = pin.difference(model, q[k], q[hi]) / (t[hi] - t[k])
+        a[k] = (after - before) / (0.5 * (t[hi] - t[lo]))
+    return v, a
+
+
+def dynamic_feed_forward(robot, t, q, points, vectors, window_s: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+    """Joint feed-forward torques [N m] (n, nj) of a sampled motion from its inverse dynamics, and
+    the contact-force corrections it needed [N] (n, n_points, 3).
+
+    At every sample: the generalised forces ``M(q) a + h(q, v)`` of the path (Pinocchio's RNEA; v, a
+    from differences, the acceleration over ``window_s`` either side, which smooths the samples'
+    corners), the planned point forces ``vectors[k]`` (``points``: (site, frame) per column)
+    corrected by the least-norm ``df`` on the points that carry load so that the base rows balance
+    (the quasi-static plan's forces do not carry the base's momentum rate), and
+    ``tau = (M a + h)_joints - J_joints^T (f + df)``. A motion at rest gives the static torques of
+    :func:`contact_torques`."""
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    t, q = np.asarray(t, float), np.asarray(q, float)
+    v, a = _mean_rates(model, t, q, window_s)
+    vectors = np.asarray(vectors, float).reshape(len(t), len(points), 3)
+    tau = np.zeros((len(t), model.nv - 6))
+    corrections = np.zeros_like(vectors)
+    for k in range(len(t)):
+        b = pin.rnea(model, data, q[k], v[k], a[k]).copy()
+        pin.computeJointJacobians(model, data, q[k])
+        pin.framesForwardKinematics(model, data, q[k])
+        J = np.vstack([robot.contact_point(data, frame)[1] for _, frame in points]) if points else np.zeros((0, model.nv))
+        f = vectors[k].reshape(-1)
+        loaded = np.repeat(np.linalg.norm(vectors[k], axis=1) > 1e-6, 3)
+        df = np.zeros_like(f)
+        if loaded.any():
+            df[loaded] = np.linalg.pinv(J[loaded, :6].T) @ (b[:6] - J[:, :6].T @ f)
+        corrections[k] = df.reshape(-1, 3)
+        tau[k] = b[6:] - J[:, 6:].T @ (f + df)
+    return tau, corrections
 
 
 def posture_feedforward(robot, posture: dict) -> np.ndarray:

@@ -18,6 +18,9 @@ __all__ = ["MIN_RATE_HZ", "SEGMENT_KEYS", "Motion", "motion_block", "validate_mo
            "site_normal_forces"]
 
 MIN_RATE_HZ = 50.0
+#: the accelerations of the default feed-forward are differences of mean velocities over this much
+#: either side of a sample [s] (toolbox.check.statics.dynamic_feed_forward)
+ACCEL_WINDOW_S = 0.2
 SEGMENT_KEYS = ("name", "kind", "from", "to", "t0", "t1", "contacts", "moving")
 _KEYS = ("rate_hz", "joint_names", "t", "base_position", "base_quaternion", "joints", "tau_ff", "segments",
          "controller", "forces")
@@ -62,11 +65,12 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     controller: {"kp": number | {joint: number}, "kd": ..., optional "schedule": [{"segment", "kp", "kd"}]}
        (per-segment gains, one entry per segment in order); default :func:`toolbox.io.controller.default_gains`
        plus the latency-designed :func:`toolbox.io.controller.scheduled_gains`.
-    tau_ff: (N, nj) feed-forward torques [N m]; default g(q) - sum J^T f from ``forces`` with
-       Pinocchio numerics (:func:`toolbox.check.statics.contact_torques`).
+    tau_ff: (N, nj) feed-forward torques [N m]; default the inverse dynamics of the sampled path with
+       the ``forces`` corrected to balance the base (:func:`toolbox.check.statics.dynamic_feed_forward`,
+       Pinocchio numerics; at rest g(q) - sum J^T f); the block then records ``feed_forward``.
     rate_hz: the sampling rate [Hz]; default 1 / the largest spacing of t.
     """
-    from toolbox.check.statics import contact_torques
+    from toolbox.check.statics import dynamic_feed_forward
 
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -86,9 +90,11 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
             raise ToolboxError(f"motion_block: forces.{s}: expected shape ({n}, {m}, 3), got {arr.shape}")
         blocks.append(arr)
     vectors = np.concatenate(blocks, axis=1) if blocks else np.zeros((n, 0, 3))
+    feed_forward = None
     if tau_ff is None:
-        tau_ff = np.array([contact_torques(robot, q[k], [(f, vectors[k, i]) for i, (_, f) in enumerate(points)])[6:]
-                           for k in range(n)])
+        tau_ff, df = dynamic_feed_forward(robot, t, q, points, vectors, ACCEL_WINDOW_S)
+        feed_forward = {"model": "inverse_dynamics", "accel_window_s": ACCEL_WINDOW_S,
+                        "max_force_correction_N": float(np.abs(df).max()) if df.size else 0.0}
     if controller is None:
         from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, scheduled_gains
 
@@ -97,7 +103,7 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     if rate_hz is None:
         rate_hz = float(1.0 / np.max(np.diff(t))) if n > 1 else MIN_RATE_HZ
     quat = q[:, 3:7] / np.linalg.norm(q[:, 3:7], axis=1, keepdims=True)
-    return {
+    block = {
         "rate_hz": float(rate_hz), "joint_names": list(robot.joint_names), "t": _f(t),
         "base_position": _f(q[:, :3]), "base_quaternion": _f(quat), "joints": _f(q[:, 7:]),
         "tau_ff": _f(tau_ff),
@@ -107,6 +113,9 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
         "forces": {"sites": sites, "normal": _f(site_normal_forces(robot, sites, vectors, normals)),
                    "points": points, "vectors": _f(vectors)},
     }
+    if feed_forward is not None:
+        block["feed_forward"] = feed_forward
+    return block
 
 
 def _shape(value, where: str) -> np.ndarray:

@@ -172,7 +172,7 @@ class MappedSegment:
         jit = bool(getattr(seg.settings, "jit", False))  # MotionSettings refuses it with fatrop
 
         def make(name, touching, arrive):
-            key = (name, seg.structure, tuple(extra), frozen, arrive, jit,
+            key = (name, seg.structure, tuple(extra), frozen, arrive, jit, seg.swing_links,
                    tuple(sorted((body, frozenset(v)) for body, v in (touching or {}).items())))
             if key not in cache:
                 cache[key] = build(name, touching, arrive)
@@ -185,7 +185,8 @@ class MappedSegment:
             knot = b.knot(P, seg.structure, "", extra)
             from toolbox.nlp.stage import knot_terms
 
-            terms = knot_terms(robot, seg.structure, b.geometry, touching, rows, spec.arrive[0] if arrive else None)
+            terms = knot_terms(robot, seg.structure, b.geometry, touching, rows, spec.arrive[0] if arrive else None,
+                               seg.swing_links)
             for t in terms:
                 t.build(knot)
             return KnotType(name, P, terms, knot.points, jit=jit)

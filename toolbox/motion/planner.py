@@ -64,6 +64,7 @@ class PlannedMotion:
                 "n_knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
                 "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
                 "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
+                "swing_clearance": r.meta.get("swing_clearance"),
                 "contacts": [[c.site, c.surface] for c in r.spec.contacts],
                 "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
                           "forces": [{"site": site, "frame": frame, "force": v.tolist()}
@@ -504,7 +505,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
-    from toolbox.motion.problem import links_per_knot
+    from toolbox.motion.problem import links_per_knot, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
 
     builder, env, options, settings, limits, rows_fn = (ctx.builder, ctx.env, ctx.options, ctx.settings, ctx.limits,
@@ -514,7 +515,9 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     st = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                         tuple(b.name for b in env.boxes))
     structure_links = links_per_knot(builder.robot, st, spec, n)
-    rows = rows_fn.select(qs, env, structure_links, settings.near_rows)
+    swing = swing_per_knot(builder.robot, spec, n, clearance or (clearance_knot(n), n - 1 - clearance_knot(n)),
+                           settings.swing_clearance)
+    rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing)
     it, t, build = 0, 0.0, 0.0
     adaptive = False
     small_mu = {"tries": 0, "solved": 0}
@@ -546,7 +549,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break
-        bad = rows_fn.violated(result.q, env, structure_links)
+        bad = rows_fn.violated(result.q, env, structure_links, swing_per_knot=swing)
         if CollisionRows.count(bad) == 0:
             break
         rows = CollisionRows.merge(rows, bad)
@@ -557,6 +560,9 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             break
     result.iterations, result.time_s, result.build_s = it, t, build
     result.meta = {"collision_rows": CollisionRows.count(rows), "adaptive_mu": adaptive}
+    if any(extra > 0 for _, extra in swing):
+        result.meta["swing_clearance"] = {"links": sorted(swing[0][0]), "clearance_m": settings.swing_clearance,
+                                          "knots": [k for k, (_, extra) in enumerate(swing) if extra > 0]}
     if small_mu["tries"]:
         result.meta["small_mu"] = small_mu
     return result

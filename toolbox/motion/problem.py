@@ -31,6 +31,7 @@ from toolbox.motion.terms import Approach, LiftOff, coupling_terms, coupling_wei
 from toolbox.nlp.registry import weights_from
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
+           "swing_links", "swing_per_knot",
            "clearance_knot"]
 
 
@@ -80,6 +81,7 @@ class _Segment:
                                         options.stability_margin > 0, pads=options.pads)
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
+        self.swing_links = swing_links(robot, spec)
 
     @property
     def clearance_knot(self) -> int:
@@ -101,15 +103,20 @@ class _Segment:
         """Surface body -> links that may touch it, at every knot (the collision rows' slack)."""
         return links_per_knot(self.robot, self.structure, self.spec, self.n)
 
+    def swing_per_knot(self) -> list[tuple[frozenset, float]]:
+        """(links, swing clearance [m]) at every knot (:func:`swing_per_knot`)."""
+        return swing_per_knot(self.robot, self.spec, self.n, self.clearance_knots, self.settings.swing_clearance)
+
     def _inputs(self, q_refs: np.ndarray):
         """k -> the StageInputs of knot k (posture reference q_refs[k])."""
         robot, spec, st = self.robot, self.spec, self.settings
         contacts = spec.contacts + ((_contact(spec.arrive),) if spec.arrive is not None else ())
         held = {c.site: self.targets[c.site] for c in contacts}
         w = weights_from(st, "motion")
+        swing = [extra for _, extra in self.swing_per_knot()]
         return lambda k: StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
                                      margin=self.options.margin, stability_margin=self.options.stability_margin,
-                                     torque_margin=self.options.torque_margin)
+                                     torque_margin=self.options.torque_margin, swing_clearance=swing[k])
 
     def _coupling_values(self, lift_point) -> dict:
         spec, st = self.spec, self.settings
@@ -142,7 +149,7 @@ class SegmentProblemSX(_Segment):
             knot = builder.knot(P, self.structure, f"@k{k}", extra)
             arrive = spec.arrive is not None and k == self.n - 1
             terms = knot_terms(robot, self.structure, builder.geometry, touching.get(k), rows,
-                               spec.arrive[0] if arrive else None)
+                               spec.arrive[0] if arrive else None, self.swing_links)
             for t in terms:
                 t.build(knot)
             self.knots.append(knot)
@@ -413,6 +420,43 @@ def touching_links(robot, spec: SegmentSpec, n: int) -> dict:
         if pair is not None:
             link = robot.link_of_frame(robot.contact_site(pair[0]).frame)
             out.setdefault(k, {}).setdefault(pair[1].split(".")[0], set()).update(robot.fixed_ancestors(link))
+    return out
+
+
+def swing_links(robot, spec: SegmentSpec) -> frozenset:
+    """The links of a swing's moving limb: for the site lifting off and the one arriving, if it is a
+    surface site (a sole, a palm), the links of its chain from the site's link to the chain's tip,
+    with the links fixed to them; empty for a shift or a place, and for a knee or elbow (a point
+    site): a kneeling shin passes the table's edge closely (2 cm on the moving shin and foot made the
+    scaled climb's right-knee swing fall in PyBullet, 3 cm made the default climb's infeasible)."""
+    if spec.kind != "swing":
+        return frozenset()
+    out: set = set()
+    for pair in (spec.lift, spec.arrive):
+        if pair is None:
+            continue
+        site = robot.contact_site(pair[0])
+        if site.kind != "surface":
+            continue
+        link = robot.link_of_frame(site.frame)
+        chain = robot.chains[site.chain].links
+        for lk in (chain[chain.index(link):] if link in chain else (link,)):
+            out |= robot.rigid_group(lk)
+    return frozenset(out)
+
+
+def swing_per_knot(robot, spec: SegmentSpec, n: int, clearance_knots: tuple[int, int], value: float) -> list:
+    """(moving links, clearance [m]) per knot: ``value`` strictly after the lift-off knot (when a
+    contact lifts) and strictly before the approach knot (when one arrives), never at the first and
+    last knots (the stances'), 0 elsewhere (the lift-off and approach rows and the contact's own
+    slack govern the ends)."""
+    links = swing_links(robot, spec)
+    m_lift, m_approach = clearance_knots
+    out = []
+    for k in range(n):
+        inside = (0 < k < n - 1 and (spec.lift is None or k > m_lift)
+                  and (spec.arrive is None or k < m_approach))
+        out.append((links, float(value) if links and inside else 0.0))
     return out
 
 

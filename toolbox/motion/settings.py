@@ -33,6 +33,13 @@ class MotionSettings(SegmentWeights):
     swing_height: float = opt(0.02, "swing_height", "lift-off and approach clearance along the surface normal [m]",
                               _NUM, minimum=0.0)
     swing_tol: float = opt(0.01, "swing_tol", "tangential tolerance of lift-off and approach [m]", _NUM, minimum=0.0)
+    swing_clearance: float = opt(0.02, "swing_clearance",
+                                 "a swing's moving foot or hand (the sole's / palm's link to its chain's tip; not a knee "
+                                 "or elbow) keeps this much more than "
+                                 "the collision rows' clearance from every surface between its lift-off and approach "
+                                 "knots [m] (0: off); without it a feet-only 0.12 m step-up's swinging foot caught the box's "
+                                 "edge in PyBullet, and 0.03 made the default climb's right-knee swing infeasible", _NUM,
+                                 minimum=0.0)
     min_knots: int = opt(4, "min_knots", "fewest knots of a segment", (int,), minimum=3)
     max_knots: int = opt(80, "max_knots", "most knots of a segment", (int,), minimum=3)
     solver: str = opt("ipopt", "solver", "solver of the segment NLPs: ipopt (default) | fatrop (the same NLP in "

@@ -425,13 +425,31 @@ class RowSelection:
     corners: set
 
 
+#: the per-knot swing clearance of a moving limb's links [m] (StageInputs.swing_clearance)
+SWING_CLEARANCE = ParameterSpec("swing_clearance", 1, (0.0,), "extra clearance of the moving limb's links [m]",
+                                per_knot=True)
+
+
 class _ObstacleCollision(ConstraintTerm):
     """Rows for every selected collision sphere and every selected box corner of a link not in
-    contact with the obstacle (``rows``: a RowSelection, None for all)."""
+    contact with the obstacle (``rows``: a RowSelection, None for all). The spheres and corners of
+    ``swing_links`` (a motion segment's moving limb) keep the knot's ``swing_clearance`` more."""
 
     geo: CollisionGeometry
     contact_links: set
     rows: "RowSelection | None"
+    swing_links: frozenset = frozenset()
+
+    def _swing_parameters(self):
+        return [SWING_CLEARANCE] if self.swing_links else []
+
+    def _extra(self, knot, link):
+        return knot.param(SWING_CLEARANCE) if link in self.swing_links else 0.0
+
+    def _bind_swing(self, values: dict, inputs) -> dict:
+        if self.swing_links:
+            values[SWING_CLEARANCE.name] = inputs.swing_clearance
+        return values
 
     def _rows(self, knot, sphere_row, corner_row):
         geo = self.geo
@@ -439,17 +457,18 @@ class _ObstacleCollision(ConstraintTerm):
         for i, s in enumerate(geo.spheres):
             if self.rows is not None and i not in self.rows.spheres:
                 continue
-            r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0)
+            r = s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0) + self._extra(knot, s.link)
             g.append(sphere_row(geo.centre(knot, s), r))
             labels.append(geo.sphere_label(i))
         for b, bx in enumerate(geo.boxes):
             if bx.link in self.contact_links:
                 continue
             R, p = knot.rotation(bx.link), knot.position(bx.link)
+            extra = self._extra(knot, bx.link)
             for k, corner in enumerate(bx.corners):
                 if self.rows is not None and (b, k) not in self.rows.corners:
                     continue
-                g.append(corner_row(p + R @ ca.DM(corner)))
+                g.append(corner_row(p + R @ ca.DM(corner), geo.clearance + extra))
                 labels.append(f"{bx.link}.corner{k}")
         return ca.vertcat(*g), 0.0, np.inf, labels
 
@@ -461,28 +480,33 @@ class FloorCollision(_ObstacleCollision):
 
     name = "collision.floor"
 
-    def __init__(self, geometry: CollisionGeometry, contact_links: set[str], rows: RowSelection | None = None):
+    def __init__(self, geometry: CollisionGeometry, contact_links: set[str], rows: RowSelection | None = None,
+                 swing_links=frozenset()):
         self.geo, self.contact_links, self.rows = geometry, set(contact_links), rows
+        self.swing_links = frozenset(swing_links)
         self.floor_z = ParameterSpec("floor_z", 1, doc="floor height [m]")
 
     def parameters(self):
-        return [self.floor_z]
+        return [self.floor_z] + self._swing_parameters()
 
     def bind(self, inputs):
-        return {"floor_z": inputs.environment.floor_z}
+        return self._bind_swing({"floor_z": inputs.environment.floor_z}, inputs)
 
     def constraint(self, knot):
         z0 = knot.param(self.floor_z)
-        return self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c: c[2] - z0 - self.geo.clearance)
+        return self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c, clear: c[2] - z0 - clear)
 
     def reference(self, nk):
         geo, z0 = self.geo, nk.inputs.environment.floor_z
+
+        def extra(link):
+            return nk.inputs.swing_clearance if link in self.swing_links else 0.0
         rows = [nk.sphere_centre(s)[2] - z0 - (s.radius - (geo.contact_slack if s.link in self.contact_links else 0.0))
-                for i, s in enumerate(geo.spheres) if self.rows is None or i in self.rows.spheres]
+                - extra(s.link) for i, s in enumerate(geo.spheres) if self.rows is None or i in self.rows.spheres]
         for b, bx in enumerate(geo.boxes):
             if bx.link in self.contact_links:
                 continue
-            rows += [(nk.pos(bx.link) + nk.rot(bx.link) @ np.asarray(c, float))[2] - z0 - geo.clearance
+            rows += [(nk.pos(bx.link) + nk.rot(bx.link) @ np.asarray(c, float))[2] - z0 - geo.clearance - extra(bx.link)
                      for k, c in enumerate(bx.corners) if self.rows is None or (b, k) in self.rows.corners]
         return rows
 
@@ -495,18 +519,20 @@ class BoxCollision(_ObstacleCollision):
 
     label = "collision.<box>"
 
-    def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None):
+    def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None,
+                 swing_links=frozenset()):
         self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
+        self.swing_links = frozenset(swing_links)
         self.name = f"collision.{box}"
         self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
         self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
 
     def parameters(self):
-        return [self.center, self.half]
+        return [self.center, self.half] + self._swing_parameters()
 
     def bind(self, inputs):
         b = inputs.environment.box(self.box)
-        return {self.center.name: b.center, self.half.name: b.size / 2}
+        return self._bind_swing({self.center.name: b.center, self.half.name: b.size / 2}, inputs)
 
     def _distance_sq(self, knot, c):
         a = ca.sqrt((c - knot.param(self.center)) ** 2 + 1e-8) - knot.param(self.half)
@@ -514,7 +540,7 @@ class BoxCollision(_ObstacleCollision):
 
     def constraint(self, knot):
         return self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
-                          lambda c: self._distance_sq(knot, c) - self.geo.clearance ** 2)
+                          lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
 
     def reference(self, nk):
         """None: the smoothed box distance has no closed form independent of the expression; its sign

@@ -47,23 +47,27 @@ class CollisionRows:
         pts = np.array(self._fn(q))
         return pts[:, :self.ns].T, pts[:, self.ns:].T
 
-    def values(self, q, env, links: dict) -> dict:
+    def values(self, q, env, links: dict, swing=None) -> dict:
         """Row values at q as the terms compute them (>= 0 satisfied): {"floor": (spheres,
         corners), box: (spheres, corners), "self": pairs}; corners of links in contact with a
-        body are NaN for that body (the term leaves them out); also "gap": the plain distances [m]."""
+        body are NaN for that body (the term leaves them out); also "gap": the plain distances [m].
+        ``swing``: (links, clearance [m]) that those links keep more from every surface, or None."""
         geo = self.geo
         c, k = self._points(q)
         out, gap = {}, {}
         slack = geo.contact_slack
+        s_links, s_extra = swing if swing else (frozenset(), 0.0)
+        sphere_extra = np.array([s_extra if lk in s_links else 0.0 for lk in self.sphere_link])
+        clear = geo.clearance + np.array([s_extra if lk in s_links else 0.0 for lk in self.corner_link])
         fl = links.get("floor", set())
-        r = self.radius - np.array([slack if lk in fl else 0.0 for lk in self.sphere_link])
-        cz = k[:, 2] - env.floor_z - geo.clearance
+        r = self.radius - np.array([slack if lk in fl else 0.0 for lk in self.sphere_link]) + sphere_extra
+        cz = k[:, 2] - env.floor_z - clear
         cz[[lk in fl for lk in self.corner_link]] = np.nan
         out["floor"] = (c[:, 2] - env.floor_z - r, cz)
         gap["floor"] = (c[:, 2] - env.floor_z - r, cz)
         for b in env.boxes:
             bl = links.get(b.name, set())
-            rb = self.radius - np.array([slack if lk in bl else 0.0 for lk in self.sphere_link])
+            rb = self.radius - np.array([slack if lk in bl else 0.0 for lk in self.sphere_link]) + sphere_extra
             half = b.size / 2
 
             def smooth(x):
@@ -74,8 +78,8 @@ class CollisionRows:
                 d = np.abs(x - b.center) - half
                 return np.linalg.norm(np.maximum(d, 0.0), axis=1) + np.minimum(d.max(axis=1), 0.0)
 
-            sk = smooth(k) - geo.clearance ** 2
-            ek = exact(k) - geo.clearance
+            sk = smooth(k) - clear ** 2
+            ek = exact(k) - clear
             skip = np.array([lk in bl for lk in self.corner_link])
             sk[skip] = np.nan
             ek[skip] = np.nan
@@ -88,23 +92,24 @@ class CollisionRows:
         out["gap"] = gap
         return out
 
-    def select(self, qs, env, links_per_knot: list[dict], near: float) -> dict:
-        """The rows whose distance is below ``near`` [m] at any of the configurations ``qs``."""
+    def select(self, qs, env, links_per_knot: list[dict], near: float, swing_per_knot=None) -> dict:
+        """The rows whose distance is below ``near`` [m] at any of the configurations ``qs``
+        (``swing_per_knot``: each knot's ``swing`` of :meth:`values`, or None)."""
         rows = {"floor": RowSelection(set(), set()), "self": set()}
         for b in env.boxes:
             rows[b.name] = RowSelection(set(), set())
-        for q, links in zip(qs, links_per_knot):
-            v = self.values(q, env, links)["gap"]
+        for q, links, swing in zip(qs, links_per_knot, swing_per_knot or [None] * len(qs)):
+            v = self.values(q, env, links, swing)["gap"]
             self._add(rows, v, lambda x: x < near)
         return rows
 
-    def violated(self, qs, env, links_per_knot: list[dict], tol: float = 1e-7) -> dict:
+    def violated(self, qs, env, links_per_knot: list[dict], tol: float = 1e-7, swing_per_knot=None) -> dict:
         """Every row violated (value < -tol) at any of ``qs``, in the same form as :meth:`select`."""
         rows = {"floor": RowSelection(set(), set()), "self": set()}
         for b in env.boxes:
             rows[b.name] = RowSelection(set(), set())
-        for q, links in zip(qs, links_per_knot):
-            v = self.values(q, env, links)
+        for q, links, swing in zip(qs, links_per_knot, swing_per_knot or [None] * len(qs)):
+            v = self.values(q, env, links, swing)
             self._add(rows, {k: v[k] for k in v if k != "gap"}, lambda x: x < -tol)
         return rows
 

@@ -215,12 +215,14 @@ def contact_links(robot, st: StageStructure) -> dict[str, set[str]]:
 
 
 def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
-                     extra_contact_links: dict[str, set[str]] | None = None, rows: dict | None = None) -> list[Term]:
+                     extra_contact_links: dict[str, set[str]] | None = None, rows: dict | None = None,
+                     swing_links=frozenset()) -> list[Term]:
     """The constraint terms of one knot with structure ``st``, in the order they enter the NLP.
     ``extra_contact_links``: surface body -> links that may touch it besides the contacts' own
     (a limb arriving at or leaving a surface in a motion segment); ``rows``: the collision rows
     kept ({"floor" | box: RowSelection, "self": set of sphere pairs}; None: the structure's
-    ``rows``, all rows if it has none)."""
+    ``rows``, all rows if it has none); ``swing_links``: the links that keep the knot's
+    ``swing_clearance`` more from every surface (a motion segment's moving limb)."""
     rows = rows if rows is not None else (st.row_selection() or {})
     sites = [robot.contact_site(s) for s, _ in st.contacts]
     terms: list[Term] = [C.QuaternionNorm()]
@@ -240,10 +242,11 @@ def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
     links = contact_links(robot, st)
     for body, extra in (extra_contact_links or {}).items():
         links.setdefault(body, set()).update(extra)
-    return terms + _body_terms(robot, st, geometry, links, rows)
+    return terms + _body_terms(robot, st, geometry, links, rows, swing_links)
 
 
-def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links: dict, rows: dict) -> list[Term]:
+def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links: dict, rows: dict,
+                swing_links=frozenset()) -> list[Term]:
     """The whole-body constraints of a knot: statics (equilibrium, torque limits) and the
     collisions with the floor, the boxes and between limbs (``links``: surface body -> links that
     may touch it)."""
@@ -251,8 +254,8 @@ def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links:
     if st.statics:
         terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     if st.collision:
-        terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor")))
-        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b)) for b in st.boxes]
+        terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor"), swing_links))
+        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links) for b in st.boxes]
     if st.self_collision:
         terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
     return terms
@@ -385,10 +388,12 @@ class StageBuilder:
 
 
 
-def knot_terms(robot, structure, geometry, touching: dict | None, rows: dict | None, arrive_site: str | None):
+def knot_terms(robot, structure, geometry, touching: dict | None, rows: dict | None, arrive_site: str | None,
+               swing_links=frozenset()):
     """The terms of one knot of a motion segment: the stance constraints of its contacts, the posture
-    and force costs, and (``arrive_site``) the arriving contact on its target, inside, unloaded."""
-    terms = constraint_terms(robot, structure, geometry, touching, rows)
+    and force costs, and (``arrive_site``) the arriving contact on its target, inside, unloaded;
+    ``swing_links`` keep the knot's swing clearance from every surface."""
+    terms = constraint_terms(robot, structure, geometry, touching, rows, swing_links)
     terms += cost_terms("knot", TermContext(robot))
     if arrive_site is not None:
         site = robot.contact_site(arrive_site)

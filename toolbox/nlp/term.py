@@ -54,7 +54,9 @@ class StageInputs:
     lexicographic bound ``{"group", "bound"}`` or None; ``stability_margin`` [m]: centre of pressure
     of each surface contact kept this far inside its corners; ``torque_margin``: the share of
     every torque limit the planner leaves unused; ``lift_clearance`` [m]: how far a contact the
-    stance before had (and this one does not) stays above its old surface."""
+    stance before had (and this one does not) stays above its old surface; ``swing_clearance`` [m]:
+    how much further than the collision rows demand a motion segment's moving limb stays from every
+    surface at this knot."""
 
     robot: Any
     environment: Any
@@ -70,6 +72,7 @@ class StageInputs:
     stability_margin: float = 0.0
     torque_margin: float = 0.0
     lift_clearance: float = 0.0
+    swing_clearance: float = 0.0
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()

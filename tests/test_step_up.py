@@ -1,0 +1,48 @@
+"""The single-support motion (scenarios/step_up.yaml: both feet onto a 0.12 m box, left first)
+plans and executes in PyBullet and in MuJoCo; with the quasi-static feed-forward instead of the
+path's inverse dynamics the same motion falls (what the inverse dynamics buys)."""
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+from conftest import REPO, plan_quietly
+
+
+@pytest.fixture(scope="module")
+def step_up(tmp_path_factory):
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "step_up.yaml", tmp_path_factory.mktemp("step_up"))
+    assert plan.success and plan.motion_plan["success"], plan.failure
+    return scenario, paths["plan.json"]
+
+
+@pytest.mark.slow
+def test_the_step_up_executes_in_both_simulators(step_up):
+    from toolbox.app.report import execute_plan_file
+
+    _, path = step_up
+    ex, _ = execute_plan_file(path, figures=False)
+    assert ex["executed"], ex["reasons"]
+    assert ex["max_base_deviation_m"] < 0.03 and ex["final_base_error_m"] < 0.02
+    pytest.importorskip("mujoco", reason="mujoco not installed")
+    mj, _ = execute_plan_file(path, figures=False, simulator="mujoco")
+    assert mj["executed"], mj["reasons"]
+
+
+@pytest.mark.slow
+def test_with_the_static_feed_forward_the_step_up_falls(step_up):
+    from toolbox.check.statics import contact_torques
+    from toolbox.io.motion_block import read_motion
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.sim.execute import execute_motion
+
+    scenario, path = step_up
+    plan = read_plan_json(path)
+    robot = scenario.robot
+    m = copy.copy(read_motion(plan, robot))
+    m.tau_ff = np.array([contact_torques(robot, m.q[k], [(f, m.vectors[k, i]) for i, (_, f) in enumerate(m.points)])[6:]
+                         for k in range(len(m.t))])
+    ex = execute_motion(plan, robot, motion=m)
+    assert not ex["executed"] and ex["max_base_deviation_m"] > 0.05
