@@ -129,10 +129,10 @@ def _cmd_demo_import(args) -> int:
 
 def _cmd_demo_tag(args) -> int:
     from toolbox.demo.io import load_demonstration
-    from toolbox.demo.tagging import compare_events, suggest_events, write_events_yaml
+    from toolbox.demo.tagging import compare_events, tag_demonstration, write_events_yaml
 
     demo = load_demonstration(args.file, meta=args.meta)
-    suggested = suggest_events(demo, **demo.meta.get("tagging", {}))
+    suggested = tag_demonstration(demo)
     if args.out:
         write_events_yaml(suggested, args.out)
         print(f"wrote {len(suggested)} suggested events to {args.out}")
@@ -190,6 +190,40 @@ def _cmd_demo_map(args) -> int:
         print(f"wrote {out}")
     else:
         print(text, end="")
+    return 0
+
+
+def _cmd_demo_scenario(args) -> int:
+    from toolbox.demo.autoscenario import write_scenario
+    from toolbox.demo.obstacles import compare_boxes
+
+    w = write_scenario(args.file, args.out, args.meta, args.robot, args.side, args.front_x, args.force)
+    inf = w.inferred
+    for note in inf.notes:
+        print(f"inferred {note}" if not note.startswith("inferred") else note)
+    print("marker offsets [m]: "
+          + ", ".join(f"{p} {v:.3f} ({inf.offsets.how[p]})" for p, v in inf.offsets.tagged.items()))
+    print(f"{len(inf.boxes)} boxes (recording's frame) [m]:")
+    for b in inf.boxes:
+        lo, hi = b.box.offset - b.box.size / 2, b.box.offset + b.box.size / 2
+        print(f"  {b.box.name:9s} top {b.box.top_z:6.3f}  x {lo[0]:6.3f}..{hi[0]:6.3f}  y {lo[1]:6.3f}..{hi[1]:6.3f}  "
+              f"from {len(b.rests)} rests of {', '.join(b.parts)}")
+    if inf.stated:
+        print("against the boxes the recording's side file states [cm] (inferred - stated):")
+        for r in compare_boxes([b.box for b in inf.boxes], inf.stated):
+            if r["inferred"] is None:
+                print(f"  {r['stated']:9s} no inferred box")
+                continue
+            print(f"  {r['stated']:9s} ~ {r['inferred']:9s} top {100 * r['top']:+5.1f}  x {100 * r['lower'][0]:+5.1f} "
+                  f"{100 * r['upper'][0]:+5.1f}  y {100 * r['lower'][1]:+5.1f} {100 * r['upper'][1]:+5.1f}  "
+                  f"worst {100 * r['worst']:.1f}")
+    made = sum(e.kind == "make" for e in inf.demo.events)
+    print(f"{len(inf.demo.events)} tags ({made} makes) on the inferred surfaces")
+    if w.min_depth:
+        print(f"treads deepened for the robot's sole (s = {w.scale:.3f}): "
+              + ", ".join(f"{k} {v:g} m" for k, v in w.min_depth.items()))
+    print(f"wrote {w.side}")
+    print(f"wrote {w.scenario} (check it: climb validate {w.scenario})")
     return 0
 
 
@@ -418,8 +452,8 @@ def _robot_commands(sub) -> None:
 
 
 def _demo_commands(sub) -> None:
-    """climb demo synth|import|tag|show|map."""
-    demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show, map")
+    """climb demo synth|import|tag|show|map|scenario."""
+    demo = sub.add_parser("demo", help="human demonstrations: synth, import, tag, show, map, scenario")
     dsub = demo.add_subparsers(dest="demo_command", metavar="SUBCOMMAND")
     dsub.required = True
     p = dsub.add_parser("synth", help="generate the synthetic table-climbing demonstration (MCAP, Motive CSV, C3D)")
@@ -451,6 +485,17 @@ def _demo_commands(sub) -> None:
     p.add_argument("--out", default=None, help="side file to write (default: print it)")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=_cmd_demo_map)
+    p = dsub.add_parser("scenario", help="infer a recording's marker offsets, obstacles and tags; write them to a side "
+                                         "file and a scenario that retargets the climb to a robot")
+    p.add_argument("file", help="the recording (MCAP, Motive CSV, C3D, BVH)")
+    p.add_argument("--out", required=True, help="scenario file to write (SCENARIO.yaml)")
+    p.add_argument("--meta", default=None, help="the recording's side file (default: <name>.demo.yaml beside it; "
+                                               "its mapping, units, axes, offsets, tagging are used)")
+    p.add_argument("--side", default=None, help="side file to write (default: <SCENARIO stem>.demo.yaml beside it)")
+    p.add_argument("--robot", default=None, help="robot folder or robot.yaml (default: robots/coman)")
+    p.add_argument("--front-x", type=float, default=0.25, help="x of the first box's front face in the robot's world [m]")
+    p.add_argument("--force", action="store_true", help="overwrite the scenario and side file")
+    p.set_defaults(func=_cmd_demo_scenario)
 
 
 def _run_commands(sub) -> None:

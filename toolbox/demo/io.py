@@ -18,7 +18,7 @@ from toolbox.errors import DemonstrationError
 from toolbox.demo.model import FORMATS, Demonstration, DemoBox, MarkerData, Obstacle, fill_gaps
 
 __all__ = ["load_demonstration", "write_all_formats", "FORMATS", "SIDE_KEYS", "write_side_file", "read_side_file",
-           "read_markers", "check_side_keys"]
+           "read_markers", "check_side_keys", "obstacle_from_side"]
 
 #: side-file key -> what it holds (docs/demonstrations.md); any other key is an error
 SIDE_KEYS: dict[str, str] = {
@@ -87,7 +87,7 @@ def check_side_keys(data: dict, source: str, prefix: str = "") -> None:
                                          f"unknown option{did_you_mean(k, _TAGGING)}; options: {', '.join(_TAGGING)}")
 
 
-def _obstacles(side: dict, source: str) -> Obstacle:
+def obstacle_from_side(side: dict, source: str) -> Obstacle:
     """Obstacle from ``obstacle`` (legacy: one box at a marker), ``obstacles`` (boxes in the
     recording's frame) or neither (a bare floor at ``floor_z``)."""
     if "obstacle" in side:
@@ -198,17 +198,18 @@ def read_markers(path: Path, fmt: str, side: dict) -> MarkerData:
 
 def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | str | None = None,
                        events: Path | str | None = None, max_gap_s: float = 0.25,
-                       overrides: dict | None = None, require_side: bool = False) -> Demonstration:
+                       overrides: dict | None = None, require_side: bool = False,
+                       side: dict | None = None) -> Demonstration:
     """Read a demonstration; short marker gaps are filled (with a warning).
 
     The recording says what it can (points, rate, units, first frame, axes where it states
     them); the side file (``meta``, default ``<name>.demo.yaml``; optional unless
     ``require_side``) adds what it cannot: the marker mapping, axes, units, obstacles, marker
-    offsets and tags. ``overrides`` (e.g. a scenario's ``demonstration`` keys) replace side-file
-    keys. Without a side file the obstacle is a bare floor at z = 0 and there are no tags."""
-    from toolbox.demo.mcap_log import read_demo_mcap
-    from toolbox.demo.tagging import read_events_yaml
-
+    offsets and tags. ``side`` gives a side file's keys directly (read from no file; a ``_path``
+    key says where relative paths start). ``overrides`` (e.g. a scenario's ``demonstration``
+    keys) replace side-file keys. Without a side file the obstacle is a bare floor at z = 0 and
+    there are no tags. An MCAP log carries everything; a side file given for it (``meta``,
+    ``side``) or ``overrides`` replace the log's keys (obstacles, offsets, tags, subject, markers)."""
     path = Path(path)
     fmt = fmt or FORMATS.get(path.suffix.lower())
     if fmt not in FORMATS.values():
@@ -218,51 +219,107 @@ def load_demonstration(path: Path | str, fmt: str | None = None, meta: Path | st
         raise DemonstrationError(str(path), "file", "not found")
     if overrides:
         check_side_keys(overrides, "overrides")
+    if side is not None:
+        side = dict(side)
+        check_side_keys(side, str(side.get("_path", path)))
+        side.setdefault("_path", _side_path(path))
     if fmt == "mcap":
+        from toolbox.demo.mcap_log import read_demo_mcap
+
         demo = read_demo_mcap(path)
-        if overrides and overrides.get("markers"):
-            from toolbox.demo.mapping import apply_mapping
-
-            demo.markers = apply_mapping(demo.markers, overrides["markers"], "overrides")
-    else:
-        side = read_side_file(path, Path(meta) if meta else None, require_side)
+        if side is None:
+            side = read_side_file(path, Path(meta), True) if meta else {}
         side.update(overrides or {})
-        src = str(side.get("_path", path))
-        markers = read_markers(path, fmt, side)
-        tags = side.get("events", [])
-        if isinstance(tags, str):
-            tags_events = read_events_yaml(Path(side["_path"]).parent / tags)
-        else:
-            tags_events = read_events_yaml(Path(side["_path"])) if tags else []
-        offsets = side.get("marker_offsets") or {}
-        if not isinstance(offsets, dict):
-            raise DemonstrationError(src, "marker_offsets", f"expected {{body part: height [m]}}, got {offsets!r}")
-        obstacle = _obstacles(side, src)
-        if not any(k in side for k in ("obstacle", "obstacles", "floor_z")):
-            z = np.concatenate([p[:, 2] for p in markers.positions.values()])
-            low = float(np.nanpercentile(z, 1))
-            if low < -0.05:  # the recording's origin is not on the floor
-                obstacle = Obstacle(None, None, None, low)
-                warnings.warn(f"{path}: no floor_z given and markers reach {low:.3f} m below the recording's origin; "
-                              f"the floor is taken at z = {low:.3f} m (the lowest 1% of marker heights). "
-                              "Set floor_z (and up_axis) in the side file", stacklevel=2)
-        demo = Demonstration(markers, obstacle, tags_events,
-                             {k: float(v) for k, v in offsets.items()},
-                             _number(side, "subject_height", 1.75, src), _number(side, "leg_length", 0.0, src),
-                             meta={k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
-        for part in demo.marker_offsets:
-            if part not in markers.positions:
-                from toolbox.demo.mapping import did_you_mean
-
-                raise DemonstrationError(src, f"marker_offsets.{part}", f"no marker '{part}' in the recording"
-                                                                         f"{did_you_mean(part, markers.names)}; map it "
-                                                                         "with 'markers' or remove it")
+        if side:
+            demo = _log_with_side(demo, side, str(side.get("_path", "overrides")))
+    else:
+        if side is None:
+            side = read_side_file(path, Path(meta) if meta else None, require_side)
+        side.update(overrides or {})
+        demo = _from_side(path, fmt, side)
     if events is not None:
+        from toolbox.demo.tagging import read_events_yaml
+
         demo.events = read_events_yaml(events)
     if demo.obstacle.marker is not None:
         demo.markers.require([demo.obstacle.marker])
     demo.markers = fill_gaps(demo.markers, max_gap_s)
     demo.check_events()
+    return demo
+
+
+def _side_events(side: dict, path: Path) -> list:
+    """The side file's tags: inline, or the tags file it names (relative to the side file, or to
+    the recording ``path`` without one)."""
+    from toolbox.demo.tagging import events_from_list, read_events_yaml
+
+    tags = side.get("events", [])
+    if isinstance(tags, str):
+        return read_events_yaml(Path(side.get("_path", path)).parent / tags)
+    return events_from_list(tags, str(side.get("_path", path))) if tags else []
+
+
+def _offsets(side: dict, src: str) -> dict[str, float]:
+    offsets = side.get("marker_offsets") or {}
+    if not isinstance(offsets, dict):
+        raise DemonstrationError(src, "marker_offsets", f"expected {{body part: height [m]}}, got {offsets!r}")
+    return {k: float(v) for k, v in offsets.items()}
+
+
+def _log_with_side(demo: Demonstration, side: dict, src: str) -> Demonstration:
+    """An MCAP log's demonstration with a side file's keys in place of the log's."""
+    if any(k in side for k in ("up_axis", "forward_axis", "units")):
+        raise DemonstrationError(src, next(k for k in ("up_axis", "forward_axis", "units") if k in side),
+                                 "an MCAP log is in metres in the toolbox's frame; up_axis, forward_axis and units "
+                                 "apply to C3D and BVH files")
+    if side.get("markers"):
+        from toolbox.demo.mapping import apply_mapping
+
+        demo.markers = apply_mapping(demo.markers, side["markers"], src)
+    if any(k in side for k in ("obstacle", "obstacles", "floor_z")):
+        demo.obstacle = obstacle_from_side(side, src)
+    if "events" in side:
+        demo.events = _side_events(side, Path(demo.markers.source))
+    if "marker_offsets" in side:
+        demo.marker_offsets = _offsets(side, src)
+    if "subject_height" in side:
+        demo.subject_height = _number(side, "subject_height", 1.75, src)
+    if "leg_length" in side:
+        demo.leg_length = _number(side, "leg_length", 0.0, src)
+    demo.meta.update({k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
+    _check_offset_parts(demo, src)
+    return demo
+
+
+def _check_offset_parts(demo: Demonstration, src: str) -> None:
+    for part in demo.marker_offsets:
+        if part not in demo.markers.positions:
+            from toolbox.demo.mapping import did_you_mean
+
+            raise DemonstrationError(src, f"marker_offsets.{part}", f"no marker '{part}' in the recording"
+                                                                     f"{did_you_mean(part, demo.markers.names)}; map it "
+                                                                     "with 'markers' or remove it")
+
+
+def _from_side(path: Path, fmt: str, side: dict) -> Demonstration:
+    """A Motive CSV, C3D or BVH recording with its side file's keys (a dict)."""
+    src = str(side.get("_path", path))
+    markers = read_markers(path, fmt, side)
+    tags_events = _side_events(side, path)
+    offsets = _offsets(side, src)
+    obstacle = obstacle_from_side(side, src)
+    if not any(k in side for k in ("obstacle", "obstacles", "floor_z")):
+        z = np.concatenate([p[:, 2] for p in markers.positions.values()])
+        low = float(np.nanpercentile(z, 1))
+        if low < -0.05:  # the recording's origin is not on the floor
+            obstacle = Obstacle(None, None, None, low)
+            warnings.warn(f"{path}: no floor_z given and markers reach {low:.3f} m below the recording's origin; "
+                          f"the floor is taken at z = {low:.3f} m (the lowest 1% of marker heights). "
+                          "Set floor_z (and up_axis) in the side file", stacklevel=3)
+    demo = Demonstration(markers, obstacle, tags_events, offsets,
+                         _number(side, "subject_height", 1.75, src), _number(side, "leg_length", 0.0, src),
+                         meta={k: v for k, v in side.items() if k in ("tagging", "source", "attribution", "license")})
+    _check_offset_parts(demo, src)
     return demo
 
 

@@ -9,12 +9,15 @@ import yaml
 
 from toolbox.errors import DemonstrationError
 from toolbox.demo.model import ContactEvent, Demonstration
+from toolbox.demo.rests import contact_parts, find_rests, half_window, infer_offsets, marker_speed
 
-__all__ = ["read_events_yaml", "write_events_yaml", "suggest_events", "compare_events"]
+__all__ = ["read_events_yaml", "events_from_list", "write_events_yaml", "suggest_events", "tag_demonstration",
+           "compare_events"]
 
 
 def read_events_yaml(path: Path | str) -> list[ContactEvent]:
-    """A YAML list of ``{time: s, part: marker, kind: make|break, surface: name}``."""
+    """A YAML list of ``{time: s, part: marker, kind: make|break, surface: name}`` (or a mapping
+    with that list under ``events``)."""
     path = Path(path)
     if not path.is_file():
         raise DemonstrationError(str(path), "file", "not found")
@@ -24,18 +27,23 @@ def read_events_yaml(path: Path | str) -> list[ContactEvent]:
         raise DemonstrationError(str(path), "YAML", str(exc)) from None
     if isinstance(items, dict):
         items = items.get("events")
+    return events_from_list(items, str(path))
+
+
+def events_from_list(items, source: str) -> list[ContactEvent]:
+    """Tags from a list of ``{time, part, kind, surface}`` (errors name ``source``)."""
     if not isinstance(items, list):
-        raise DemonstrationError(str(path), "events", "expected a list of {time, part, kind, surface}")
+        raise DemonstrationError(source, "events", "expected a list of {time, part, kind, surface}")
     out = []
     for i, it in enumerate(items):
         if not isinstance(it, dict) or not {"time", "part", "kind"} <= set(it):
-            raise DemonstrationError(str(path), f"events[{i}]", f"expected keys time, part, kind (surface optional), got {it!r}")
+            raise DemonstrationError(source, f"events[{i}]", f"expected keys time, part, kind (surface optional), got {it!r}")
         try:
             out.append(ContactEvent(float(it["time"]), str(it["part"]), str(it["kind"]), str(it.get("surface", ""))))
         except (TypeError, ValueError):
-            raise DemonstrationError(str(path), f"events[{i}].time", f"not a number: {it['time']!r}") from None
+            raise DemonstrationError(source, f"events[{i}].time", f"not a number: {it['time']!r}") from None
         except DemonstrationError as exc:
-            raise DemonstrationError(str(path), f"events[{i}].kind", exc.reason) from None
+            raise DemonstrationError(source, f"events[{i}].kind", exc.reason) from None
     return out
 
 
@@ -62,19 +70,13 @@ def suggest_events(demo: Demonstration, parts: list[str] | None = None, rest_spe
     t = m.times
     # half-window in frames, at most what the recording holds (a recording shorter than the
     # window uses its whole length: central differences over fewer frames)
-    half = max(1, min(int(round(window_s * m.rate_hz / 2)), (len(t) - 1) // 2))
+    half = half_window(len(t), m.rate_hz, window_s)
     origin = np.nanmedian(demo.obstacle_origin(), axis=0)
     surfaces = demo.obstacle.surfaces()
     events = []
     for part in parts:
         p = m.marker(part) - origin
-        v = np.full(len(t), np.inf)
-        if len(t) >= 2 * half + 1:
-            v[half:-half] = np.linalg.norm(p[2 * half:] - p[:-2 * half], axis=1) / (t[2 * half:] - t[:-2 * half])
-            v[:half], v[-half:] = v[half], v[-half - 1]
-        else:  # two frames: one forward difference for both
-            v[:] = np.linalg.norm(p[-1] - p[0]) / (t[-1] - t[0])
-        v = np.where(np.isnan(v), np.inf, v)
+        v = marker_speed(p, t, half)
         offset = demo.marker_offsets.get(part, 0.0)
         label = np.full(len(t), "", dtype=object)
         for name, (z, lo, hi) in surfaces.items():
@@ -96,6 +98,34 @@ def suggest_events(demo: Demonstration, parts: list[str] | None = None, rest_spe
                     events.append(ContactEvent(float(t[b]), part, "break", str(name)))
     events.sort(key=lambda e: (e.time, e.part))
     return events
+
+
+def tag_demonstration(demo: Demonstration) -> list[ContactEvent]:
+    """``climb demo tag``: :func:`suggest_events` with the recording's tagging options (the side
+    file's ``tagging``), on the parts ``tagging.parts`` names, else those ``marker_offsets``
+    names, else every contact part the recording has. A part without a marker offset gets its
+    contact height inferred from its rests (:func:`toolbox.demo.rests.infer_offsets`), said in
+    a warning naming the side-file key that overrides it."""
+    import dataclasses
+    import warnings
+
+    opts = dict(demo.meta.get("tagging") or {})
+    parts = list(opts.get("parts") or sorted(demo.marker_offsets) or contact_parts(demo))
+    if not parts:
+        from toolbox.demo.rests import CONTACT_PARTS
+
+        raise DemonstrationError(demo.markers.source, "markers",
+                                 f"no body parts to tag: the recording has none of {', '.join(CONTACT_PARTS)}; map "
+                                 "its labels with 'markers' in the side file (climb demo map FILE writes one), or "
+                                 "name them in marker_offsets / tagging.parts")
+    if any(p not in demo.marker_offsets for p in parts):
+        names = set(parts) | set(contact_parts(demo))
+        rests = {p: find_rests(demo, p, **opts) for p in names}
+        inferred = infer_offsets(demo, parts, rests, demo.marker_offsets)
+        warnings.warn(inferred.warning(demo.markers.source), stacklevel=2)
+        demo = dataclasses.replace(demo, marker_offsets=inferred.tagged)
+    opts["parts"] = parts
+    return suggest_events(demo, **opts)
 
 
 def compare_events(reference: list[ContactEvent], suggested: list[ContactEvent]) -> dict:
