@@ -327,3 +327,12 @@ def test_fall_test_is_relative_to_the_planned_tilt(rng):
     upright = np.array([0.0, 0.0, 0.0, 1.0])
     assert _z_axis(bent)[2] < 0  # the old rule (z-axis pointing down) called this a fall
     assert _z_axis(bent) @ _z_axis(bent) > 0 and _z_axis(bent) @ _z_axis(upright) < 0
+
+
+@pytest.mark.parametrize("change, key", [({"stabiliser": "yes"}, "execution.stabiliser:"),
+                                         ({"stabiliser_kp": -1.0}, "execution.stabiliser_kp:"),
+                                         ({"stabiliser_kd": "x"}, "execution.stabiliser_kd:")])
+def test_stabiliser_settings_are_checked(change, key):
+    with pytest.raises(ToolboxError) as exc:
+        ExecuteSettings(**change)
+    assert str(exc.value).startswith(key)

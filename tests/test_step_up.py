@@ -46,3 +46,19 @@ def test_with_the_static_feed_forward_the_step_up_falls(step_up):
                          for k in range(len(m.t))])
     ex = execute_motion(plan, robot, motion=m)
     assert not ex["executed"] and ex["max_base_deviation_m"] > 0.05
+
+
+@pytest.mark.slow
+def test_the_stabiliser_keeps_the_step_up_upright_with_more_mass(step_up):
+    """10 % more mass than planned: without balance feedback the robot falls in single support; with
+    the centre-of-mass feedback through the stance sole (toolbox.sim.stabiliser) it executes."""
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.sim.execute import ExecuteSettings, execute_motion
+
+    scenario, path = step_up
+    plan = read_plan_json(path)
+    without = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1))
+    with_it = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1, stabiliser=True))
+    assert not without["executed"] and without["fallen"]
+    assert with_it["executed"], with_it["reasons"]
+    assert with_it["settings"]["stabiliser"] is True

@@ -251,14 +251,18 @@ class Motion:
     vectors: np.ndarray | None  # (N, n_points, 3) planned world forces [N], or None
     schedule: list | None = None  # per segment (kp, kd) arrays, or None: kp, kd throughout
 
+    def segment_at(self, s: float) -> int:
+        """The index of the segment running at time s [s] (the last one after the motion)."""
+        for i, seg in enumerate(self.segments):
+            if s < seg["t1"]:
+                return i
+        return len(self.segments) - 1
+
     def gains(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         """(kp, kd) at time s [s]: the scheduled segment's (the last one's after the motion), else kp, kd."""
         if not self.schedule:
             return self.kp, self.kd
-        for seg, gains in zip(self.segments, self.schedule):
-            if s < seg["t1"]:
-                return gains
-        return self.schedule[-1]
+        return self.schedule[self.segment_at(s)]
 
     @property
     def duration(self) -> float:

@@ -69,6 +69,10 @@ class ExecuteSettings:
     push_direction: tuple = (1.0, 0.0, 0.0)  # ... along this direction (normalised) ...
     push_at_s: float = -1.0              # ... starting at this time (< 0: half the motion's duration) ...
     push_duration_s: float = 0.1         # ... spread over this long (force = impulse / duration)
+    # balance feedback on top of the joint loop (toolbox.sim.stabiliser), off by default:
+    stabiliser: bool = False
+    stabiliser_kp: float = 500.0         # [N/m] on the CoM's horizontal error
+    stabiliser_kd: float = 200.0         # [N s/m] on its rate
 
     def __post_init__(self):
         from toolbox.errors import ToolboxError
@@ -78,7 +82,8 @@ class ExecuteSettings:
                 raise ToolboxError(f"execution.{key}: expected {what}, got {getattr(self, key)!r}")
         need(0 < self.time_step <= 1e-3 + 1e-12, "time_step", "0 < dt <= 0.001 s")
         need(self.simulator in SIMULATORS, "simulator", " or ".join(SIMULATORS))
-        for key in ("latency_s", "position_noise_rad", "push_N_s"):
+        need(isinstance(self.stabiliser, bool), "stabiliser", "true or false")
+        for key in ("latency_s", "position_noise_rad", "push_N_s", "stabiliser_kp", "stabiliser_kd"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
         need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
         steps = self.latency_s / self.time_step
@@ -301,6 +306,14 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
     ref, sensor = _Reference(m), _Sensor(settings)
+    stabiliser = base_sensor = None
+    if settings.stabiliser:
+        from dataclasses import replace
+
+        from toolbox.sim.stabiliser import CoMStabiliser
+
+        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, settings.time_step)
+        base_sensor = _Sensor(replace(settings, position_noise_rad=0.0))  # the base pose, as late as the joints
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
@@ -323,6 +336,10 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             qj, vj = sensor.measure(*world.joint_state())
             kp, kd = (settings.gain_scale * g for g in m.gains(s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
+            if stabiliser is not None:
+                pose, _ = base_sensor.measure(np.concatenate(world.base()), np.zeros(0))
+                contacts_now = m.segments[m.segment_at(s)]["contacts"]
+                tau = tau + stabiliser.torque(s, np.concatenate([pose, qj]), q_ref, contacts_now)
             ratio = np.abs(tau) / limits
             base, quat = world.base()
             dev = float(np.linalg.norm(base - q_ref[:3]))
