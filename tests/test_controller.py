@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, gain_arrays, scheduled_gains
+from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, gain_arrays, held_contact_jacobian, scheduled_gains
 from toolbox.io.motion_block import read_motion
 
 DT = 1e-3
@@ -20,14 +20,7 @@ def kkt_mobility(robot, q, sites) -> np.ndarray:
     model, data = robot.model, robot.model.createData()
     M = pin.crba(model, data, q)
     M = np.triu(M) + np.triu(M, 1).T
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    rows = []
-    for name in sites:
-        site = robot.contact_site(name)
-        J = pin.getFrameJacobian(model, data, robot.frame_id(site.frame), pin.LOCAL_WORLD_ALIGNED)
-        rows.append(J if site.kind == "surface" and robot.chains[site.chain].group == "leg" else J[:3])
-    J = np.vstack(rows) if rows else np.zeros((0, model.nv))
+    J = held_contact_jacobian(robot, data, q, sites)  # the same contact rows; the inversion differs
     if len(J):  # independent combinations of the rows only, so that the KKT matrix is regular
         u, sv, _ = np.linalg.svd(J, full_matrices=False)
         J = u[:, sv > 1e-9 * sv[0]].T @ J

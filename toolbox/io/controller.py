@@ -43,7 +43,8 @@ import numpy as np
 
 from toolbox.errors import ToolboxError
 
-__all__ = ["default_gains", "gain_arrays", "scheduled_gains", "constrained_mobility", "DESIGN_LATENCY_S"]
+__all__ = ["default_gains", "gain_arrays", "scheduled_gains", "constrained_mobility", "held_contact_jacobian",
+           "rigid_site", "DESIGN_LATENCY_S"]
 
 #: the joint loop's latency the scheduled gains are designed for [s]
 DESIGN_LATENCY_S = 0.002
@@ -99,6 +100,30 @@ def gain_arrays(controller: dict, joint_names, where: str = "motion.controller")
     return out[0], out[1]
 
 
+def rigid_site(robot, name: str) -> bool:
+    """A sole: a surface site on a leg chain, held as a rigid 6-D contact (a palm on an edge rolls:
+    palms, knees and elbows are 3-D points)."""
+    site = robot.contact_site(name)
+    return site.kind == "surface" and robot.chains[site.chain].group == "leg"
+
+
+def held_contact_jacobian(robot, data, q: np.ndarray, sites) -> np.ndarray:
+    """The stacked world-aligned Jacobians (rows x nv) of the held ``sites`` at ``q``: 6 rows for a
+    :func:`rigid_site`, 3 (translation) for any other; (0, nv) without sites."""
+    import pinocchio as pin
+
+    model = robot.model
+    if not sites:
+        return np.zeros((0, model.nv))
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    rows = []
+    for name in sites:
+        J = pin.getFrameJacobian(model, data, robot.frame_id(robot.contact_site(name).frame), pin.LOCAL_WORLD_ALIGNED)
+        rows.append(J if rigid_site(robot, name) else J[:3])
+    return np.vstack(rows)
+
+
 def constrained_mobility(robot, q: np.ndarray, sites=()) -> np.ndarray:
     """The joint block (nj x nj) of the inverse inertia at ``q`` with the contact ``sites`` held: a
     surface site on a leg chain as a rigid 6-D contact of its frame, any other site as a 3-D point
@@ -111,15 +136,7 @@ def constrained_mobility(robot, q: np.ndarray, sites=()) -> np.ndarray:
     M = np.triu(M) + np.triu(M, 1).T
     Minv = np.linalg.inv(M)
     if sites:
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        rows = []
-        for name in sites:
-            site = robot.contact_site(name)
-            J = pin.getFrameJacobian(model, data, robot.frame_id(site.frame), pin.LOCAL_WORLD_ALIGNED)
-            rigid = site.kind == "surface" and robot.chains[site.chain].group == "leg"
-            rows.append(J if rigid else J[:3])
-        J = np.vstack(rows)
+        J = held_contact_jacobian(robot, data, q, sites)
         MJ = Minv @ J.T
         Minv = Minv - MJ @ np.linalg.pinv(J @ MJ, rcond=1e-9) @ MJ.T
     return Minv[6:, 6:]

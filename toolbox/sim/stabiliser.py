@@ -31,8 +31,9 @@ class CoMStabiliser:
         self.alpha = min(1.0, time_step / max(filter_s, time_step))
         self.prev = None
         self.rate = np.zeros(3)
-        self.soles = {name: robot.frame_id(s.frame) for name, s in robot.contact_sites.items()
-                      if s.kind == "surface" and robot.chains[s.chain].group == "leg"}
+        from toolbox.io.controller import rigid_site
+
+        self.soles = {name: robot.frame_id(s.frame) for name, s in robot.contact_sites.items() if rigid_site(robot, name)}
 
     def _com(self, q):
         return self.pin.centerOfMass(self.model, self.data, q).copy()
