@@ -54,6 +54,46 @@ def test_bad_scenarios(tmp_path):
         load_scenario(p)
 
 
+def test_degenerate_scenarios_are_refused(tmp_path):
+    """Inputs that used to validate or blame the wrong file (issue 29 item 5): no stages, a site
+    twice in one stage, a NaN or infinite number anywhere, a non-finite explicit reference."""
+    robot = REPO / "robots" / "coman"
+    with pytest.raises(ScenarioError, match=r"s.yaml: stages: expected at least one stage .*empty list"):
+        load_scenario(_write(tmp_path, f"robot: {robot}\nstages: []\n"))
+    twice = (f"robot: {robot}\nstages:\n  - contacts:\n      - {{site: l_foot, surface: floor}}\n"
+             "      - {site: r_foot, surface: floor}\n      - {site: l_foot, surface: floor}\n")
+    with pytest.raises(ScenarioError, match=r"stages\[0\].contacts\[2\].site: site 'l_foot' is listed twice"):
+        load_scenario(_write(tmp_path, twice))
+    bad_ref = f"robot: {robot}\nstages:\n  - contacts: [{{site: l_foot, surface: floor, reference: [0, .nan, 0]}}]\n"
+    with pytest.raises(ScenarioError, match=r"stages\[0\].contacts\[0\].reference: expected finite"):
+        load_scenario(_write(tmp_path, bad_ref))
+    # a NaN table height is the scenario's fault, named before the demonstration is retargeted
+    default = (REPO / "scenarios" / "table_climb.yaml").read_text().replace("height: 0.22", "height: .nan")
+    default = default.replace("robot: ../robots/coman", f"robot: {robot}")
+    default = default.replace("file: demos/", f"file: {REPO / 'scenarios' / 'demos'}/")
+    assert ".nan" in default
+    with pytest.raises(ScenarioError, match=r"s.yaml:\d+: environment.table.height: expected a finite number, got nan"):
+        load_scenario(_write(tmp_path, default))
+    with pytest.raises(ScenarioError, match=r"planner.stability_margin: expected a finite number, got inf"):
+        load_config(_write(tmp_path, "planner: {stability_margin: .inf}\n"))
+
+
+def test_progress_bar_counts_postures_once(capsys):
+    """An adaptation that solves a posture again does not push the bar past its total."""
+    from types import SimpleNamespace
+
+    from toolbox.cli import _Progress
+
+    bar = _Progress()
+    bar.total = 3
+    sol = SimpleNamespace(success=True, iterations=4, time_s=0.01)
+    for name in ("stage0", "stage1", "stage1", "stage2", "stage2b"):
+        bar(SimpleNamespace(name=name, solution=sol))
+    lines = capsys.readouterr().err.splitlines()
+    assert [line.split("]")[1].split()[0] for line in lines] == ["1/3", "2/3", "2/3", "3/3", "4/4"]
+    assert "(again)" in lines[2] and "(again)" not in lines[1]
+
+
 def test_cli_validate(tmp_path, capsys):
     from toolbox.cli import main
 

@@ -238,21 +238,29 @@ def _cmd_plan(args) -> int:
 
 
 class _Progress:
-    """One line per posture on stderr, with a bar: [####......] k/N name status."""
+    """One line per posture on stderr, with a bar: [####......] k/N name status. k counts the
+    distinct postures solved: a posture solved again (an adaptation re-plans it) is marked
+    'again' and does not advance the bar; postures an adaptation adds raise N."""
 
     def __init__(self):
-        self.k = 0
+        self.names: list[str] = []
         self.total = None
 
+    @property
+    def k(self) -> int:
+        return len(self.names)
+
     def __call__(self, post):
-        self.k += 1
-        total = self.total or self.k
+        again = post.name in self.names
+        if not again:
+            self.names.append(post.name)
+        total = max(self.total or 0, self.k)
         width = 20
-        done = int(width * self.k / max(total, self.k))
+        done = int(width * self.k / total)
         s = post.solution
         print(f"  [{'#' * done}{'.' * (width - done)}] {self.k:2d}/{total} {post.name:16s} "
-              f"{'ok' if s.success else 'FAILED'} ({s.iterations} it, {1e3 * s.time_s:.0f} ms)",
-              file=sys.stderr, flush=True)
+              f"{'ok' if s.success else 'FAILED'}{' (again)' if again else ''} "
+              f"({s.iterations} it, {1e3 * s.time_s:.0f} ms)", file=sys.stderr, flush=True)
 
 
 def _progress_for(scenario_path):

@@ -131,6 +131,8 @@ def _validate(path, data, schema, prefix="", lines=None) -> dict:
             raise ScenarioError(path, where,
                                 f"expected {'/'.join(t.__name__ for t in types)}, got {type(value).__name__} {value!r}",
                                 lines.get(where))
+        if isinstance(value, float) and not np.isfinite(value):
+            raise ScenarioError(path, where, f"expected a finite number, got {value!r}", lines.get(where))
         out[key] = value
     return out
 
@@ -320,6 +322,8 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
 def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
     out = []
     surfaces = env.surfaces()
+    if not items:
+        raise ScenarioError(path, "stages", "expected at least one stage {name, contacts: [...]}, got an empty list")
     for i, st in enumerate(items):
         key = f"stages[{i}]"
         if not isinstance(st, dict) or "contacts" not in st:
@@ -334,6 +338,9 @@ def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
             ck = f"{key}.contacts[{j}]"
             if not isinstance(c, dict) or "site" not in c or "surface" not in c:
                 raise ScenarioError(path, ck, "expected {site, surface, reference}")
+            if any(c["site"] == x.site for x in contacts):
+                raise ScenarioError(path, f"{ck}.site", f"site '{c['site']}' is listed twice in this stage; a site "
+                                                        "makes one contact per stage")
             if c["site"] not in robot.contact_sites:
                 raise ScenarioError(path, f"{ck}.site", f"unknown contact site '{c['site']}'; sites: "
                                                         f"{', '.join(robot.contact_sites)}")
@@ -346,6 +353,8 @@ def _explicit_stages(path, items, robot, env) -> list[StageSpec]:
                     ref = np.asarray(ref, float).reshape(3)
                 except (TypeError, ValueError):
                     raise ScenarioError(path, f"{ck}.reference", f"expected [x, y, z] in metres, got {ref!r}") from None
+                if not np.all(np.isfinite(ref)):
+                    raise ScenarioError(path, f"{ck}.reference", f"expected finite [x, y, z] in metres, got {ref.tolist()}")
             contacts.append(ContactSpec(c["site"], c["surface"], ref))
         prev = {c.site for c in out[-1].contacts} if out else set()
         out.append(StageSpec(i, tuple(contacts), tuple(c.site for c in contacts if c.site not in prev),
