@@ -21,7 +21,7 @@ ENV = Environment(0.0, 0.6, [Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
 CONTACTS = (ContactSpec("l_foot", "floor", np.array([0.0, 0.1, 0.0])), ContactSpec("r_knee", "floor", np.array([0.05, -0.1, 0.0])),
             ContactSpec("l_hand", "table", np.array([0.45, 0.2, 0.3])), ContactSpec("r_elbow", "table", None))
 STRUCTURE = StageStructure((("l_foot", True), ("r_knee", False), ("l_hand", False), ("r_elbow", False)),
-                           ("floor", "floor", "table", "table"), ("table",), cop_margin=True)
+                           ("floor", "floor", "table", "table"), ("table",), cop_margin=True, min_load=True)
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,8 @@ def setup(robot):
     inputs = StageInputs(robot, ENV, CONTACTS, robot.q_home.copy(), weights, limits,
                          held={"l_foot": (np.array([0.01, 0.09, 0.0]), np.array([1.0, 0.05]))},
                          site_weights={"l_foot": 1.0, "r_knee": 1.0, "l_hand": 1.0, "r_elbow": 1.0},
-                         priority={"group": "arms", "bound": 0.01}, stability_margin=0.02, torque_margin=0.1)
+                         priority={"group": "arms", "bound": 0.01}, stability_margin=0.02, torque_margin=0.1,
+                         min_load=12.0, min_load_exempt=frozenset({"r_knee"}))
     p = built.bind(inputs)
     fn = built.problem.term_function()
     q = robot.random_configuration(rng, 0.3)
@@ -76,7 +77,7 @@ def test_every_term_value_against_its_numpy_reference(robot, setup):
         got = _value(built, fn, x, p, term.name)
         np.testing.assert_allclose(got, np.asarray(want, float), rtol=1e-9, atol=1e-10, err_msg=term.name)
         checked.add(type(term).__name__)
-    assert checked >= {"CopMargin", "QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
+    assert checked >= {"CopMargin", "MinLoad", "QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Flat", "Upright", "InsideSurface", "FrictionCone",
                        "StaticEquilibrium", "TorqueLimits", "FloorCollision", "SelfCollision", "Stability", "Tracking",
                        "Posture", "ForceRegularisation", "Priority"}
 
@@ -254,6 +255,24 @@ def test_cop_margin_inside_and_near_the_edge(robot, setup):
     assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() == 0.0
     f[feet, 2] = [0.2, 0.2, 0.0, 0.0]  # upper_left, upper_right: the toe corners (x = +0.13 m)
     assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_foot.cop_margin").max() > 0.0
+
+
+def test_min_load_binds_per_site_and_bounds_the_normal_load(robot, setup):
+    """planner.min_load: each held contact's normal load summed over its points is at least the
+    bound (12 N here), an exempt contact's (r_knee) at least 0."""
+    builder, built, inputs, p, fn, x, q, F = setup
+    P = built.problem
+    hand = [i for i, (s, _) in enumerate(built.force_points) if s == "l_hand"]
+    knee = [i for i, (s, _) in enumerate(built.force_points) if s == "r_knee"]
+    f = np.zeros((len(built.force_points), 3))
+    f[hand, 2] = 12.5 / len(hand) / builder.weight  # 12.5 N in all (normal +z on the table top)
+    x_ok = P.pack({"q": q, "f": f.ravel()})
+    assert _rows(built, fn, x_ok, p, "contact.l_hand.min_load").max() == 0.0
+    assert _rows(built, fn, x_ok, p, "contact.r_knee.min_load").max() == 0.0  # exempt: 0 N is allowed
+    f[hand, 2] = 11.0 / len(hand) / builder.weight
+    f[knee, 2] = 0.0
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.l_hand.min_load").max() > 0.0
+    assert _rows(built, fn, P.pack({"q": q, "f": f.ravel()}), p, "contact.r_elbow.min_load").max() > 0.0
 
 
 def test_lookahead_knot_keeps_contacts_and_drops_the_unloaded_forces(robot, setup):

@@ -15,7 +15,7 @@ from toolbox.kinematics.floating_base import posture_q
 
 __all__ = ["dynamic_feed_forward", "cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
            "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
-           "unload_posture", "contact_moved"]
+           "unload_posture", "contact_moved", "planned_min_load"]
 
 
 @dataclass(frozen=True)
@@ -31,6 +31,7 @@ class StaticsTolerance:
     joint_limit_excess_rad: float = 1e-9
     max_torque_ratio: float = 1.0 + 1e-6  # |tau| / tau_max with the plan's effective limits
     deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
+    min_load_shortfall: float = 1e-3      # (planner.min_load's load - a held contact's normal load) / (m g)
 
     def failures(self, metrics: dict) -> list[str]:
         """The metrics beyond their bound, as 'name=value > bound'."""
@@ -50,11 +51,14 @@ def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = N
     out = []
     stances = {p["name"]: p for p in plan["postures"] if p["kind"] == "stance"}
     as_transition = {p["solver"].get("lookahead_of") for p in plan["postures"] if p["kind"] == "transition"}
+    load = planned_min_load(plan, robot)
     for post in plan["postures"]:
         if not post["solver"]["success"]:
             continue
-        m = check_posture(robot, env, post, plan.get("torque_limits"))
         of = post["solver"].get("lookahead_of")
+        unloaded = set((stances.get(of, {}).get("unload") or {}).get("sites", ()))
+        held = (load, {c["site"] for c in post["contacts"]} - unloaded) if load else None
+        m = check_posture(robot, env, post, plan.get("torque_limits"), held)
         if of in stances:  # a look-ahead transition: its contacts where the stance has them
             m["contact_moved_m"] = contact_moved(robot, stances[of], post)
         bad = tolerance.failures(m)
@@ -63,13 +67,23 @@ def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = N
         out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
         if post.get("unload") is not None and post["name"] not in as_transition:  # not checked as a transition
             ahead = unload_posture(post)
-            m = check_posture(robot, env, ahead, plan.get("torque_limits"))
+            held = (load, {c["site"] for c in post["contacts"]} - set(post["unload"]["sites"])) if load else None
+            m = check_posture(robot, env, ahead, plan.get("torque_limits"), held)
             m["contact_moved_m"] = contact_moved(robot, post, ahead)
             bad = tolerance.failures(m)
             if not m["contact_moved_m"] <= tolerance.contact_distance_m:
                 bad.append(f"contact_moved_m={m['contact_moved_m']:.3g} > {tolerance.contact_distance_m:g}")
             out.append({"name": ahead["name"], "passed": not bad, "failures": bad, "metrics": m})
     return out
+
+
+def planned_min_load(plan: dict, robot) -> float:
+    """The least normal load [N] the plan promises every held contact (``planner.min_load`` x the
+    robot's weight; 0 for a plan without the option or made by the paper's pipeline)."""
+    opts = plan.get("planner") or {}
+    if opts.get("mode", "nlp") != "nlp":
+        return 0.0
+    return float(opts.get("min_load", 0.0)) * robot.total_mass * float(np.linalg.norm(robot.model.gravity.linear))
 
 
 def unload_posture(post: dict) -> dict:
@@ -222,11 +236,13 @@ def posture_feedforward(robot, posture: dict) -> np.ndarray:
 ZERO_FORCE_N = 1e-4  # [N] a contact force this small is no force (the NLP solves its scaled rows to 1e-8 x M g = 3e-6 N)
 
 
-def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None) -> dict:
+def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None,
+                  held_load: tuple[float, set] | None = None) -> dict:
     """Metrics of one posture: contact distance to its surface [m], force and moment balance
     residual / body weight, worst friction-cone ratio |f_t| / (mu f_n) (a point force below
     ``ZERO_FORCE_N`` counts as none), joint limit excess [rad], worst |tau| / tau_max, deepest
-    robot frame inside a box [m]."""
+    robot frame inside a box [m]; with ``held_load`` (load [N], sites): how far the least normal
+    load of those sites falls short of the load, / body weight (0 without)."""
     import pinocchio as pin
 
     model = robot.model
@@ -241,8 +257,13 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     force_sum = robot.total_mass * model.gravity.linear.copy()
     moment = np.zeros(3)
     on_surface, outside_bounds, cone = 0.0, 0.0, 0.0
+    shortfall, least_site = 0.0, ""
     for c in posture["contacts"]:
         s = surfaces[c["surface"]]
+        if held_load is not None and c["site"] in held_load[1]:
+            short = held_load[0] - sum(float(np.asarray(p["force"], float) @ s.normal) for p in c["points"])
+            if short > shortfall:
+                shortfall, least_site = short, c["site"]
         for p in c["points"]:
             x, J = robot.contact_point(data, p["frame"])
             f = np.asarray(p["force"], float)
@@ -280,6 +301,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "base_wrench_residual": float(np.linalg.norm(tau[:6]) / weight),
         "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
+        "min_load_shortfall": float(shortfall / weight), "least_loaded_site": least_site,
     }
 
 
@@ -291,15 +313,18 @@ def motion_knot_postures(plan: dict, robot) -> list[dict]:
     out = []
     for seg in (plan.get("motion_plan") or {}).get("segments", []):
         knots = seg["knots"]
+        load = seg.get("min_load") or {}
         for k, q in enumerate(knots["q"]):
             q = np.asarray(q, float)
             contacts = []
             for site, surface in seg["contacts"]:
                 pts = [{"frame": f["frame"], "force": f["force"][k]} for f in knots["forces"] if f["site"] == site]
                 contacts.append({"site": site, "surface": surface, "points": pts})
+            held = {site for site, ks in (load.get("knots") or {}).items() if k in ks}
             out.append({"name": f"{seg['name']}@k{k}", "base": {"position": q[:3].tolist(),
                                                                 "quaternion": (q[3:7] / np.linalg.norm(q[3:7])).tolist()},
-                        "joints": joint_dict(robot.model, q), "contacts": contacts})
+                        "joints": joint_dict(robot.model, q), "contacts": contacts,
+                        "held_load": (float(load["load_N"]), held) if load else None})
     return out
 
 
@@ -310,7 +335,7 @@ def check_motion_statics(plan: dict, robot, tolerance: StaticsTolerance | None =
     env = environment_from_plan(plan)
     out = []
     for post in motion_knot_postures(plan, robot):
-        m = check_posture(robot, env, post, plan.get("torque_limits"))
+        m = check_posture(robot, env, post, plan.get("torque_limits"), post["held_load"])
         bad = tolerance.failures(m)
         out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
     return out

@@ -96,6 +96,7 @@ class Robot:
         self.q_home = self._home(config.get("home") or {})
         self.demonstration_markers = self._markers(config.get("demonstration_markers") or {})
         self.total_mass = float(pin.computeTotalMass(self.model))
+        self.weight = self.total_mass * float(np.linalg.norm(self.model.gravity.linear))  # [N]
 
     # ---------------------------------------------------------------- construction
     @classmethod

@@ -64,7 +64,7 @@ class PlannedMotion:
                 "n_knots": r.knots, "iterations": r.iterations, "solve_s": r.time_s, "build_s": r.build_s,
                 "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
                 "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
-                "swing_clearance": r.meta.get("swing_clearance"),
+                "swing_clearance": r.meta.get("swing_clearance"), "min_load": r.meta.get("min_load"),
                 "contacts": [[c.site, c.surface] for c in r.spec.contacts],
                 "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
                           "forces": [{"site": site, "frame": frame, "force": v.tolist()}
@@ -505,7 +505,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
-    from toolbox.motion.problem import links_per_knot, swing_per_knot
+    from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
 
     builder, env, options, settings, limits, rows_fn = (ctx.builder, ctx.env, ctx.options, ctx.settings, ctx.limits,
@@ -563,6 +563,11 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     if any(extra > 0 for _, extra in swing):
         result.meta["swing_clearance"] = {"links": sorted(swing[0][0]), "clearance_m": settings.swing_clearance,
                                           "knots": [k for k, (_, extra) in enumerate(swing) if extra > 0]}
+    if options.min_load > 0:
+        loaded = min_load_sites(spec, len(result.q))
+        result.meta["min_load"] = {"load_N": options.min_load * builder.robot.weight,
+                                   "knots": {c.site: [k for k, sites in enumerate(loaded) if c.site in sites]
+                                             for c in spec.contacts}}
     if small_mu["tries"]:
         result.meta["small_mu"] = small_mu
     return result

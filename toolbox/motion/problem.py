@@ -31,7 +31,7 @@ from toolbox.motion.terms import Approach, LiftOff, coupling_terms, coupling_wei
 from toolbox.nlp.registry import weights_from
 
 __all__ = ["MotionSettings", "SegmentResult", "SegmentProblem", "SegmentProblemSX", "SOLVERS", "links_per_knot",
-           "swing_links", "swing_per_knot",
+           "swing_links", "swing_per_knot", "min_load_sites",
            "clearance_knot"]
 
 
@@ -78,7 +78,7 @@ class _Segment:
         self.torque_limits, self.targets = torque_limits, targets
         self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
-                                        options.stability_margin > 0, pads=options.pads)
+                                        options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0)
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)
@@ -114,9 +114,14 @@ class _Segment:
         held = {c.site: self.targets[c.site] for c in contacts}
         w = weights_from(st, "motion")
         swing = [extra for _, extra in self.swing_per_knot()]
+        o = self.options
+        min_load = o.min_load * robot.weight
+        loaded = min_load_sites(spec, self.n)
+        every = frozenset(c.site for c in contacts)
         return lambda k: StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
-                                     margin=self.options.margin, stability_margin=self.options.stability_margin,
-                                     torque_margin=self.options.torque_margin, swing_clearance=swing[k])
+                                     margin=o.margin, stability_margin=o.stability_margin,
+                                     torque_margin=o.torque_margin, swing_clearance=swing[k],
+                                     min_load=min_load, min_load_exempt=every - loaded[k])
 
     def _coupling_values(self, lift_point) -> dict:
         spec, st = self.spec, self.settings
@@ -404,6 +409,17 @@ class SegmentProblem(_Segment):
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
                              int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
                              meta={"solver": self.solver_name})
+
+
+def min_load_sites(spec: SegmentSpec, n: int) -> list[frozenset]:
+    """The contacts that carry ``planner.min_load`` at each of a segment's n knots: every held one
+    but those a shift unloads (all along its ramp to zero) and the one a swing brings in (unloaded
+    on arrival); a contact a place loads carries it at the last knot, the next segment's first."""
+    held = frozenset(spec.sites) - frozenset(spec.unload)
+    out = []
+    for k in range(n):
+        out.append(held - frozenset(spec.load) if k < n - 1 else held)
+    return out
 
 
 def clearance_knot(n: int) -> int:

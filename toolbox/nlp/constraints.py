@@ -15,7 +15,7 @@ import numpy as np
 from toolbox.kinematics.collision import CollisionBox, CollisionSphere
 from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone", "MinLoad",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface"]
 
@@ -298,6 +298,41 @@ class FrictionCone(_SurfaceTerm):
             fn, f1, f2 = s.normal @ v, s.t1 @ v, s.t2 @ v
             rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
         return np.array(rows) / nk.weight
+
+
+class MinLoad(ConstraintTerm):
+    """A held contact carries at least ``contact.<site>.min_load`` [N] along its surface normal (the
+    sum over its force points): the support stays a polygon, not a line through the contacts that
+    happen to carry the weight, so a perturbation is met by shifting load rather than by tipping
+    about that line. 0 for a contact being loaded or unloaded (StageInputs.min_load_exempt, per
+    knot: a motion segment's contact being placed is exempt up to its last knot, so that the next
+    segment starts from a load the bound allows); rows divided by the robot's weight."""
+
+    label = "contact.<site>.min_load"
+
+    def __init__(self, site):
+        self.site = site
+        self.name = f"contact.{site.name}.min_load"
+        self.load = ParameterSpec(f"contact.{site.name}.min_load", 1, (0.0,), doc="least normal load [N]", per_knot=True)
+        self.normal = surface_specs(site.name)["normal"]
+
+    def parameters(self):
+        return [self.load, self.normal]
+
+    def bind(self, inputs):
+        value = 0.0 if self.site.name in inputs.min_load_exempt else inputs.min_load
+        return {self.load.name: value, **bind_surface(inputs, self.site.name, ["normal"])}
+
+    def constraint(self, knot):
+        n = knot.param(self.normal)
+        fn = sum(ca.dot(n, knot.force(self.site.name, f)) for f in self.site.force_frames)
+        return (fn - knot.param(self.load)) / knot.weight, 0.0, np.inf
+
+    def reference(self, nk):
+        s = nk.surface(self.site.name)
+        fn = sum(s.normal @ nk.force(self.site.name, f) for f in self.site.force_frames)
+        exempt = self.site.name in nk.inputs.min_load_exempt
+        return np.array([fn - (0.0 if exempt else nk.inputs.min_load)]) / nk.weight
 
 
 class CopMargin(ConstraintTerm):

@@ -93,6 +93,7 @@ class StageStructure:
     unload: tuple[str, ...] = ()  # look-ahead: a second knot with these contacts unloaded in place
     lifted: tuple[tuple[str, str], ...] = ()  # (site, surface) broken since the stance before: kept clear
     pads: bool = False  # a point contact on a collision sphere (a knee) touches with the sphere's lowest point
+    min_load: bool = False  # the least-normal-load term on every loaded contact (planner.min_load)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -118,15 +119,16 @@ class StageStructure:
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
                        rows, tuple(str(u) for u in d.get("unload", ())),
-                       tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)))
+                       tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)),
+                       bool(d.get("min_load", False)))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted, pads; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads, min_load; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
         return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin,
-                              unload=self.unload, lifted=self.lifted, pads=self.pads)
+                              unload=self.unload, lifted=self.lifted, pads=self.pads, min_load=self.min_load)
 
     def unloaded(self) -> "StageStructure":
         """The look-ahead knot's structure: the contacts that keep a load (none held to a
@@ -237,6 +239,8 @@ def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
         terms.append(C.InsideSurface(site))
         if st.statics:
             terms.append(C.FrictionCone(site))
+            if st.min_load:
+                terms.append(C.MinLoad(site))
             if site.kind == "surface" and st.cop_margin:
                 terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
     links = contact_links(robot, st)
@@ -280,6 +284,8 @@ def unload_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, ancho
             terms += [C.Flat(site), C.Upright(site)]
         if st.statics and name not in st.unload:
             terms.append(C.FrictionCone(site))
+            if st.min_load:
+                terms.append(C.MinLoad(site))
             if site.kind == "surface" and st.cop_margin:
                 terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
     terms += _body_terms(robot, st, geometry, contact_links(robot, st), rows)

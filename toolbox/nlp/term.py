@@ -56,7 +56,8 @@ class StageInputs:
     every torque limit the planner leaves unused; ``lift_clearance`` [m]: how far a contact the
     stance before had (and this one does not) stays above its old surface; ``swing_clearance`` [m]:
     how much further than the collision rows demand a motion segment's moving limb stays from every
-    surface at this knot."""
+    surface at this knot; ``min_load`` [N]: the least normal load of every contact but those in
+    ``min_load_exempt`` (a motion segment's contacts being loaded or unloaded)."""
 
     robot: Any
     environment: Any
@@ -73,6 +74,8 @@ class StageInputs:
     torque_margin: float = 0.0
     lift_clearance: float = 0.0
     swing_clearance: float = 0.0
+    min_load: float = 0.0
+    min_load_exempt: frozenset = frozenset()
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()

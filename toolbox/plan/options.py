@@ -97,6 +97,13 @@ class PlannerOptions(StanceWeights):
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
                                 "far above its old surface, every force point [m]; 0 turns the term off", _NUM,
                                 minimum=0.0)
+    min_load: float = opt(0.0, "min_load",
+                          "every held contact carries at least this share of the robot's weight along its surface "
+                          "normal, in the stances and the motion's knots (a contact being loaded or unloaded excepted; "
+                          "0: off, the default). Without it the default climb's knee swing rests on a knee and an elbow "
+                          "with both hands held at 0 N; 0.03 makes that swing 4x slower to plan, the scaled climb's "
+                          "stage3 infeasible and the default climb's MuJoCo execution slide (docs/verification.md)",
+                          _NUM, minimum=0.0)
     pads: bool = opt(True, "pads",
                      "a point contact site on a collision sphere (the knees) touches with that sphere's lowest "
                      "point, as in PyBullet, whatever the limb's tilt; false: at the site's frame (the model "
@@ -127,6 +134,9 @@ class PlannerOptions(StanceWeights):
                 raise OptionError(f"planner.phases.{k}", v, f"expected a stage index >= 0 -> 1 or 2, got {k!r}: {v!r}")
         if self.torque_margin >= 1.0:
             raise OptionError("planner.torque_margin", self.torque_margin, f"expected a share below 1, got {self.torque_margin!r}")
+        if self.min_load > 0.2:
+            raise OptionError("planner.min_load", self.min_load, f"expected a share of the weight <= 0.2 (a stance of "
+                              f"five contacts could not hold it otherwise), got {self.min_load!r}")
         if not self.attempts:
             raise OptionError("planner.attempts", self.attempts, "give at least one initialisation strategy",
                               _strategies())

@@ -135,7 +135,8 @@ class Planner:
         return StageStructure(tuple((c.site, c.site in held) for c in contacts), tuple(c.surface for c in contacts),
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
                               statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
-                              lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads)
+                              lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads,
+                              min_load=statics and o.min_load > 0)
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
@@ -152,7 +153,8 @@ class Planner:
         return StageInputs(self.robot, self.env, tuple(contacts), np.asarray(q_ref, float), w, self.torque_limits,
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
-                           o.margin, priority, o.stability_margin, o.torque_margin, o.lift_clearance)
+                           o.margin, priority, o.stability_margin, o.torque_margin, o.lift_clearance,
+                           min_load=o.min_load * self.robot.weight)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
         return built.bind(self.inputs(contacts, held_from, q_ref, **kw))
