@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -179,9 +180,10 @@ def test_without_feed_forward_and_low_gains_it_is_not_executed(stance, robot):
 
 def test_a_base_the_robot_cannot_follow_is_not_executed(plan, robot):
     """The planned base slides 10 cm forward while the feet and joints stay: the robot stays up,
-    the deviation and final-error verdicts fail."""
+    the deviation and final-error verdicts fail (the joint loop alone: the stabiliser would lean
+    the robot 2 cm towards that base's centre of mass, which it cannot reach either)."""
     far = dict(plan, motion=stance_motion(plan, robot, base_offset=[0.10, 0.0, 0.0]))
-    ex = execute_motion(far, robot, SHORT)
+    ex = execute_motion(far, robot, dataclasses.replace(SHORT, stabiliser=False))
     assert not ex["executed"] and not ex["fallen"]
     assert ex["max_base_deviation_m"] > 0.05 and ex["final_base_error_m"] > 0.09
     assert any("final base error" in r for r in ex["reasons"])
@@ -336,3 +338,18 @@ def test_stabiliser_settings_are_checked(change, key):
     with pytest.raises(ToolboxError) as exc:
         ExecuteSettings(**change)
     assert str(exc.value).startswith(key)
+
+
+def test_the_scenario_key_turns_the_stabiliser_off(tmp_path):
+    """execution.stabiliser (default true) reaches every execution of climb run; a non-boolean is a
+    named error."""
+    from conftest import scenario_copy
+    from toolbox.app.pipeline import execution_settings
+    from toolbox.app.scenario import ScenarioError, load_scenario
+
+    assert ExecuteSettings().stabiliser is True
+    assert execution_settings(load_scenario(scenario_copy(tmp_path, "shift_weight"))).stabiliser is True
+    off = load_scenario(scenario_copy(tmp_path, "shift_weight", "\nexecution: {stabiliser: false}\n"))
+    assert execution_settings(off).stabiliser is False
+    with pytest.raises(ScenarioError, match=r"execution.stabiliser: expected bool, got str 'sometimes'"):
+        load_scenario(scenario_copy(tmp_path, "shift_weight", "\nexecution: {stabiliser: sometimes}\n"))

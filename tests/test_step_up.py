@@ -36,7 +36,7 @@ def test_with_the_static_feed_forward_the_step_up_falls(step_up):
     from toolbox.check.statics import contact_torques
     from toolbox.io.motion_block import read_motion
     from toolbox.io.plan_json import read_plan_json
-    from toolbox.sim.execute import execute_motion
+    from toolbox.sim.execute import ExecuteSettings, execute_motion
 
     scenario, path = step_up
     plan = read_plan_json(path)
@@ -44,7 +44,8 @@ def test_with_the_static_feed_forward_the_step_up_falls(step_up):
     m = copy.copy(read_motion(plan, robot))
     m.tau_ff = np.array([contact_torques(robot, m.q[k], [(f, m.vectors[k, i]) for i, (_, f) in enumerate(m.points)])[6:]
                          for k in range(len(m.t))])
-    ex = execute_motion(plan, robot, motion=m)
+    # the joint loop alone (what the feed-forward buys before any balance feedback)
+    ex = execute_motion(plan, robot, ExecuteSettings(stabiliser=False), motion=m)
     assert not ex["executed"] and ex["max_base_deviation_m"] > 0.05
 
 
@@ -57,8 +58,8 @@ def test_the_stabiliser_keeps_the_step_up_upright_with_more_mass(step_up):
 
     scenario, path = step_up
     plan = read_plan_json(path)
-    without = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1))
-    with_it = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1, stabiliser=True))
+    without = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1, stabiliser=False))
+    with_it = execute_motion(plan, scenario.robot, ExecuteSettings(mass_scale=1.1))  # on by default
     assert not without["executed"] and without["fallen"]
     assert with_it["executed"], with_it["reasons"]
     assert with_it["settings"]["stabiliser"] is True

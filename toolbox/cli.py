@@ -320,10 +320,10 @@ def _cmd_execute(args) -> int:
     progress = (lambda r: print(f"  {r['case']:<16} {'executed' if r['executed'] else 'NOT executed'}", flush=True)) \
         if args.robustness is not None and args.workers <= 1 else None
     settings = None
-    if args.stabiliser:
+    if args.stabiliser is not None:
         from toolbox.sim.execute import ExecuteSettings
 
-        settings = ExecuteSettings(stabiliser=True)
+        settings = ExecuteSettings(stabiliser=args.stabiliser)
     execution, paths = execute_plan_file(args.plan, settings=settings, video=args.video, figures=not args.no_figures,
                                          robustness=args.robustness, workers=args.workers, progress=progress,
                                          simulator=args.sim)
@@ -339,7 +339,7 @@ def _cmd_execute(args) -> int:
         if args.markdown:
             from toolbox.sim.robustness import robustness_markdown
 
-            sim = ("" if args.sim == "pybullet" else f" --sim {args.sim}") + (" --stabiliser" if args.stabiliser else "")
+            sim = ("" if args.sim == "pybullet" else f" --sim {args.sim}") + (" --no-stabiliser" if args.stabiliser is False else "")
             _write_block(args.markdown, args.block or robustness_key(args.sim),
                          robustness_markdown(block, f"`climb execute {args.plan}{sim} --robustness {args.robustness}`:"))
     for p in paths:
@@ -543,9 +543,10 @@ def _run_commands(sub) -> None:
                    help="write the robustness table into FILE's <!-- robustness --> block (docs/verification.md; "
                         "robustness_mujoco with --sim mujoco)")
     p.add_argument("--block", default=None, metavar="NAME", help="with --markdown: the block's name instead")
-    p.add_argument("--stabiliser", action="store_true",
+    p.add_argument("--stabiliser", action=argparse.BooleanOptionalAction, default=None,
                    help="balance feedback on the centre of mass through the stance legs on top of the joint loop "
-                        "(toolbox.sim.stabiliser; ExecuteSettings.stabiliser, off by default)")
+                        "(toolbox.sim.stabiliser; ExecuteSettings.stabiliser, on by default): --no-stabiliser "
+                        "executes with the joint loop alone")
     p.set_defaults(func=_cmd_execute)
 
     p = sub.add_parser("plot", help="(re)draw the figures of an output folder")

@@ -248,7 +248,8 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
     result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
     lap("checks_s")
     if film:
-        result["execution"], written = execute_plan_file(paths["plan.json"], video=True, figures=False)
+        result["execution"], written = execute_plan_file(paths["plan.json"], settings=execution_settings(scenario),
+                                                         video=True, figures=False)
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
@@ -276,6 +277,13 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
                            and motion_ok and executed and robust)}
 
 
+def execution_settings(scenario):
+    """The execution settings a scenario asks for (its ``execution`` section: the stabiliser)."""
+    from toolbox.sim.execute import ExecuteSettings
+
+    return ExecuteSettings(stabiliser=bool(scenario.config["execution"]["stabiliser"]))
+
+
 def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> bool:
     """The scenario's ``execution`` section: the motion executed in its other simulators
     (``execution_<sim>``) and the robustness cases in each (``robustness[_<sim>]``), into ``result``
@@ -285,21 +293,23 @@ def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -
     ex = scenario.config["execution"]
     if "execution" not in result:  # no motion was executed
         return False
+    settings = execution_settings(scenario)
     ran = False
     for sim in ex["simulators"]:
         if sim != "pybullet":
             try:
-                result[execution_key(sim)], _ = execute_plan_file(plan_json, video=figures, figures=False,
-                                                                  simulator=sim)
+                result[execution_key(sim)], _ = execute_plan_file(plan_json, settings=settings, video=figures,
+                                                                  figures=False, simulator=sim)
             except ToolboxError as exc:  # the film failed (no renderer): the execution without it
                 if not figures:
                     raise
                 import warnings
 
                 warnings.warn(f"{sim} execution not filmed: {exc}", stacklevel=2)
-                result[execution_key(sim)], _ = execute_plan_file(plan_json, figures=False, simulator=sim)
+                result[execution_key(sim)], _ = execute_plan_file(plan_json, settings=settings, figures=False,
+                                                                  simulator=sim)
         if ex["robustness"] is not None and sim in ex["simulators"]:
             result[robustness_key(sim)] = robustness_of_run(plan_json, result[execution_key(sim)], ex["robustness"],
-                                                            ex["required"], ex["workers"], figures, sim)
+                                                            ex["required"], ex["workers"], figures, sim, settings)
         ran = ran or sim != "pybullet" or ex["robustness"] is not None
     return ran

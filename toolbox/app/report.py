@@ -171,7 +171,7 @@ def _robustness(plan, robot, plan_path, motion, nominal: dict, cases: dict, sett
 
 
 def robustness_of_run(plan_path, execution: dict, spec: str, required=None, workers: int = 1,
-                      figures: bool = True, simulator: str = "pybullet") -> dict:
+                      figures: bool = True, simulator: str = "pybullet", settings=None) -> dict:
     """check.json's robustness block for a run whose nominal ``execution`` is done (climb run with
     the scenario's ``execution.robustness``); written into DIR/check.json, figure beside it."""
     from toolbox.io.motion_block import read_motion
@@ -179,10 +179,13 @@ def robustness_of_run(plan_path, execution: dict, spec: str, required=None, work
 
     plan_path = Path(plan_path)
     plan, robot = plan_and_robot(plan_path)
+    import dataclasses
+
     from toolbox.sim.execute import ExecuteSettings
 
+    base = dataclasses.replace(settings or ExecuteSettings(), simulator=simulator)
     block = _robustness(plan, robot, plan_path, read_motion(plan, robot, plan_path), execution, parse_cases(spec),
-                        ExecuteSettings(simulator=simulator), workers, None, required)
+                        base, workers, None, required)
     path = plan_path.parent / "check.json"
     check = json.loads(path.read_text()) if path.is_file() else {}
     check[robustness_key(simulator)] = block

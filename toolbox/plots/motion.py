@@ -88,7 +88,9 @@ def plot_robustness(block: dict, stem, formats=("png",)) -> list:
     ax.axhline(limit, color="k", ls="--", lw=0.8, label=f"judged limit {limit:.0f} mm")
     ax.set_xticks(range(len(rows)), [r["case"] for r in rows], rotation=35, ha="right", fontsize=8)
     ax.set_ylabel("worst base deviation [mm]")
-    ax.set_title("the motion under one perturbation at a time (red: not executed)", fontsize=9)
+    st = block.get("settings", {})
+    ax.set_title(f"the motion under one perturbation at a time in {st.get('simulator', 'pybullet')}, stabiliser "
+                 f"{'on' if st.get('stabiliser') else 'off'} (red: not executed)", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     paths = save(fig, stem, formats)

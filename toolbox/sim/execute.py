@@ -69,8 +69,9 @@ class ExecuteSettings:
     push_direction: tuple = (1.0, 0.0, 0.0)  # ... along this direction (normalised) ...
     push_at_s: float = -1.0              # ... starting at this time (< 0: half the motion's duration) ...
     push_duration_s: float = 0.1         # ... spread over this long (force = impulse / duration)
-    # balance feedback on top of the joint loop (toolbox.sim.stabiliser), off by default:
-    stabiliser: bool = False
+    # balance feedback on top of the joint loop (toolbox.sim.stabiliser), on by default (with it the
+    # default climb executes every required robustness case in MuJoCo too; docs/verification.md):
+    stabiliser: bool = True
     stabiliser_kp: float = 500.0         # [N/m] on the CoM's horizontal error
     stabiliser_kd: float = 200.0         # [N s/m] on its rate
 

@@ -6,9 +6,16 @@ spheres and boxes, masses, inertias, joint limits), with a free joint added on t
 URDF import fixes the root link to the world). The floor is a plane, the boxes are boxes, at the
 plan's positions; friction as in PyBullet: the floor's / box's coefficient (the robot's geoms carry
 none, and MuJoCo takes the larger of the two), sliding friction only (``condim`` 3: no torsional or
-rolling friction, as PyBullet's defaults), and no self-collision (PyBullet loads the URDF without it). Joint torques are applied as generalised forces on the
-joints' degrees of freedom, the push on the root link's origin (as in PyBullet). Contacts are MuJoCo's
-soft ones (its default solver parameters), which makes the verdict an independent check of Bullet's.
+rolling friction, as PyBullet's defaults) in MuJoCo's elliptic cone (the exact Coulomb cone that the
+statics check judges; MuJoCo's default pyramid approximates it) with friction ``IMPRATIO`` = 10 times
+stiffer than the normal direction (MuJoCo's soft friction otherwise lets a loaded sole creep below
+its friction limit; the Menagerie's legged robots set impratio for the same reason). Measured on
+the default climb (docs/verification.md): with the default pyramid and impratio 1 a stance foot
+crept 40 mm during the first arm swing with halved gains, and 2 ms of latency and 0.2 deg of
+sensor noise fell; with the elliptic cone alone both executed. No self-collision (PyBullet loads
+the URDF without it). Joint torques are applied as generalised forces on the joints' degrees of
+freedom, the push on the root link's origin (as in PyBullet). Contacts are MuJoCo's soft ones (its
+default solref / solimp), which makes the verdict an independent check of Bullet's.
 """
 from __future__ import annotations
 
@@ -17,6 +24,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from toolbox.errors import ToolboxError
+
+IMPRATIO = 10.0  # MuJoCo's frictional-to-normal impedance ratio (module docstring)
 
 __all__ = ["MujocoWorld", "mujoco_available"]
 
@@ -51,6 +60,8 @@ def _model(robot, environment: dict, time_step: float):
     base = spec.worldbody.first_body()
     base.add_freejoint()
     spec.option.timestep = float(time_step)
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC  # the Coulomb cone itself (module docstring)
+    spec.option.impratio = IMPRATIO
     for g in spec.geoms:  # the robot's: no friction of their own, no self-collision (as PyBullet's URDF load)
         g.friction = [0.0, 0.0, 0.0]
         g.condim, g.contype, g.conaffinity = 3, 1, 0

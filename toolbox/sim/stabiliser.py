@@ -10,8 +10,8 @@ J_c the CoM Jacobian, J_f the stacked 6-D Jacobians of the soles in contact in t
 (surface sites on leg chains): J_rel maps joint velocities to the CoM's velocity with those soles
 held, so J_rel^T F is the joint torque that pushes the CoM with F against the held feet (a virtual
 model). The velocities are finite differences, low-passed (time constant ``filter_s``). Segments
-with no sole in contact get no correction. Off by default; the scenario key ``execution.stabiliser``
-or ``climb execute --stabiliser`` turns it on.
+with no sole in contact get no correction. On by default (``ExecuteSettings.stabiliser``); the
+scenario key ``execution.stabiliser: false`` or ``climb execute --no-stabiliser`` turns it off.
 """
 from __future__ import annotations
 
