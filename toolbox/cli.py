@@ -66,8 +66,14 @@ def _cmd_bench(args) -> int:
             import datetime
 
             path = Path(args.into)
-
-            record["motion"] = {**result["motion"], "measured": datetime.date.today().isoformat(),
+            before = record.get("motion") or {}
+            kept = {}
+            if "solvers" not in result["motion"] and before.get("solvers"):  # not compared this time: the
+                # earlier comparison stays, labelled with the run that measured it
+                kept = {"solvers": before["solvers"],
+                        "solvers_measured": before.get("solvers_measured") or before.get("measured")
+                        or "an earlier climb bench run"}
+            record["motion"] = {**result["motion"], **kept, "measured": datetime.date.today().isoformat(),
                                 "command": f"climb bench motion --scenario {args.scenario}"
                                            + (" --compare-solvers" if args.compare_solvers else "")
                                            + (" --no-jit" if args.no_jit else "") + f" --into {path}"}

@@ -251,7 +251,8 @@ def _motion_tables(mo: dict) -> list[str]:
     sv = mo.get("solvers") or {}
     if sv:
         pair = " → ".join(next(iter(sv.values()))["pair"])
-        L += ["", f"Ipopt and fatrop on the same segments ({pair}, one process):", "",
+        when = f"; measured {mo['solvers_measured']}" if mo.get("solvers_measured") else ""
+        L += ["", f"Ipopt and fatrop on the same segments ({pair}, one process{when}):", "",
               "| solver | planned | time [s] | iterations | per segment: knots / iterations / solve [s] |",
               "| --- | --- | --- | --- | --- |"]
         for name, v in sv.items():
