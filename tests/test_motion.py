@@ -204,10 +204,9 @@ def test_stance_pairs_in_worker_processes_equal_the_sequential_motion(shifted):
         assert a.forces.keys() == b.forces.keys()
 
 
-def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
-    """motion.max_iterations caps the Ipopt iterations of one segment over all its solves: with a
-    budget far below what the shift needs, the motion fails at its first segment, the failure names
-    the budget, and no more iterations than the budget were spent."""
+def _replanned(shifted, **changes):
+    """The shift-weight motion planned again with ``changes`` to its motion settings (one process):
+    (the first segment's record as planned by default, the new MotionPlan)."""
     import dataclasses
 
     from toolbox.kinematics import SymbolicKinematics
@@ -218,14 +217,31 @@ def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
     full = data["motion_plan"]["segments"][0]
     assert full["success"] and full["iterations"] > 6
     planner = Planner(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment, scenario.options)
-    settings = dataclasses.replace(scenario.motion, workers=1, max_iterations=3)
-    motion = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
-                         scenario.options, settings)
+    settings = dataclasses.replace(scenario.motion, workers=1, **changes)
+    return full, plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
+                             scenario.options, settings)
+
+def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
+    """motion.max_iterations caps the Ipopt iterations of one segment over all its solves: with a
+    budget far below what the shift needs, the motion fails at its first segment, the failure names
+    the budget, and no more iterations than the budget were spent."""
+    full, motion = _replanned(shifted, max_iterations=3)
     assert not motion.success
     first = motion.segments[0]
     assert not first.success and first.iterations <= 3
     assert "motion.max_iterations = 3" in motion.failure and first.spec.name in motion.failure
 
+
+def test_a_segment_that_spends_its_time_budget_fails_and_says_so(shifted):
+    """motion.max_segment_s caps a segment's wall time over all its solves (Ipopt's max_wall_time cuts
+    a running solve, no new one starts after it): with 0.05 s the first segment stops after far fewer
+    iterations than it needs, fails, and the failure names the budget."""
+    assert shifted[0].motion.max_segment_s == 180.0  # the default, far above this segment's solve
+    full, motion = _replanned(shifted, max_segment_s=0.05)
+    assert not motion.success
+    first = motion.segments[0]
+    assert not first.success and first.iterations < full["iterations"]
+    assert "motion.max_segment_s = 0.05 s" in motion.failure and first.spec.name in motion.failure
 
 def test_a_small_initial_barrier_is_a_capped_first_try_with_a_fallback(shifted):
     """motion.mu_init > 0: every segment solve first tries Ipopt at that initial barrier, at most

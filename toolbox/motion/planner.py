@@ -428,12 +428,14 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     n, qs, fs = job.n, job.qs, job.fs
     result, dt = None, None
     total_it, total_t, total_build = 0, 0.0, 0.0
+    started = time.perf_counter()
+    deadline = started + settings.max_segment_s if settings.max_segment_s > 0 else float("inf")
     coarse_note, clearance = None, None
     if spec.kind in _COARSE_KINDS and settings.coarse_knots and n > _COARSE_MIN[spec.kind] * settings.coarse_knots:
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
         qc, fc = _resample(qs, fs, settings.coarse_knots)
         coarse = _solve_with_rows(replace(ctx, settings=free), replace(job, n=settings.coarse_knots, qs=qc, fs=fc),
-                                  spec, budget=settings.max_iterations)
+                                  spec, budget=settings.max_iterations, deadline=deadline)
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
         if coarse.success:
@@ -454,10 +456,10 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     rounds = 1 if optional else settings.max_rounds
     for rnd in range(rounds):
         left = settings.max_iterations - total_it
-        if left <= 0:  # the coarse solve spent the segment's budget
+        if left <= 0 or time.perf_counter() >= deadline:  # the coarse solve spent the segment's budget
             break
         result = _solve_with_rows(ctx, replace(job, n=n, qs=qs, fs=fs), spec, clearance, retry=not optional,
-                                  budget=left)
+                                  budget=left, deadline=deadline)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
@@ -466,7 +468,8 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
         if coarse_note is not None:
             result.meta["coarse"] = {**coarse_note, "clearance_knots": list(clearance) if clearance else None}
         if not result.success:
-            if n >= settings.max_knots or rnd == rounds - 1 or total_it >= settings.max_iterations:
+            if (n >= settings.max_knots or rnd == rounds - 1 or total_it >= settings.max_iterations
+                    or time.perf_counter() >= deadline):
                 break
             n_new = int(min(settings.max_knots, np.ceil(n * 1.5)))  # the step limits may need more knots
             clearance = _rescale_clearance(clearance, n, n_new)
@@ -488,6 +491,10 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     if not result.success and total_it >= settings.max_iterations:
         result.status = (f"{result.status}; iteration budget spent (motion.max_iterations = "
                          f"{settings.max_iterations}, used {total_it})")
+    spent = time.perf_counter() - started
+    if not result.success and spent >= settings.max_segment_s > 0:
+        result.status = (f"{result.status}; time budget spent (motion.max_segment_s = {settings.max_segment_s:g} s, "
+                         f"used {spent:.0f} s)")
     return result, dt
 
 
@@ -499,11 +506,12 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
 
 
 def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retry: bool = True,
-                     budget: int = SOLVE_MAX_ITER):
+                     budget: int = SOLVE_MAX_ITER, deadline: float = float("inf")):
     """One segment with ``job.n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
-    most SOLVE_MAX_ITER). Iterations and times are summed over the solves."""
+    most SOLVE_MAX_ITER; no further solve starts after ``deadline``, a time.perf_counter() value).
+    Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
     from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
@@ -535,12 +543,12 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             small_mu["tries"] += 1
             small_mu["solved"] += int(result.success)
             problem.mu_init = None
-            if not result.success and budget - it > 0:
+            if not result.success and budget - it > 0 and time.perf_counter() < deadline:
                 result = None
         if result is None:
             result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
-        if (retry and not result.success and not adaptive and budget - it > 0
+        if (retry and not result.success and not adaptive and budget - it > 0 and time.perf_counter() < deadline
                 and getattr(problem, "solver_name", "ipopt") == "ipopt"):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
@@ -556,7 +564,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
         qs, fs = result.q, result.forces
         result.success = False
         result.status = f"collision rows violated after {check + 1} round(s)"
-        if budget - it <= 0:
+        if budget - it <= 0 or time.perf_counter() >= deadline:
             break
     result.iterations, result.time_s, result.build_s = it, t, build
     result.meta = {"collision_rows": CollisionRows.count(rows), "adaptive_mu": adaptive}

@@ -338,6 +338,8 @@ class SegmentProblem(_Segment):
             if self.solver_name == "ipopt":
                 plugin, opts = solver_options("ipopt")
                 opts = {**opts, "ipopt.max_iter": max_iter, "ipopt.tol": 1e-6}
+                if self.settings.max_segment_s > 0:  # one solve never outlasts the segment's time budget
+                    opts["ipopt.max_wall_time"] = float(self.settings.max_segment_s)
                 if self.adaptive_mu:
                     opts["ipopt.mu_strategy"] = "adaptive"
                 if self.mu_init is not None:

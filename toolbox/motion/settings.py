@@ -77,6 +77,11 @@ class MotionSettings(SegmentWeights):
     max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
                               "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
                               "retry); a segment that spends them fails", (int,), minimum=1)
+    max_segment_s: float = opt(180.0, "max_segment_s",
+                               "wall time one segment may use over all its solves [s]: no solve starts after it "
+                               "and a running one is cut at it (Ipopt max_wall_time), so a segment that cannot be "
+                               "solved fails within about twice this; 0: no limit. The default climb's longest "
+                               "segment takes 33-46 s on 2 cores, the scaled climb's 69 s", _NUM, minimum=0.0)
 
     def __post_init__(self):
         check_fields(self, "motion")
