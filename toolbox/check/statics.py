@@ -83,7 +83,7 @@ def planned_min_load(plan: dict, robot) -> float:
     opts = plan.get("planner") or {}
     if opts.get("mode", "nlp") != "nlp":
         return 0.0
-    return float(opts.get("min_load", 0.0)) * robot.total_mass * float(np.linalg.norm(robot.model.gravity.linear))
+    return float(opts.get("min_load", 0.0)) * robot.weight
 
 
 def unload_posture(post: dict) -> dict:
