@@ -13,14 +13,7 @@ environment:
 planner:
   solver: ipopt
   transitions: true
-  # collision spheres of a link in contact may come 5 mm closer to its surface than their radius
-  # (default 3 mm): kneeling, the shin hangs against the table's front edge, and with stance 3 planned
-  # at 3 mm the swing of the left knee onto the table is infeasible (the right elbow would lift 2.4 cm)
-  contact_slack: 0.005
 motion:
   enabled: true
-  # the same in the segments, 8 mm (default 5 mm): at 5 mm the right knee's swing in stage3->stage4
-  # needs the left shin 0.3 mm further into the edge and Ipopt reports it infeasible
-  contact_slack: 0.008
 outputs:
   directory: ../out/table_climb

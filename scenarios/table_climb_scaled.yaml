@@ -13,10 +13,7 @@ demonstration:
 environment:
   friction: 0.5
   table: {height: scaled, front_x: 0.25, depth: scaled, width: scaled}
-planner:
-  contact_slack: 0.005
 motion:
   enabled: true
-  contact_slack: 0.008
 outputs:
   directory: ../out/table_climb_scaled

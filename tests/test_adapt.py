@@ -58,7 +58,8 @@ def test_step_up_replaces_the_knee_made_and_its_later_uses(robot):
     assert "adapted_from" not in out[3].meta
     # no knee made in stage 0: no rule applies; every rule is tried once per stage
     tried = set()
-    assert adapt_stages(robot, stages, 0, "why", tried) is None and tried == {"arrive_unloaded", "step_up", "elbows_up"}
+    assert adapt_stages(robot, stages, 0, "why", tried) is None
+    assert tried == {"arrive_unloaded", "via_stance", "step_up", "elbows_up"}
     assert adapt_stages(robot, stages, 1, "why", tried) is None  # already tried
 
 
@@ -77,7 +78,7 @@ def test_elbows_up_lifts_the_elbows_whose_hand_holds_the_surface(robot):
     # the order: step_up first (no knee made in stage 1 here), then elbows_up
     tried = set()
     out2, a2 = adapt_stages(robot, stages, 1, "why", tried)
-    assert a2.rule == "elbows_up" and tried == {"arrive_unloaded", "step_up", "elbows_up"}
+    assert a2.rule == "elbows_up" and tried == {"arrive_unloaded", "via_stance", "step_up", "elbows_up"}
 
 
 def test_arrive_unloaded_applies_to_a_failed_arrival_only(robot):
@@ -101,6 +102,43 @@ def test_arrive_unloaded_applies_to_a_failed_arrival_only(robot):
     tried = set()
     assert adapt_stages(robot, stages, 1, "why", tried, segment="stage0->stage1/swing:l_knee")[1].rule == "arrive_unloaded"
     assert adapt_stages(robot, stages, 1, "why", set())[1].rule == "step_up"
+
+
+def test_via_stance_inserts_the_swing_s_own_stance(robot):
+    """For a failed swing that lifts a limb off a contact, the rule inserts a stance holding what
+    that swing holds (the limb moves before it done, the moving limb's old contact broken) before
+    the stage; stages keep their names and are numbered by position; the made sites move with the
+    moves; not for a stance failure, an arrival with nothing to lift, or twice in a row."""
+    from toolbox.plan.adapt import adapt_stages, via_stance
+
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, (_c("l_foot", "floor"), _c("r_foot", "floor"), _c("l_hand", "table", [0.4, 0.2, 0.3])),
+                        made=("l_hand",)),
+              StageSpec(2, (_c("l_hand", "table"), _c("l_knee", "table", [0.4, 0.1, 0.3]),
+                            _c("r_knee", "table", [0.4, -0.1, 0.3])), made=("l_knee", "r_knee"), name="kneel")]
+    assert via_stance(robot, stages, 2, "stance failed") is None  # no motion segment
+    assert via_stance(robot, stages, 1, "why", "stage0->stage1/swing:l_hand") is None  # nothing to lift
+    out, a = via_stance(robot, stages, 2, "motion: knee", "stage1->kneel/swing:l_knee")
+    assert a.rule == "via_stance" and a.stage == 2 and a.replaced == {"l_foot": None}
+    assert [st.name for st in out] == ["stage0", "stage1", "kneel_via", "kneel"]
+    assert [st.index for st in out] == [0, 1, 2, 3]
+    via = out[2]
+    assert [c.site for c in via.contacts] == ["r_foot", "l_hand"] and via.made == ()
+    assert via.meta["via_of"] == "kneel" and via.meta["adapted_from"]["inserted"] is True
+    assert out[3].contacts == stages[2].contacts and out[3].made == ("l_knee", "r_knee")
+    assert via_stance(robot, out, 3, "why", "kneel_via->kneel/swing:l_knee") is None  # once per stage
+    # the right knee moves after the left: its failed swing holds the left knee already
+    out2, a2 = via_stance(robot, stages, 2, "why", "stage1->kneel/place:r_knee")
+    assert a2.replaced == {"r_foot": None}
+    assert [(c.site, c.surface) for c in out2[2].contacts] == [("l_hand", "table"), ("l_knee", "table")]
+    assert out2[2].made == ("l_knee",) and out2[3].made == ("r_knee",)
+    np.testing.assert_allclose(out2[2].contacts[1].reference, [0.4, 0.1, 0.3])
+    # in the order: after arrive_unloaded, before step_up; skipped when planner.phases numbers stages
+    seg = "stage1->kneel/swing:l_knee"
+    tried = set()
+    assert adapt_stages(robot, stages, 2, "why", tried, segment=seg)[1].rule == "arrive_unloaded"
+    assert adapt_stages(robot, stages, 2, "why", tried, segment=seg)[1].rule == "via_stance"
+    assert adapt_stages(robot, stages, 2, "why", {"arrive_unloaded"}, segment=seg, phases={2: 1})[1].rule == "step_up"
 
 
 def test_a_stance_marked_arrive_unloaded_unloads_the_arriving_contact(robot, tmp_path):
@@ -196,6 +234,7 @@ def test_without_adaptation_the_forced_failure_ends_the_plan(forced):
 
 
 MOTION_SCENARIO = SCENARIO.replace("motion: {enabled: false}", "motion: {enabled: true, workers: 1}").replace(
+    "planner: {transitions: true}", "planner: {transitions: true, adaptation: {max_attempts: 3}}").replace(
     """  - name: knee_up""", """  - name: step
     contacts:
       - {site: l_foot, surface: floor, reference: null}
@@ -235,27 +274,35 @@ def motion_forced(tmp_path_factory):
 @pytest.mark.slow  # plans a motion that fails and its adaptation
 def test_a_failed_motion_adapts_the_stage_it_moves_into(motion_forced):
     """The knee's swing fails, so the stage it moves into (knee_up) is adapted: first
-    arrive_unloaded (the contacts kept; the swing, forced, fails again), then step_up on top of it
-    (the knee it unloaded is no contact any more): the stances are planned again, the unchanged pair stand -> step is reused, the foot steps
-    onto the box and the motion plans; plan.json records both attempts and their outcomes; the adapted stance and every knot of the motion pass the Pinocchio statics check."""
+    arrive_unloaded (the contacts kept; the swing, forced, fails again), then via_stance (a stance
+    on the right foot alone, the left foot lifted, inserted before knee_up; the knee's swing from
+    there, forced, fails again), then step_up on top of both (the knee is no contact any more):
+    the stances are planned again, the unchanged pair stand -> step is reused, the foot steps
+    onto the box and the motion plans; plan.json records the three attempts and their outcomes;
+    the adapted stances and every knot of the motion pass the Pinocchio statics check."""
     from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, plan, data = motion_forced
     mp = data["motion_plan"]
     assert plan.success and mp["success"], mp["failure"]
-    assert mp["reused_pairs"] == 1
+    assert mp["reused_pairs"] == 2  # stand -> step and step -> knee_up_via: their stances did not change
     assert [s["name"].split("/")[-1] for s in mp["segments"]][-2:] == ["swing:l_foot", "place:l_foot"]
-    first, a = data["adaptations"]
+    first, via, a = data["adaptations"]
     assert first["rule"] == "arrive_unloaded" and first["replaced"] == {} and first["stage"] == 2
-    # the attempts are cumulative (step_up applied on the stages arrive_unloaded returned): both kept
+    # the attempts are cumulative (each applied on the stages the one before returned): all kept
     assert first["failed_segment"] == "step->knee_up/swing:l_knee" and first["kept"] is True
     assert first["outcome"].startswith("motion failed") and "forced.knee" in first["outcome"]
-    assert a["rule"] == "step_up" and a["replaced"] == {"l_knee": "l_foot"} and a["stage"] == 2
-    assert a["failed_segment"] == "step->knee_up/swing:l_knee" and "forced.knee" in a["why"]
+    assert via["rule"] == "via_stance" and via["replaced"] == {"l_foot": None} and via["stage"] == 2
+    assert via["inserted"] == "knee_up_via" and via["kept"] is True
+    assert via["outcome"].startswith("motion failed") and "knee_up_via->knee_up/swing:l_knee" in via["outcome"]
+    assert [s["name"] for s in data["stages"]] == ["stand", "step", "knee_up_via", "knee_up"]
+    assert [c["site"] for c in data["stages"][2]["contacts"]] == ["r_foot"]
+    assert a["rule"] == "step_up" and a["replaced"] == {"l_knee": "l_foot"} and a["stage"] == 3
+    assert a["failed_segment"] == "knee_up_via->knee_up/swing:l_knee" and "forced.knee" in a["why"]
     assert a["outcome"] == "motion planned" and a["kept"] is True
-    assert data["stages"][2]["adapted_from"]["rule"] == "step_up"
+    assert data["stages"][3]["adapted_from"]["rule"] == "step_up"
     checks = {r["name"]: r for r in check_plan_statics(data, scenario.robot)}
-    assert checks["knee_up"]["passed"], checks["knee_up"]
+    assert checks["knee_up"]["passed"] and checks["knee_up_via"]["passed"], (checks["knee_up"], checks["knee_up_via"])
     knots = check_motion_statics(data, scenario.robot)
     assert knots and all(c["passed"] for c in knots), [c["name"] for c in knots if not c["passed"]][:3]
 

@@ -17,6 +17,23 @@ def test_every_scenario_validates():
         load_config(f)
 
 
+def test_no_shipped_scenario_tunes_the_collision_slack():
+    """The shipped scenarios plan with the defaults (issue "Any scenario climbs"): none sets
+    planner.contact_slack or motion.contact_slack, and the default climb runs at the defaults."""
+    from toolbox.motion.settings import MotionSettings
+    from toolbox.plan.options import PlannerOptions
+
+    import yaml
+
+    for f in sorted((REPO / "scenarios").glob("*.yaml")):
+        cfg = yaml.safe_load(f.read_text())  # as written, before the defaults fill it
+        for section in ("planner", "motion"):
+            assert "contact_slack" not in (cfg.get(section) or {}), f"{f.name}: {section}.contact_slack is set"
+    sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
+    assert sc.options.contact_slack == PlannerOptions().contact_slack == 0.005
+    assert sc.motion.contact_slack == MotionSettings().contact_slack == 0.008
+
+
 def test_default_scenario_loads():
     sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
     assert len(sc.stages) == 7 and sc.environment.box("table").size[2] == pytest.approx(0.22)

@@ -73,13 +73,17 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
         if k is None or len(history) >= options.adaptation_attempts:
             break
         why = f"motion: {motion['motion_plan']['failure']}"
-        alternative = adapt_stages(scenario.robot, stages, k, why, tried.setdefault(k, set()), segment=failed["name"])
+        alternative = adapt_stages(scenario.robot, stages, k, why, tried.setdefault(k, set()), segment=failed["name"],
+                                   phases=options.phases)
         if alternative is None:
             break
         stages, adaptation = alternative
         entry = {**adaptation.to_dict(), "failed_segment": failed["name"], "failed_status": failed["status"]}
         history.append(entry)
         replaced = describe_replaced(adaptation.replaced)
+        if adaptation.rule == "via_stance":
+            entry["inserted"] = stages[k].name
+            replaced = f"{stages[k].name} inserted before it, {replaced}"
         print(f"  motion failed at {failed['name']}: stage {k} adapted by {adaptation.rule} ({replaced})",
               file=sys.stderr, flush=True)
         candidate = plan_stages(scenario.robot, kin, scenario.environment, stages, options, on_posture,

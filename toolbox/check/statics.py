@@ -15,7 +15,8 @@ from toolbox.kinematics.floating_base import posture_q
 
 __all__ = ["dynamic_feed_forward", "cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
            "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
-           "unload_posture", "contact_moved", "planned_min_load"]
+           "unload_posture", "contact_moved", "planned_min_load",
+           "planned_friction_margin"]
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,7 @@ class StaticsTolerance:
     max_torque_ratio: float = 1.0 + 1e-6  # |tau| / tau_max with the plan's effective limits
     deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
     min_load_shortfall: float = 1e-3      # (planner.min_load's load - a held contact's normal load) / (m g)
+    friction_margin_excess: float = 1e-6  # |f_t| / (mu f_n) - (1 - planner.friction_margin), when the plan has one
 
     def failures(self, metrics: dict) -> list[str]:
         """The metrics beyond their bound, as 'name=value > bound'."""
@@ -52,13 +54,14 @@ def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = N
     stances = {p["name"]: p for p in plan["postures"] if p["kind"] == "stance"}
     as_transition = {p["solver"].get("lookahead_of") for p in plan["postures"] if p["kind"] == "transition"}
     load = planned_min_load(plan, robot)
+    margin = planned_friction_margin(plan)
     for post in plan["postures"]:
         if not post["solver"]["success"]:
             continue
         of = post["solver"].get("lookahead_of")
         unloaded = set((stances.get(of, {}).get("unload") or {}).get("sites", ()))
         held = (load, {c["site"] for c in post["contacts"]} - unloaded) if load else None
-        m = check_posture(robot, env, post, plan.get("torque_limits"), held)
+        m = check_posture(robot, env, post, plan.get("torque_limits"), held, margin)
         if of in stances:  # a look-ahead transition: its contacts where the stance has them
             m["contact_moved_m"] = contact_moved(robot, stances[of], post)
         bad = tolerance.failures(m)
@@ -68,7 +71,7 @@ def check_plan_statics(plan: dict, robot, tolerance: StaticsTolerance | None = N
         if post.get("unload") is not None and post["name"] not in as_transition:  # not checked as a transition
             ahead = unload_posture(post)
             held = (load, {c["site"] for c in post["contacts"]} - set(post["unload"]["sites"])) if load else None
-            m = check_posture(robot, env, ahead, plan.get("torque_limits"), held)
+            m = check_posture(robot, env, ahead, plan.get("torque_limits"), held, margin)
             m["contact_moved_m"] = contact_moved(robot, post, ahead)
             bad = tolerance.failures(m)
             if not m["contact_moved_m"] <= tolerance.contact_distance_m:
@@ -84,6 +87,15 @@ def planned_min_load(plan: dict, robot) -> float:
     if opts.get("mode", "nlp") != "nlp":
         return 0.0
     return float(opts.get("min_load", 0.0)) * robot.weight
+
+
+def planned_friction_margin(plan: dict) -> float:
+    """The share of every friction coefficient the plan promises to leave unused
+    (``planner.friction_margin``; 0 for a plan without the option or made by the paper's pipeline)."""
+    opts = plan.get("planner") or {}
+    if opts.get("mode", "nlp") != "nlp":
+        return 0.0
+    return float(opts.get("friction_margin", 0.0))
 
 
 def unload_posture(post: dict) -> dict:
@@ -237,12 +249,13 @@ ZERO_FORCE_N = 1e-4  # [N] a contact force this small is no force (the NLP solve
 
 
 def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | None = None,
-                  held_load: tuple[float, set] | None = None) -> dict:
+                  held_load: tuple[float, set] | None = None, friction_margin: float = 0.0) -> dict:
     """Metrics of one posture: contact distance to its surface [m], force and moment balance
     residual / body weight, worst friction-cone ratio |f_t| / (mu f_n) (a point force below
     ``ZERO_FORCE_N`` counts as none), joint limit excess [rad], worst |tau| / tau_max, deepest
     robot frame inside a box [m]; with ``held_load`` (load [N], sites): how far the least normal
-    load of those sites falls short of the load, / body weight (0 without)."""
+    load of those sites falls short of the load, / body weight (0 without); with a
+    ``friction_margin``: how far the worst cone ratio exceeds 1 - friction_margin (0 without)."""
     import pinocchio as pin
 
     model = robot.model
@@ -302,6 +315,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
         "min_load_shortfall": float(shortfall / weight), "least_loaded_site": least_site,
+        "friction_margin_excess": float(max(cone - (1.0 - friction_margin), 0.0)) if friction_margin > 0 else 0.0,
     }
 
 
@@ -333,9 +347,10 @@ def check_motion_statics(plan: dict, robot, tolerance: StaticsTolerance | None =
     plan's effective torque limits): [{name, passed, failures, metrics}]."""
     tolerance = tolerance or StaticsTolerance()
     env = environment_from_plan(plan)
+    margin = planned_friction_margin(plan)
     out = []
     for post in motion_knot_postures(plan, robot):
-        m = check_posture(robot, env, post, plan.get("torque_limits"), post["held_load"])
+        m = check_posture(robot, env, post, plan.get("torque_limits"), post["held_load"], margin)
         bad = tolerance.failures(m)
         out.append({"name": post["name"], "passed": not bad, "failures": bad, "metrics": m})
     return out

@@ -538,7 +538,8 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             # the previous round's), capped; a failed try is solved again at Ipopt's 0.1 below
             problem.mu_init = settings.mu_init
             result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end,
-                                   max_iter=min(settings.mu_init_iterations, SOLVE_MAX_ITER, budget - it))
+                                   max_iter=min(settings.mu_init_iterations, SOLVE_MAX_ITER, budget - it),
+                                   deadline=deadline)
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
             small_mu["tries"] += 1
             small_mu["solved"] += int(result.success)
@@ -546,14 +547,16 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             if not result.success and budget - it > 0 and time.perf_counter() < deadline:
                 result = None
         if result is None:
-            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it),
+                                   deadline=deadline)
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if (retry and not result.success and not adaptive and budget - it > 0 and time.perf_counter() < deadline
                 and getattr(problem, "solver_name", "ipopt") == "ipopt"):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True
-            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it))
+            result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it),
+                                   deadline=deadline)
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break

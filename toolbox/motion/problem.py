@@ -121,7 +121,8 @@ class _Segment:
         return lambda k: StageInputs(robot, self.env, contacts, q_refs[k], w, self.torque_limits, held,
                                      margin=o.margin, stability_margin=o.stability_margin,
                                      torque_margin=o.torque_margin, swing_clearance=swing[k],
-                                     min_load=min_load, min_load_exempt=every - loaded[k])
+                                     min_load=min_load, min_load_exempt=every - loaded[k],
+                                     friction_margin=o.friction_margin)
 
     def _coupling_values(self, lift_point) -> dict:
         spec, st = self.spec, self.settings
@@ -334,12 +335,15 @@ class SegmentProblem(_Segment):
 
         key = (self.solver_name, include_first, self.adaptive_mu, self.mu_init, max_iter)
         if key not in self._solvers:
+            from toolbox.solve.callback import DeadlineWatch
+
+            watch = None
             nlp = self.mapped.nlp(self.solver_name, include_first)
             if self.solver_name == "ipopt":
                 plugin, opts = solver_options("ipopt")
                 opts = {**opts, "ipopt.max_iter": max_iter, "ipopt.tol": 1e-6}
-                if self.settings.max_segment_s > 0:  # one solve never outlasts the segment's time budget
-                    opts["ipopt.max_wall_time"] = float(self.settings.max_segment_s)
+                watch = DeadlineWatch(f"{self.name}_deadline")  # a solve stops at the segment's deadline
+                opts = {**opts, **watch.solver_options}
                 if self.adaptive_mu:
                     opts["ipopt.mu_strategy"] = "adaptive"
                 if self.mu_init is not None:
@@ -360,12 +364,13 @@ class SegmentProblem(_Segment):
                 # p, which nothing uses and compiled knot functions (motion.jit) cannot differentiate
                 opts = {**opts, **nlp.derivatives, "calc_lam_p": False, "no_nlp_grad": True}
             S = ca.nlpsol(f"{self.name}_{self.solver_name}", plugin, nlp.nlp, opts)
-            self._solvers[key] = (S, nlp)
+            self._solvers[key] = (S, nlp, watch)  # the watch must outlive the solver
         return self._solvers[key]
 
     def solve(self, qs_guess, fs_guess, q0, f0, q_end, lift_point, f_end: dict | None = None,
-              max_iter: int = SOLVE_MAX_ITER) -> SegmentResult:
-        """Solve from the guess (``max_iter``: the solver's iteration limit)."""
+              max_iter: int = SOLVE_MAX_ITER, deadline: float = float("inf")) -> SegmentResult:
+        """Solve from the guess (``max_iter``: the solver's iteration limit; Ipopt stops at
+        ``deadline``, a time.perf_counter() value, with status User_Requested_Stop)."""
         m, n = self.mapped, self.n
         lo, up = self.bounds(q0, f0, q_end, f_end)
         # knot 0 fixed by bounds: its rows and costs are constants and may be left out (evaluated after
@@ -374,7 +379,7 @@ class SegmentProblem(_Segment):
         drop = self.drop_fixed_first or self.solver_name == "fatrop"
         include_first = not (drop and np.array_equal(lo[:, 0], up[:, 0]))
         t0 = time.perf_counter()
-        S, nlp = self._solver(include_first, int(max_iter))
+        S, nlp, watch = self._solver(include_first, int(max_iter))
         build_s = time.perf_counter() - t0
         knot_p, clear_p, coupling = self.parameters(_line(qs_guess[0], qs_guess[-1], n), lift_point)
         p = m.pack_p(knot_p, clear_p, coupling)
@@ -390,6 +395,8 @@ class SegmentProblem(_Segment):
             lo_x, up_x = np.where(whole, lo - tol, lo), np.where(whole, up + tol, up)
         lbx, ubx = nlp.bounds_of(lo_x.ravel(order="F"), up_x.ravel(order="F"))
         x0 = nlp.x_of(Z0.ravel(order="F"))
+        if watch is not None:
+            watch.arm(deadline)
         t1 = time.perf_counter()
         res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         solve_s = time.perf_counter() - t1

@@ -49,11 +49,12 @@ class MotionSettings(SegmentWeights):
     coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots (a place with more than twice as many) is "
                             "first solved with this many and no step limits; that path's duration sets the knot "
                             "count and, resampled evenly in time, it is the initial guess (0: off)", (int,), minimum=0)
-    contact_slack: float = opt(0.005, "contact_slack",
+    contact_slack: float = opt(0.008, "contact_slack",
                                "collision slack of links in contact in the segment NLPs [m] (planner.contact_slack "
-                               "in the postures; the segments' end postures satisfy any larger value; "
-                               "scenarios/table_climb.yaml uses 0.008, for the shin hanging against the table edge "
-                               "while the other knee swings)", _NUM, minimum=0.0)
+                               "in the postures; the segments' end postures satisfy any larger value): while one knee "
+                               "swings, the other shin hangs against the table edge, and at 0.005 the default climb's "
+                               "right-knee swing in stage3->stage4 needed 0.3 mm more and Ipopt reported it infeasible",
+                               _NUM, minimum=0.0)
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
@@ -79,8 +80,8 @@ class MotionSettings(SegmentWeights):
                               "retry); a segment that spends them fails", (int,), minimum=1)
     max_segment_s: float = opt(180.0, "max_segment_s",
                                "wall time one segment may use over all its solves [s]: no solve starts after it "
-                               "and a running one is cut at it (Ipopt max_wall_time), so a segment that cannot be "
-                               "solved fails within about twice this; 0: no limit. The default climb's longest "
+                               "and a running one stops at it (an Ipopt iteration callback), so a segment that "
+                               "cannot be solved fails within this plus one iteration; 0: no limit. The default climb's longest "
                                "segment takes 33-46 s on 2 cores, the scaled climb's 69 s", _NUM, minimum=0.0)
 
     def __post_init__(self):

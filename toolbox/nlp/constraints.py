@@ -34,7 +34,8 @@ def bind_surface(inputs: StageInputs, site: str, keys) -> dict:
     """Values of ``contact.<site>.<key>`` for ``keys`` from the surface the site is on."""
     s = inputs.surfaces[inputs.contact(site).surface]
     values = {"surface_point": s.point, "normal": s.normal, "t1": s.t1, "t2": s.t2,
-              "half_extent": np.minimum(s.half_extent, 1e3), "mu": s.friction, "margin": inputs.margin}
+              "half_extent": np.minimum(s.half_extent, 1e3), "mu": s.friction * (1.0 - inputs.friction_margin),
+              "margin": inputs.margin}
     return {f"contact.{site}.{k}": values[k] for k in keys}
 
 
@@ -269,7 +270,9 @@ class InsideSurface(_SurfaceTerm):
 
 class FrictionCone(_SurfaceTerm):
     """Each force of the contact inside the inner friction pyramid of mu: n . f >= 0 and
-    |t_i . f| <= mu / sqrt(2) n . f; rows divided by the robot's weight."""
+    |t_i . f| <= mu / sqrt(2) n . f, where mu is the surface's friction less the planner's
+    friction margin ((1 - friction_margin) mu, so |f_t| <= (1 - friction_margin) mu n . f); rows
+    divided by the robot's weight."""
 
     uses = ("normal", "t1", "t2", "mu")
 
@@ -291,7 +294,7 @@ class FrictionCone(_SurfaceTerm):
 
     def reference(self, nk):
         s = nk.surface(self.site.name)
-        m = s.friction / np.sqrt(2.0)
+        m = s.friction * (1.0 - nk.inputs.friction_margin) / np.sqrt(2.0)
         rows = []
         for f in self.site.force_frames:
             v = nk.force(self.site.name, f)

@@ -57,7 +57,9 @@ class StageInputs:
     stance before had (and this one does not) stays above its old surface; ``swing_clearance`` [m]:
     how much further than the collision rows demand a motion segment's moving limb stays from every
     surface at this knot; ``min_load`` [N]: the least normal load of every contact but those in
-    ``min_load_exempt`` (a motion segment's contacts being loaded or unloaded)."""
+    ``min_load_exempt`` (a motion segment's contacts being loaded or unloaded); ``friction_margin``:
+    the share of every surface's friction coefficient the planner leaves unused (forces planned
+    inside the cone of (1 - friction_margin) mu)."""
 
     robot: Any
     environment: Any
@@ -76,6 +78,7 @@ class StageInputs:
     swing_clearance: float = 0.0
     min_load: float = 0.0
     min_load_exempt: frozenset = frozenset()
+    friction_margin: float = 0.0
 
     def __post_init__(self):
         self.surfaces = self.environment.surfaces()

@@ -18,6 +18,16 @@ Rules (in order):
     from stance 4's posture, its first knot, the knee touching unloaded, not statically held). The
     contacts do not change; the transition into the next stage is solved on its own (not from
     the look-ahead knot).
+``via_stance``
+    Only for a failed motion segment that moves a limb off a contact (its swing or place): an
+    intermediate stance is inserted before the stage, with the contacts the failed swing holds
+    (the stage before's, the limb moves before it done, the moving limb's old contact broken). The
+    planner solves it like any stance (statically stable, the lifted limb kept
+    ``planner.lift_clearance`` above its old place), so the limb's move is cut in two at a
+    posture chosen for it: from the stage before to the intermediate stance the limb lifts off,
+    from there it swings to its new place. Stages keep their names (the inserted one is
+    ``<stage>_via``) and are numbered by their position. Not applied when ``planner.phases`` sets
+    phases by stage index (the numbers would shift under them).
 ``step_up``
     The failed stage makes a knee contact (e.g. kneeling on a table higher than the knee can
     fold to): that knee is replaced by the foot of the same leg on the same surface, at the knee's
@@ -41,7 +51,8 @@ from dataclasses import dataclass, replace
 
 from toolbox.scene.contacts import ContactSpec, StageSpec
 
-__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "step_up", "elbows_up", "describe_replaced"]
+__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "via_stance", "step_up", "elbows_up",
+           "describe_replaced"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +121,49 @@ def arrive_unloaded(robot, stages: list[StageSpec], k: int, why: str, segment: s
     return out, adaptation
 
 
+def _key(c: ContactSpec) -> tuple[str, str]:
+    return (c.site, c.surface)
+
+
+def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+    """The stages with an intermediate stance inserted before stage ``k`` (see the module
+    docstring), or None: no motion segment, stage ``k`` is the first, the failed segment's limb
+    leaves no contact (nothing to lift: the intermediate stance would be the stage before), or the
+    stage follows an intermediate stance already."""
+    from toolbox.motion.segments import limb_moves
+
+    site = _segment_site(segment)
+    if site is None or k == 0 or stages[k - 1].meta.get("via_of") is not None:
+        return None
+    a, b = stages[k - 1], stages[k]
+    a_keys, b_keys = {_key(c) for c in a.contacts}, {_key(c) for c in b.contacts}
+    moves = limb_moves(robot, [c for c in a.contacts if _key(c) not in b_keys],
+                       [c for c in b.contacts if _key(c) not in a_keys])
+    i = next((j for j, (leave, arrive) in enumerate(moves)
+              if (arrive is not None and arrive.site == site) or (arrive is None and leave.site == site)), None)
+    if i is None or moves[i][0] is None:
+        return None
+    current, made = list(a.contacts), []
+    for leave, arrive in moves[:i]:  # the moves the failed one comes after, done
+        if leave is not None:
+            current = [c for c in current if _key(c) != _key(leave)]
+        if arrive is not None:
+            current.append(arrive)
+            made.append(arrive.site)
+    leave = moves[i][0]
+    current = [c for c in current if _key(c) != _key(leave)]
+    if not current:
+        return None
+    name_b = b.name or f"stage{b.index}"
+    adaptation = Adaptation("via_stance", k, {leave.site: None}, why)
+    via = StageSpec(k, tuple(current), tuple(made), f"{name_b}_via",
+                    meta={"via_of": name_b, "adapted_from": {**adaptation.to_dict(), "inserted": True,
+                                                              "contacts": [c.to_dict() for c in current]}})
+    later = replace(b, made=tuple(s for s in b.made if s not in made))
+    out = list(stages[:k]) + [via, later] + list(stages[k + 1:])
+    return [replace(st, index=j, name=st.name or f"stage{st.index}") for j, st in enumerate(out)], adaptation
+
+
 def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
     """The knees that stage ``k`` makes replaced by their leg's foot (see the module docstring), or
     None when the stage makes no knee contact, or the foot is already in contact in that stage."""
@@ -162,18 +216,21 @@ def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | N
 
 #: The rules in the order they are tried: name -> function(robot, stages, k, why, segment) ->
 #: (stages, Adaptation) | None.
-RULES = {"arrive_unloaded": arrive_unloaded, "step_up": step_up, "elbows_up": elbows_up}
+RULES = {"arrive_unloaded": arrive_unloaded, "via_stance": via_stance, "step_up": step_up, "elbows_up": elbows_up}
 
 
 def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set,
-                 segment: str | None = None) -> tuple | None:
+                 segment: str | None = None, phases: dict | None = None) -> tuple | None:
     """The first rule of :data:`RULES` not in ``tried`` that applies to stage ``k``: (new stages,
     Adaptation), ``tried`` updated; None when no rule is left. ``segment``: the name of the failed
-    motion segment (None: a stance failed)."""
+    motion segment (None: a stance failed); ``phases``: planner.phases (set: no via_stance, which
+    renumbers the stages)."""
     for name, rule in RULES.items():
         if name in tried:
             continue
         tried.add(name)
+        if name == "via_stance" and phases:
+            continue
         out = rule(robot, stages, k, why, segment)
         if out is not None:
             return out

@@ -75,6 +75,11 @@ class PlannerOptions(StanceWeights):
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
+    friction_margin: float = opt(0.0, "friction_margin",
+                                 "share of every surface's friction coefficient the planner leaves unused: the "
+                                 "forces of postures and motion knots are planned inside the cone of "
+                                 "(1 - friction_margin) mu (the checks judge them against mu itself), for slips the "
+                                 "plan does not model", _NUM, minimum=0.0)
     adaptation: bool = opt(True, "adaptation.enabled",
                            "when a stage's postures cannot be planned, try the adaptation rules of "
                            "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "
@@ -85,13 +90,15 @@ class PlannerOptions(StanceWeights):
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "
                           "limb lifts); false plans the stance alone", (bool,))
-    contact_slack: float = opt(0.003, "contact_slack",
+    contact_slack: float = opt(0.005, "contact_slack",
                                "collision spheres of a link in contact with a surface may come this much closer to "
                                "it than their radius in a posture's NLP [m] (the contact constraints hold that link; "
                                "the spheres are a crude cover of its shape): a shin hanging against a table edge "
-                               "presses its spheres into the edge by up to this much (scenarios/table_climb.yaml "
-                               "uses 0.005; with planner.pads off, 0.005 let the knees slip 13-26 mm in the PyBullet "
-                               "hold); motion.contact_slack is the segments' own", _NUM,
+                               "presses its spheres into the edge by up to this much. Only spheres of links in "
+                               "contact (knees, elbows) feel it: soles and palms are boxes. 0.003 made the default "
+                               "climb's stance 3 one from which the left knee's swing is infeasible (the right elbow "
+                               "would lift 2.4 cm); with planner.pads off, 0.005 let the knees slip 13-26 mm in the "
+                               "PyBullet hold; motion.contact_slack is the segments' own", _NUM,
                                minimum=0.0)
     lift_clearance: float = opt(0.03, "lift_clearance",
                                 "a contact the stance before had and this stance breaks (a foot lifted) is kept this "
@@ -132,6 +139,9 @@ class PlannerOptions(StanceWeights):
         for k, v in self.phases.items():
             if isinstance(k, bool) or not isinstance(k, int) or k < 0 or v not in (1, 2):
                 raise OptionError(f"planner.phases.{k}", v, f"expected a stage index >= 0 -> 1 or 2, got {k!r}: {v!r}")
+        if self.friction_margin >= 1.0:
+            raise OptionError("planner.friction_margin", self.friction_margin,
+                              f"expected a share below 1, got {self.friction_margin!r}")
         if self.torque_margin >= 1.0:
             raise OptionError("planner.torque_margin", self.torque_margin, f"expected a share below 1, got {self.torque_margin!r}")
         if self.min_load > 0.2:

@@ -154,7 +154,7 @@ class Planner:
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
                            o.margin, priority, o.stability_margin, o.torque_margin, o.lift_clearance,
-                           min_load=o.min_load * self.robot.weight)
+                           min_load=o.min_load * self.robot.weight, friction_margin=o.friction_margin)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
         return built.bind(self.inputs(contacts, held_from, q_ref, **kw))

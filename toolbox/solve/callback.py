@@ -7,7 +7,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-__all__ = ["IterationCallback"]
+__all__ = ["IterationCallback", "DeadlineWatch"]
 
 
 class IterationCallback(ca.Callback):
@@ -42,3 +42,29 @@ class IterationCallback(ca.Callback):
 
     def eval(self, arg):
         return [1 if self.on_iterate({n: arg[i].full().ravel() for n, i in self._index.items()}) else 0]
+
+
+class DeadlineWatch(IterationCallback):
+    """Stops a solve once ``time.perf_counter()`` passes ``deadline`` (set before each solve; inf:
+    never). One solver serves every solve of a cached problem, each with its own deadline: Ipopt's
+    ``max_wall_time`` is fixed when the solver is made, so a solve started late in a time budget
+    would run the whole budget again."""
+
+    def __init__(self, name: str = "deadline_watch"):
+        self.deadline = float("inf")
+        self.stopped = False
+        super().__init__(name, {})
+
+    @property
+    def solver_options(self) -> dict:
+        return {"iteration_callback": self, "iteration_callback_step": 1}
+
+    def arm(self, deadline: float) -> None:
+        self.deadline, self.stopped = float(deadline), False
+
+    def on_iterate(self, values) -> bool:
+        import time
+
+        if time.perf_counter() >= self.deadline:
+            self.stopped = True
+        return self.stopped
