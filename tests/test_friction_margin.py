@@ -36,50 +36,44 @@ def _cone_ratios(data: dict) -> dict:
     return out
 
 
-def test_the_default_plan_keeps_its_margin_and_a_larger_one_judges_it(default_plan):
-    """The default climb (planner.friction_margin 0.1) keeps every force point within 0.9 mu, by
-    the independent computation, and still leans on friction (> 0.8 mu somewhere, kneeling); the
-    statics check passes it, and judged against a 20 % margin that posture fails by
-    friction_margin_excess while standing (vertical forces) passes."""
+def test_the_default_plan_uses_the_whole_cone_and_a_margin_judges_it(default_plan):
+    """Without a margin the default climb's kneeling postures push some force point to the edge of
+    the friction cone (> 0.95 of mu); judged against a 20 % margin those postures fail, by
+    friction_margin_excess, and postures with no tangential load pass."""
     scenario, plan, paths, out = default_plan
     data = json.loads(paths["plan.json"].read_text())
-    assert data["planner"]["friction_margin"] == 0.1
     ratios = _cone_ratios(data)
     edge = max(ratios, key=ratios.get)
-    assert 0.8 < ratios[edge] <= 0.9 + 1e-4, ratios
-    assert all(r["passed"] for r in check_plan_statics(data, scenario.robot))
+    assert ratios[edge] > 0.95, ratios
     judged = copy.deepcopy(data)
     judged["planner"]["friction_margin"] = 0.2
     results = {r["name"]: r for r in check_plan_statics(judged, scenario.robot)}
     assert not results[edge]["passed"]
     assert any(f.startswith("friction_margin_excess") for f in results[edge]["failures"])
-    assert results["stage0"]["passed"]
+    assert results["stage0"]["passed"]  # standing: vertical forces
 
 
-def test_planned_without_the_margin_the_forces_reach_the_cone_s_edge(tmp_path):
-    """The default climb's first four stances (to the first kneeling one) planned with
-    planner.friction_margin 0: some force point uses more than 0.95 of mu (the independent
-    computation), inside the cone (the plain statics check passes), and the check judging the
-    default margin fails it."""
+def test_planned_with_a_margin_every_force_keeps_it(tmp_path):
+    """The default climb's first four stances (to the first kneeling one) planned with a 20 %
+    friction margin: every force point within 0.8 mu, by the independent computation, and the
+    statics check passes them with the margin."""
     from toolbox.io.plan_json import plan_to_dict
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.plan import plan_stages
 
-    scenario = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.friction_margin": 0.0})
-    assert scenario.options.friction_margin == 0.0
+    scenario = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.friction_margin": 0.2})
+    assert scenario.options.friction_margin == 0.2
     options = replace(scenario.options, adaptation=False)
     plan = plan_stages(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment,
                        scenario.stages[:4], options)
     assert plan.status == "complete", plan.failure
     data = json.loads(json.dumps(plan_to_dict(plan, tmp_path)))
+    assert data["planner"]["friction_margin"] == 0.2
     ratios = _cone_ratios(data)
-    edge = max(ratios, key=ratios.get)
-    assert 0.95 < ratios[edge] <= 1.0 + 1e-4, ratios
-    assert all(r["passed"] for r in check_plan_statics(data, scenario.robot))
-    judged = copy.deepcopy(data)
-    judged["planner"]["friction_margin"] = 0.1
-    failed = {r["name"] for r in check_plan_statics(judged, scenario.robot) if not r["passed"]}
-    assert edge in failed
+    assert max(ratios.values()) <= 0.8 + 1e-4, ratios
+    assert max(ratios.values()) > 0.5  # the kneeling stances still lean on friction
+    results = check_plan_statics(data, scenario.robot)
+    assert all(r["passed"] for r in results), [(r["name"], r["failures"]) for r in results if not r["passed"]]
 
 
 @pytest.mark.parametrize("value", [1.0, -0.1, "a lot"])

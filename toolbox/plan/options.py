@@ -75,14 +75,14 @@ class PlannerOptions(StanceWeights):
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
-    friction_margin: float = opt(0.1, "friction_margin",
+    friction_margin: float = opt(0.0, "friction_margin",
                                  "share of every surface's friction coefficient the planner leaves unused: the "
                                  "forces of postures and motion knots are planned inside the cone of "
                                  "(1 - friction_margin) mu, for slips the plan does not model (the statics check "
-                                 "judges them against both). Without it the default climb's kneeling postures and "
-                                 "knots use the whole cone (0.998 of mu); with 0.1 it plans the same motion with "
-                                 "as many Ipopt iterations (1747 against 1735) and executes as before; 0 turns it "
-                                 "off", _NUM, minimum=0.0)
+                                 "judges them against both). Off by default: at 0.1 the default climb plans the "
+                                 "same motion (1747 Ipopt iterations against 1735) and executes nominally "
+                                 "(16.7 / 3.3 mm), but its 2 ms latency case then falls in PyBullet "
+                                 "(stage5->stage6/shift, docs/verification.md)", _NUM, minimum=0.0)
     adaptation: bool = opt(True, "adaptation.enabled",
                            "when a stage's postures cannot be planned, try the adaptation rules of "
                            "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "
