@@ -233,14 +233,16 @@ def test_a_segment_that_spends_its_iteration_budget_fails_and_says_so(shifted):
 
 
 def test_a_segment_that_spends_its_time_budget_fails_and_says_so(shifted):
-    """motion.max_segment_s caps a segment's wall time over all its solves (Ipopt's max_wall_time cuts
-    a running solve, no new one starts after it): with 0.05 s the first segment stops after far fewer
-    iterations than it needs, fails, and the failure names the budget."""
+    """motion.max_segment_s caps a segment's wall time over all its solves (an iteration callback
+    stops the running solve at the deadline, no new one starts after it): with 0.05 s the first
+    segment stops after far fewer iterations than it needs (Ipopt: User_Requested_Stop), fails,
+    and the failure names the budget."""
     assert shifted[0].motion.max_segment_s == 180.0  # the default, far above this segment's solve
     full, motion = _replanned(shifted, max_segment_s=0.05)
     assert not motion.success
     first = motion.segments[0]
     assert not first.success and first.iterations < full["iterations"]
+    assert first.status.startswith("User_Requested_Stop")
     assert "motion.max_segment_s = 0.05 s" in motion.failure and first.spec.name in motion.failure
 
 def test_a_small_initial_barrier_is_a_capped_first_try_with_a_fallback(shifted):

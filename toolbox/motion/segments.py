@@ -20,9 +20,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from toolbox.scene.contacts import ContactSpec
+from toolbox.scene.contacts import ContactSpec, limb_moves
 
-__all__ = ["SegmentSpec", "pair_segments", "limb_moves"]
+__all__ = ["SegmentSpec", "pair_segments"]
 
 
 @dataclass
@@ -52,19 +52,6 @@ class SegmentSpec:
 
 def _key(c) -> tuple[str, str]:
     return (c.site, c.surface)
-
-
-def limb_moves(robot, breaking, making) -> list[tuple[ContactSpec | None, ContactSpec | None]]:
-    """(leaving, arriving) pairs: a breaking and a making contact on one chain move together."""
-    moves, used = [], set()
-    for m in making:
-        chain = robot.contact_site(m.site).chain
-        b = next((b for b in breaking if robot.contact_site(b.site).chain == chain and b.site not in used), None)
-        if b is not None:
-            used.add(b.site)
-        moves.append((b, m))
-    moves += [(b, None) for b in breaking if b.site not in used]
-    return moves
 
 
 def pair_segments(robot, a_name: str, a_contacts, b_name: str, b_contacts) -> list[SegmentSpec]:

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from toolbox.scene.contacts import ContactSpec, StageSpec
+from toolbox.scene.contacts import ContactSpec, StageSpec, limb_moves
 
 __all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "via_stance", "step_up", "elbows_up",
            "describe_replaced"]
@@ -130,8 +130,6 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
     docstring), or None: no motion segment, stage ``k`` is the first, the failed segment's limb
     leaves no contact (nothing to lift: the intermediate stance would be the stage before), or the
     stage follows an intermediate stance already."""
-    from toolbox.motion.segments import limb_moves
-
     site = _segment_site(segment)
     if site is None or k == 0 or stages[k - 1].meta.get("via_of") is not None:
         return None

@@ -9,7 +9,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["ContactSpec", "StageSpec"]
+__all__ = ["ContactSpec", "StageSpec", "limb_moves"]
 
 
 @dataclass(frozen=True)
@@ -46,3 +46,19 @@ class StageSpec:
             if c.site == site:
                 return c
         raise KeyError(site)
+
+
+def limb_moves(robot, breaking, making) -> list[tuple[ContactSpec | None, ContactSpec | None]]:
+    """(leaving, arriving) pairs of the limb moves from one stage to the next (``breaking``: the
+    contacts the first has and the second does not, ``making``: the reverse): a breaking and a
+    making contact on one chain move together (a foot leaving the floor as that leg's knee goes
+    onto the table), the others alone, arrivals in the order of ``making``, then the breaks left."""
+    moves, used = [], set()
+    for m in making:
+        chain = robot.contact_site(m.site).chain
+        b = next((b for b in breaking if robot.contact_site(b.site).chain == chain and b.site not in used), None)
+        if b is not None:
+            used.add(b.site)
+        moves.append((b, m))
+    moves += [(b, None) for b in breaking if b.site not in used]
+    return moves
