@@ -141,6 +141,35 @@ def test_via_stance_inserts_the_swing_s_own_stance(robot):
     assert adapt_stages(robot, stages, 2, "why", {"arrive_unloaded"}, segment=seg, phases={2: 1})[1].rule == "step_up"
 
 
+def test_via_stance_releases_a_held_contact_that_blocks_the_swing(robot):
+    """A failure whose worst constraints show a held contact that must leave its place by more than
+    1 mm (the 0.20 m table: the right elbow 2.57 cm off its surface while the left knee swings):
+    via_stance comes first, and its intermediate stance lifts that contact too; stage k puts it
+    back (made there again). Violations below 1 mm, the moving site's own rows and other terms
+    name no blocking contact."""
+    from toolbox.plan.adapt import adapt_stages, blocking_holds, via_stance
+
+    why = ("motion: segment 'stage1->stage2/swing:l_knee' failed: solver status Infeasible_Problem_Detected; "
+           "worst-violated constraints: contact.r_elbow.on_surface@k33[0] (2.57e-02), contact.l_knee.held@k3[1] "
+           "(4.0e-02), contact.l_hand.on_surface@k32[0] (4.8e-04), collision.table@k5[RFoot.corner4] (2.50e-05)")
+    assert blocking_holds(why, "l_knee") == ["r_elbow"]
+    assert blocking_holds(why) == ["r_elbow", "l_knee"]
+    assert blocking_holds("worst-violated constraints: collision.table@k9[LLowLeg#1] (1.38e-04)") == []
+    arms = (_c("l_hand", "table"), _c("r_hand", "table"), _c("r_elbow", "table"))
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, (_c("l_foot", "floor"), _c("r_foot", "floor")) + arms, made=("l_hand", "r_hand", "r_elbow")),
+              StageSpec(2, (_c("r_foot", "floor"), _c("l_knee", "table", [0.4, 0.1, 0.3])) + arms, made=("l_knee",))]
+    out, a = via_stance(robot, stages, 2, why, "stage1->stage2/swing:l_knee")
+    assert a.replaced == {"l_foot": None, "r_elbow": None}
+    via = out[2]
+    assert [c.site for c in via.contacts] == ["r_foot", "l_hand", "r_hand"]
+    assert via.meta["adapted_from"]["released"] == ["r_elbow"]
+    assert out[3].made == ("l_knee", "r_elbow") and out[3].contacts == stages[2].contacts
+    seg = "stage1->stage2/swing:l_knee"
+    assert adapt_stages(robot, stages, 2, why, set(), segment=seg)[1].rule == "via_stance"
+    assert adapt_stages(robot, stages, 2, "no holds named", set(), segment=seg)[1].rule == "arrive_unloaded"
+
+
 def test_a_stance_marked_arrive_unloaded_unloads_the_arriving_contact(robot, tmp_path):
     """plan_stages with the knee_on_box stages, the knee stance marked by arrive_unloaded: its
     look-ahead knot has the knee on the box with no load, the independent statics check

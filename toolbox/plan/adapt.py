@@ -25,7 +25,11 @@ Rules (in order):
     planner solves it like any stance (statically stable, the lifted limb kept
     ``planner.lift_clearance`` above its old place), so the limb's move is cut in two at a
     posture chosen for it: from the stage before to the intermediate stance the limb lifts off,
-    from there it swings to its new place. Stages keep their names (the inserted one is
+    from there it swings to its new place. When the failure's worst-violated constraints say that
+    a contact the swing holds would have to leave its place (``contact.<site>.on_surface`` or
+    ``.held`` violated by more than 1 mm: a right elbow that must lift 2.5 cm while the left knee
+    swings), that contact is released in the intermediate stance too (lifted with the limb, put
+    back after it), and the rule is tried first. Stages keep their names (the inserted one is
     ``<stage>_via``) and are numbered by their position. Not applied when ``planner.phases`` sets
     phases by stage index (the numbers would shift under them).
 ``step_up``
@@ -51,8 +55,8 @@ from dataclasses import dataclass, replace
 
 from toolbox.scene.contacts import ContactSpec, StageSpec, limb_moves
 
-__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "via_stance", "step_up", "elbows_up",
-           "describe_replaced"]
+__all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "via_stance", "blocking_holds", "step_up",
+           "elbows_up", "describe_replaced"]
 
 
 @dataclass(frozen=True)
@@ -125,11 +129,28 @@ def _key(c: ContactSpec) -> tuple[str, str]:
     return (c.site, c.surface)
 
 
+#: a held contact whose on-surface or held rows a failed segment violates by more than this [m] is
+#: one the segment needs off its place (via_stance releases it)
+BLOCKING_HOLD_M = 1e-3
+
+
+def blocking_holds(why: str, moving: str | None = None) -> list[str]:
+    """The contact sites whose ``contact.<site>.on_surface`` / ``.held`` rows the failure text
+    ``why`` lists as violated by more than BLOCKING_HOLD_M (the moving site left out), in order."""
+    import re
+
+    out = []
+    for site, value in re.findall(r"contact\.(\w+)\.(?:on_surface|held)@k\d+\[\d+\] \(([-+.\deE]+)\)", why):
+        if site != moving and site not in out and float(value) > BLOCKING_HOLD_M:
+            out.append(site)
+    return out
+
+
 def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
     """The stages with an intermediate stance inserted before stage ``k`` (see the module
     docstring), or None: no motion segment, stage ``k`` is the first, the failed segment's limb
-    leaves no contact (nothing to lift: the intermediate stance would be the stage before), or the
-    stage follows an intermediate stance already."""
+    leaves no contact and no held contact blocks it (nothing to lift: the intermediate stance
+    would be the stage before), or the stage follows an intermediate stance already."""
     site = _segment_site(segment)
     if site is None or k == 0 or stages[k - 1].meta.get("via_of") is not None:
         return None
@@ -139,7 +160,7 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
                        [c for c in b.contacts if _key(c) not in a_keys])
     i = next((j for j, (leave, arrive) in enumerate(moves)
               if (arrive is not None and arrive.site == site) or (arrive is None and leave.site == site)), None)
-    if i is None or moves[i][0] is None:
+    if i is None:
         return None
     current, made = list(a.contacts), []
     for leave, arrive in moves[:i]:  # the moves the failed one comes after, done
@@ -149,15 +170,21 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
             current.append(arrive)
             made.append(arrive.site)
     leave = moves[i][0]
-    current = [c for c in current if _key(c) != _key(leave)]
-    if not current:
+    if leave is not None:
+        current = [c for c in current if _key(c) != _key(leave)]
+    released = [s for s in blocking_holds(why, site) if any(c.site == s for c in current)]
+    current = [c for c in current if c.site not in released]
+    if not current or (leave is None and not released):  # nothing lifts: the stance before again
         return None
     name_b = b.name or f"stage{b.index}"
-    adaptation = Adaptation("via_stance", k, {leave.site: None}, why)
+    lifted = ([leave.site] if leave is not None else []) + released
+    adaptation = Adaptation("via_stance", k, {s: None for s in lifted}, why)
     via = StageSpec(k, tuple(current), tuple(made), f"{name_b}_via",
                     meta={"via_of": name_b, "adapted_from": {**adaptation.to_dict(), "inserted": True,
+                                                              "released": released,
                                                               "contacts": [c.to_dict() for c in current]}})
-    later = replace(b, made=tuple(s for s in b.made if s not in made))
+    back = tuple(s for s in released if s in b.sites and s not in b.made)  # put back in stage k
+    later = replace(b, made=tuple(s for s in b.made if s not in made) + back)
     out = list(stages[:k]) + [via, later] + list(stages[k + 1:])
     return [replace(st, index=j, name=st.name or f"stage{st.index}") for j, st in enumerate(out)], adaptation
 
@@ -222,8 +249,13 @@ def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set,
     """The first rule of :data:`RULES` not in ``tried`` that applies to stage ``k``: (new stages,
     Adaptation), ``tried`` updated; None when no rule is left. ``segment``: the name of the failed
     motion segment (None: a stance failed); ``phases``: planner.phases (set: no via_stance, which
-    renumbers the stages)."""
-    for name, rule in RULES.items():
+    renumbers the stages). A failed segment whose worst constraints show a held contact that must
+    leave its place (:func:`blocking_holds`) tries via_stance first."""
+    names = list(RULES)
+    if segment is not None and blocking_holds(why, _segment_site(segment)):
+        names.insert(0, names.pop(names.index("via_stance")))  # a held contact is in the swing's way
+    for name in names:
+        rule = RULES[name]
         if name in tried:
             continue
         tried.add(name)
