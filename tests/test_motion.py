@@ -36,6 +36,19 @@ def test_segments_of_the_default_pairs(robot):
     # a contact that only breaks: shift, then a swing ending in the next stance
     segs = pair_segments(robot, "a", after, "b", after[1:])
     assert [s.kind for s in segs] == ["shift", "swing"] and segs[1].end == "b" and segs[1].arrive is None
+    assert segs[1].unload == ()
+    # several contacts break (an intermediate stance lifting a foot, an elbow and a hand): the shift
+    # unloads them all; each swing before a contact's own ends with that contact unloaded again
+    # (measured on the 0.20 m table: without it the elbow's swing started out of equilibrium)
+    via = _c(("l_hand", "table"), ("r_foot", "floor"))
+    segs = pair_segments(robot, "a", before + _c(("r_elbow", "table")), "v", via)
+    assert [s.name.split("/")[1] for s in segs] == ["shift", "swing:l_elbow", "swing:l_foot", "swing:r_elbow"]
+    assert segs[0].unload == ("l_elbow", "l_foot", "r_elbow")
+    assert [s.unload for s in segs[1:]] == [("l_foot", "r_elbow"), ("r_elbow",), ()]
+    # a move that makes a contact with another break after it: its place ends with that one unloaded
+    segs = pair_segments(robot, "a", before, "b", _c(("l_hand", "table"), ("l_knee", "table"), ("r_foot", "floor")))
+    assert [s.name.split("/")[1] for s in segs] == ["shift", "swing:l_knee", "place:l_knee", "swing:l_elbow"]
+    assert [s.unload for s in segs[1:]] == [("l_elbow",), ("l_elbow",), ()]
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,8 @@ move alone. The segments, in order:
 
 - ``shift`` (if B is not empty): the contacts of stance k held; at the last knot the forces of B
   are zero (the weight has left them);
-- per limb move: ``swing``: the contacts not moving held; the limb lifts off its old place along
+- per limb move: ``swing``: the contacts not moving held (a contact that breaks in a later move of
+  the pair is unloaded again at the segment's last knot, as at the shift's); the limb lifts off its old place along
   the surface normal (if it had one) and approaches its new place along the new normal, clear of
   the obstacles and of the other limbs; at the last knot the arriving site touches its target
   with no load; ``place`` (if the move makes a contact): the new contact held, its force zero at
@@ -66,19 +67,24 @@ def pair_segments(robot, a_name: str, a_contacts, b_name: str, b_contacts) -> li
         segs.append(SegmentSpec(f"{tag}/shift", "shift", a_name, b_name, tuple(current),
                                 unload=tuple(c.site for c in breaking)))
     moves = limb_moves(robot, breaking, making)
+    waiting = [leave for leave, _ in moves if leave is not None]  # unloaded by the shift, not lifted yet
     for i, (leave, arrive) in enumerate(moves):
         last = i == len(moves) - 1
         if leave is not None:
             current = [c for c in current if _key(c) != _key(leave)]
+            waiting = [c for c in waiting if _key(c) != _key(leave)]
+        # the contacts that break later in this pair end every segment before their own swing
+        # unloaded again (the swing then starts in equilibrium without them)
+        later = tuple(c.site for c in waiting)
         moving = arrive.site if arrive is not None else leave.site
         segs.append(SegmentSpec(f"{tag}/swing:{moving}", "swing", a_name, b_name, tuple(current), moving,
-                                lift=_key(leave) if leave is not None else None,
+                                unload=later, lift=_key(leave) if leave is not None else None,
                                 arrive=_key(arrive) if arrive is not None else None,
                                 end=b_name if last and arrive is None else None))
         if arrive is not None:
             current = current + [arrive]
             segs.append(SegmentSpec(f"{tag}/place:{arrive.site}", "place", a_name, b_name, tuple(current), arrive.site,
-                                    load=(arrive.site,), end=b_name if last else None))
+                                    load=(arrive.site,), unload=later, end=b_name if last else None))
     if not segs:  # the same contacts: one segment moving the posture
         segs.append(SegmentSpec(f"{tag}/shift", "shift", a_name, b_name, tuple(current), end=b_name))
     elif segs[-1].end is None:
