@@ -67,6 +67,23 @@ def shift_weight_plan(shift_weight_planned):
     return shift_weight_planned[2]["plan.json"]
 
 
+def plan_first_stages(overrides: dict, n: int, out) -> tuple:
+    """The default climb's first ``n`` stages planned (stances only, no adaptation) with the
+    scenario ``overrides``: (scenario, plan, plan.json dict written to ``out`` and read back)."""
+    import json
+    from dataclasses import replace
+
+    from toolbox.app.scenario import load_scenario
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+
+    scenario = load_scenario(REPO / "scenarios" / "table_climb.yaml", overrides)
+    plan = plan_stages(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment,
+                       scenario.stages[:n], replace(scenario.options, adaptation=False))
+    return scenario, plan, json.loads(json.dumps(plan_to_dict(plan, Path(out))))
+
+
 def scenario_copy(tmp_path, name: str, extra: str = "") -> Path:
     """A packaged scenario copied to ``tmp_path`` with absolute paths (and ``extra`` YAML appended)."""
     text = (REPO / "scenarios" / f"{name}.yaml").read_text()

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import copy
 import json
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ import pytest
 from toolbox.app.scenario import ScenarioError, load_scenario
 from toolbox.check.statics import check_plan_statics
 
-from conftest import REPO
+from conftest import REPO, plan_first_stages
 
 
 def _cone_ratios(data: dict) -> dict:
@@ -57,17 +56,9 @@ def test_planned_with_a_margin_every_force_keeps_it(tmp_path):
     """The default climb's first four stances (to the first kneeling one) planned with a 20 %
     friction margin: every force point within 0.8 mu, by the independent computation, and the
     statics check passes them with the margin."""
-    from toolbox.io.plan_json import plan_to_dict
-    from toolbox.kinematics import SymbolicKinematics
-    from toolbox.plan import plan_stages
-
-    scenario = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.friction_margin": 0.2})
+    scenario, plan, data = plan_first_stages({"planner.friction_margin": 0.2}, 4, tmp_path)
     assert scenario.options.friction_margin == 0.2
-    options = replace(scenario.options, adaptation=False)
-    plan = plan_stages(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment,
-                       scenario.stages[:4], options)
     assert plan.status == "complete", plan.failure
-    data = json.loads(json.dumps(plan_to_dict(plan, tmp_path)))
     assert data["planner"]["friction_margin"] == 0.2
     ratios = _cone_ratios(data)
     assert max(ratios.values()) <= 0.8 + 1e-4, ratios

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import copy
 import json
-from dataclasses import replace
 
 import numpy as np
 
@@ -49,19 +48,11 @@ def test_the_default_plan_leaves_held_contacts_unloaded_and_the_check_sees_it(de
 def test_planned_with_min_load_every_held_contact_carries_it(tmp_path):
     """The default climb's first five stances planned with planner.min_load 0.03: every stance and
     look-ahead knot keeps each loaded contact at >= 3 % of the weight (Pinocchio check from plan.json)."""
-    from conftest import REPO
-    from toolbox.app.scenario import load_scenario
-    from toolbox.io.plan_json import plan_to_dict
-    from toolbox.kinematics import SymbolicKinematics
-    from toolbox.plan import plan_stages
+    from conftest import plan_first_stages
 
-    scenario = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.min_load": 0.03})
+    scenario, plan, data = plan_first_stages({"planner.min_load": 0.03}, 5, tmp_path)
     assert scenario.options.min_load == 0.03
-    options = replace(scenario.options, adaptation=False)
-    plan = plan_stages(scenario.robot, SymbolicKinematics(scenario.robot.model), scenario.environment,
-                       scenario.stages[:5], options)
     assert plan.status == "complete", plan.failure
-    data = json.loads(json.dumps(plan_to_dict(plan, tmp_path)))
     results = {r["name"]: r for r in check_plan_statics(data, scenario.robot)}
     assert all(r["passed"] for r in results.values()), [(n, r["failures"]) for n, r in results.items() if not r["passed"]]
     ahead = next(p for p in data["postures"] if p["name"] == "transition3_4")
