@@ -4,6 +4,8 @@ subclass reads the ones it names and leaves the others empty (casadi then passes
 them)."""
 from __future__ import annotations
 
+import time
+
 import casadi as ca
 import numpy as np
 
@@ -63,8 +65,6 @@ class DeadlineWatch(IterationCallback):
         self.deadline, self.stopped = float(deadline), False
 
     def on_iterate(self, values) -> bool:
-        import time
-
         if time.perf_counter() >= self.deadline:
             self.stopped = True
         return self.stopped
