@@ -5,7 +5,6 @@ matrix of the joint-space dynamics with the held contacts, not from the design's
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, gain_arrays, held_contact_jacobian, scheduled_gains
 from toolbox.io.motion_block import read_motion

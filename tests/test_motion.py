@@ -329,3 +329,46 @@ def test_compiled_knot_functions_give_the_same_motion(shifted, tmp_path, monkeyp
     # fatrop differentiates the whole graph itself: compiled functions are refused there, not ignored
     with pytest.raises(Exception, match="motion.jit: expected false with motion.solver 'fatrop'"):
         dataclasses.replace(scenario.motion, jit=True, solver="fatrop")
+
+
+def test_a_coarse_problem_found_infeasible_fails_its_segment_at_once(shifted, monkeypatch):
+    """motion.coarse_fail_fast: when Ipopt reports a swing's coarse problem locally infeasible, the
+    segment fails with that status at once; none of the fine solves (the real ones, minutes in a
+    long swing) is tried. Off, the fine solves run as before."""
+    import toolbox.motion.planner as mp
+
+    real, calls = mp._solve_with_rows, []
+
+    def coarse_infeasible(ctx, job, spec, *args, **kwargs):
+        result = real(ctx, job, spec, *args, **kwargs)
+        calls.append((spec.name, job.n))
+        if spec.kind == "swing" and job.n == ctx.settings.coarse_knots:
+            result.success, result.status = False, "Infeasible_Problem_Detected"
+        return result
+
+    monkeypatch.setattr(mp, "_solve_with_rows", coarse_infeasible)
+    _, motion = _replanned(shifted, coarse_knots=4)
+    failed = motion.segments[-1]
+    assert not motion.success and failed.spec.kind == "swing", [s.spec.name for s in motion.segments]
+    assert [n for name, n in calls if name == failed.spec.name] == [4]  # the coarse solve only
+    assert "in the coarse problem (4 knots" in failed.status and "motion.coarse_fail_fast" in motion.failure
+    assert failed.meta["coarse"]["fail_fast"] is True
+    calls.clear()
+    _, motion = _replanned(shifted, coarse_knots=4, coarse_fail_fast=False)
+    assert len([n for name, n in calls if name == failed.spec.name]) > 1  # the fine solves were tried
+
+
+def test_the_plans_time_budget_stops_the_motion_and_no_adaptation_starts(tmp_path):
+    """planner.max_plan_s: the whole plan's wall time. With 1 ms the stances still plan (a stance
+    solve is never cut), the first motion segment stops at once and fails naming the budget, and no
+    motion-driven adaptation is tried after it."""
+    from conftest import REPO, plan_quietly
+
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "shift_weight.yaml", tmp_path,
+                                         {"planner.max_plan_s": 0.001})
+    data = read_plan_json(paths["plan.json"])
+    assert data["status"] == "complete" and all(p["solver"]["success"] for p in data["postures"])
+    mp = data["motion_plan"]
+    assert not mp["success"] and len(mp["segments"]) == 1
+    assert "planner.max_plan_s = 0.001 s" in mp["failure"]
+    assert not [a for a in data["adaptations"] if "failed_segment" in a]

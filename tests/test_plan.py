@@ -46,7 +46,6 @@ def test_every_posture_statically_feasible_by_pinocchio(planned):
     # the rule can fail: a posture moved 5 cm up leaves its contacts
     lifted = dict(data["postures"][0])
     lifted["base"] = {**lifted["base"], "position": [*lifted["base"]["position"][:2], lifted["base"]["position"][2] + 0.05]}
-    from toolbox.check.statics import check_posture, environment_from_plan
 
     m = check_posture(scenario.robot, environment_from_plan(data), lifted, data["torque_limits"])
     assert StaticsTolerance().failures(m) and "contact_distance_m" in StaticsTolerance().failures(m)[0]

@@ -20,7 +20,11 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
     from toolbox.io.plan_json import plan_to_dict, write_plan_json, write_plan_mcap
     from toolbox.app.scenario import load_scenario
 
+    import time
+
     scenario = load_scenario(scenario_path, overrides)
+    budget = scenario.options.max_plan_s
+    deadline = time.perf_counter() + budget if budget > 0 else float("inf")
     if progress is not None and getattr(progress, "total", 0) is None:  # a progress bar learns the count
         n = len(scenario.stages)
         progress.total = 2 * n - 1 if scenario.options.transitions and scenario.options.mode == "nlp" else n
@@ -41,21 +45,23 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
     paths = {"plan.json": write_plan_json(plan, out)}
     motion = None
     if scenario.motion.enabled and plan.success and scenario.options.mode == "nlp":
-        plan, motion = _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture)
+        plan, motion = _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture, deadline)
     paths["plan.mcap"] = write_plan_mcap(plan_to_dict(plan, out), scenario.robot, out)
     plan.motion_plan = (motion or {}).get("motion_plan")
     return scenario, plan, paths
 
 
-def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
+def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture, deadline: float = float("inf")):
     """The motion of a complete plan; when a segment fails and ``planner.adaptation.enabled``, the
     stage the failed segment moves into is adapted (the rules of toolbox.plan.adapt, in order, at
     most ``planner.adaptation.max_attempts`` such attempts), the stances planned again and the motion
     with them (stance pairs that did not change are reused). An adapted sequence whose stances or
     motion get no further than before is not kept: the result is the plan whose motion got
-    furthest (every attempt recorded in ``plan.adaptations``, with its outcome). Returns (plan,
-    motion blocks); DIR/plan.json holds the returned plan."""
+    furthest (every attempt recorded in ``plan.adaptations``, with its outcome). No attempt starts
+    after ``deadline`` (planner.max_plan_s, a time.perf_counter() value), and a segment running
+    then stops. Returns (plan, motion blocks); DIR/plan.json holds the returned plan."""
     import sys
+    import time
 
     from toolbox.plan import plan_stages
     from toolbox.plan.adapt import adapt_stages, describe_replaced
@@ -63,7 +69,7 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
 
     options = scenario.options
     path = out / "plan.json"
-    motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, keep=True)
+    motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, keep=True, deadline=deadline)
     write_plan_json(plan, out, motion)
     best = (plan, motion, _progress_of(motion), 0)  # plan, motion blocks, progress, attempts it includes
     stages, tried, history = list(plan.stages), {}, []
@@ -71,6 +77,10 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
         failed = motion["motion_plan"]["segments"][-1]
         k = _stage_position(stages, failed["name"].split("/")[0].split("->")[-1])
         if k is None or len(history) >= options.adaptation_attempts:
+            break
+        if time.perf_counter() >= deadline:
+            print(f"  motion failed at {failed['name']}: no adaptation tried, the plan's time budget is spent "
+                  f"(planner.max_plan_s = {options.max_plan_s:g} s)", file=sys.stderr, flush=True)
             break
         why = f"motion: {motion['motion_plan']['failure']}"
         alternative = adapt_stages(scenario.robot, stages, k, why, tried.setdefault(k, set()), segment=failed["name"],
@@ -94,7 +104,8 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture):
             entry["outcome"] = f"stances failed: {candidate.failure}"
             break
         write_plan_json(candidate, out)
-        motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, reuse=record, keep=True)
+        motion, record = plan_scenario_motion(scenario, planner, path, motion_progress, reuse=record, keep=True,
+                                              deadline=deadline)
         mp = motion["motion_plan"]
         entry["outcome"] = "motion planned" if mp["success"] else f"motion failed: {mp['failure']}"
         if _progress_of(motion) > best[2]:
@@ -129,11 +140,13 @@ def _merge_records(own: list, history: list) -> list:
     return out
 
 
-def plan_scenario_motion(scenario, planner, plan_json, progress=None, reuse=None, keep: bool = False):
+def plan_scenario_motion(scenario, planner, plan_json, progress=None, reuse=None, keep: bool = False,
+                         deadline: float = float("inf")):
     """The motion between the stances of DIR/plan.json: {"motion": block (absent if a segment
     failed), "motion_plan": per-segment solve records, failure, planning time}. ``reuse``: the
     planner's PlannedMotion of an earlier call (stance pairs that did not change are not planned again);
-    ``keep``: return (blocks, that PlannedMotion)."""
+    ``keep``: return (blocks, that PlannedMotion); ``deadline``: the plan's time budget (a
+    time.perf_counter() value, see plan_motion)."""
     from toolbox.motion.planner import motion_builder, plan_motion
     from toolbox.motion.sampling import sample_motion
     from toolbox.io.motion_block import motion_block
@@ -142,7 +155,7 @@ def plan_scenario_motion(scenario, planner, plan_json, progress=None, reuse=None
     data = read_plan_json(plan_json)
     settings = scenario.motion
     motion = plan_motion(data, scenario.robot, motion_builder(planner, settings), scenario.environment,
-                         scenario.options, settings, progress, reuse=reuse)
+                         scenario.options, settings, progress, reuse=reuse, deadline=deadline)
     record = {**motion.record(), "settings": options_to_dict(settings)}
     out = {"motion_plan": record}
     if motion.success:

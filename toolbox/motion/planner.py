@@ -157,6 +157,7 @@ class _Context:
     stances: list
     transitions: dict
     starts: list  # stance i's q, its quaternion's sign following the stances before it
+    deadline: float = float("inf")  # the plan's (planner.max_plan_s), a time.perf_counter() value
 
 
 @dataclass(frozen=True)
@@ -206,7 +207,7 @@ def _pair_key(ctx: "_Context", i: int) -> str:
 
 
 def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettings | None = None,
-                progress=None, reuse: PlannedMotion | None = None) -> PlannedMotion:
+                progress=None, reuse: PlannedMotion | None = None, deadline: float = float("inf")) -> PlannedMotion:
     """Segments between consecutive stances of a plan.json dict (``builder``: a StageBuilder of
     the robot; ``options``: the PlannerOptions). Every stance pair starts in its first stance's
     posture and forces and ends in the next one's, so the pairs are independent: with
@@ -215,7 +216,8 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     ``failure`` says why); ``progress(result)`` is called per segment, in order. ``reuse``: a
     motion planned before with the same settings (e.g. before the stances after some stage were
     adapted): its stance pairs whose stances, transition and starts are the same are taken as
-    they are, not planned again."""
+    they are, not planned again. ``deadline`` (a time.perf_counter() value): the plan's time
+    budget; a segment running then stops and fails (planner.max_plan_s)."""
     from toolbox.kinematics.floating_base import posture_q
 
     settings = settings or MotionSettings()
@@ -231,7 +233,7 @@ def plan_motion(plan: dict, robot, builder, env, options, settings: MotionSettin
     for st in stances[1:]:
         starts.append(_align(posture_q(robot.model, st), starts[-1]))
     ctx = _Context(robot, builder, env, options, settings, limits, CollisionRows(builder), stances, transitions,
-                   starts)
+                   starts, float(deadline))
     motion = PlannedMotion(settings=settings)
     n_pairs = len(stances) - 1
     workers = motion_workers(settings, n_pairs)
@@ -413,6 +415,10 @@ def _place_first(ctx: _Context, spec, b: dict, q_b, q_start, targets: dict):
     return _solve_segment(ctx, job, spec, optional=True)
 
 
+#: Ipopt's status of a problem it found locally infeasible (a stationary point of the constraint violation)
+_LOCALLY_INFEASIBLE = "Infeasible_Problem_Detected"
+
+
 def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False):
     """Solve a segment with the collision rows near contact along the guess; add every row found
     violated at the solution and solve again; re-solve with more knots while the time scaling
@@ -430,6 +436,7 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     total_it, total_t, total_build = 0, 0.0, 0.0
     started = time.perf_counter()
     deadline = started + settings.max_segment_s if settings.max_segment_s > 0 else float("inf")
+    deadline = min(deadline, ctx.deadline)
     coarse_note, clearance = None, None
     if spec.kind in _COARSE_KINDS and settings.coarse_knots and n > _COARSE_MIN[spec.kind] * settings.coarse_knots:
         free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
@@ -438,6 +445,15 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
                                   spec, budget=settings.max_iterations, deadline=deadline)
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
         coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
+        if not coarse.success and settings.coarse_fail_fast and coarse.status.startswith(_LOCALLY_INFEASIBLE):
+            # the coarse problem is (nearly) a relaxation of the fine one: its knots' rows are a
+            # subset and it has no step limits; Ipopt found it locally infeasible from the guess
+            # and again with the adaptive barrier, so the fine solves are not tried
+            coarse.status = (f"{coarse.status} in the coarse problem ({coarse.knots} knots, {coarse.iterations} it); "
+                             "the fine solves skipped (motion.coarse_fail_fast)")
+            coarse.success = False
+            coarse.meta["coarse"] = {**coarse_note, "fail_fast": True}
+            return coarse, None
         if coarse.success:
             # the coarse path's duration under the real speed limits sets the knot count; its
             # knots resampled evenly in time then take equal steps, within the step limits
@@ -456,8 +472,9 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     rounds = 1 if optional else settings.max_rounds
     for rnd in range(rounds):
         left = settings.max_iterations - total_it
-        if left <= 0 or time.perf_counter() >= deadline:  # the coarse solve spent the segment's budget
-            break
+        if coarse_note is not None and (left <= 0 or time.perf_counter() >= deadline):
+            break  # the coarse solve spent the segment's budget (without one, a solve always runs: a
+            # deadline passed before it stops it at its first iteration, and it fails saying so)
         result = _solve_with_rows(ctx, replace(job, n=n, qs=qs, fs=fs), spec, clearance, retry=not optional,
                                   budget=left, deadline=deadline)
         total_it += result.iterations
@@ -492,7 +509,10 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
         result.status = (f"{result.status}; iteration budget spent (motion.max_iterations = "
                          f"{settings.max_iterations}, used {total_it})")
     spent = time.perf_counter() - started
-    if not result.success and spent >= settings.max_segment_s > 0:
+    if not result.success and time.perf_counter() >= ctx.deadline:
+        result.status = (f"{result.status}; the plan's time budget spent (planner.max_plan_s = "
+                         f"{ctx.options.max_plan_s:g} s; this segment used {spent:.0f} s)")
+    elif not result.success and spent >= settings.max_segment_s > 0:
         result.status = (f"{result.status}; time budget spent (motion.max_segment_s = {settings.max_segment_s:g} s, "
                          f"used {spent:.0f} s)")
     return result, dt

@@ -401,6 +401,7 @@ class SegmentProblem(_Segment):
         res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         solve_s = time.perf_counter() - t1
         stats = S.stats()
+        _trace_solve(self.name, n, stats, solve_s)
         Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
         if self.solver_name == "fatrop":
             Z = np.clip(Z, lo, up)  # the fixed variables back on their values (within the relaxation)
@@ -418,6 +419,26 @@ class SegmentProblem(_Segment):
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
                              int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
                              meta={"solver": self.solver_name})
+
+
+def _trace_solve(name: str, n: int, stats: dict, solve_s: float) -> None:
+    """With $CLIMB_SEGMENT_TRACE naming a file, append one JSON line per segment solve: its name,
+    knots, status, iterations, time and Ipopt's primal infeasibility after every iteration (the
+    data a stall or progress rule is chosen from; docs/motion.md)."""
+    import os
+
+    path = os.environ.get("CLIMB_SEGMENT_TRACE")
+    if not path:
+        return
+    import json
+
+    its = stats.get("iterations") or {}
+    line = {"segment": name, "knots": int(n), "status": str(stats.get("return_status")),
+            "iterations": int(stats.get("iter_count", -1)), "solve_s": round(float(solve_s), 3),
+            "inf_pr": [float(v) for v in its.get("inf_pr", [])],
+            "inf_du": [float(v) for v in its.get("inf_du", [])]}
+    with open(path, "a") as fh:
+        fh.write(json.dumps(line) + "\n")
 
 
 def min_load_sites(spec: SegmentSpec, n: int) -> list[frozenset]:

@@ -49,6 +49,12 @@ class MotionSettings(SegmentWeights):
     coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots (a place with more than twice as many) is "
                             "first solved with this many and no step limits; that path's duration sets the knot "
                             "count and, resampled evenly in time, it is the initial guess (0: off)", (int,), minimum=0)
+    coarse_fail_fast: bool = opt(True, "coarse_fail_fast",
+                                 "a segment whose coarse problem (coarse_knots) Ipopt finds locally infeasible, from the "
+                                 "guess and again with the adaptive barrier, fails at once, without the fine solves: the "
+                                 "coarse problem has a subset of the fine one's knot rows and no step limits. On the "
+                                 "default climb at friction 0.35 the right-knee swing then fails in 15 s instead of "
+                                 "its 180 s time budget (docs/motion.md)", (bool,))
     contact_slack: float = opt(0.008, "contact_slack",
                                "collision slack of links in contact in the segment NLPs [m] (planner.contact_slack "
                                "in the postures; the segments' end postures satisfy any larger value): while one knee "

@@ -89,6 +89,13 @@ class PlannerOptions(StanceWeights):
                            "foot) and plan the stage again", (bool,))
     adaptation_attempts: int = opt(2, "adaptation.max_attempts", "alternatives tried per failed stage (and for a failed motion, in all), at most", (int,),
                                    minimum=0)
+    max_plan_s: float = opt(840.0, "max_plan_s",
+                            "wall time of the whole plan [s], from the start of its stances to the end of its "
+                            "motion with every adaptation: after it no motion-driven adaptation starts and a running "
+                            "motion segment stops (the plan then reports the segment, its blocking constraints and "
+                            "the time spent), so that climb run on any scenario ends within about 15 minutes with "
+                            "its checks; 0: no limit. The scaled 0.362 m climb plans in about 10 minutes on 2 cores",
+                            _NUM, minimum=0.0)
     lookahead: bool = opt(True, "lookahead",
                           "plan every stance together with a second knot in which the contacts the next stage "
                           "breaks carry no load, in place (so the motion can shift the weight off them before the "
