@@ -5,7 +5,7 @@ stance with its look-ahead knot unloading the knee (`arrive_unloaded`: the conta
 demonstrated), the motion then plans and executes in PyBullet. Checked independently: Pinocchio
 statics of every posture and every motion knot, the PyBullet hold of the postures, the executed
 motion against the issue's limits (worst base deviation <= 5 cm, final error <= 3 cm, the final
-contacts touching the table). About 10 minutes on a 2-core machine."""
+contacts touching the table). About 5 minutes on a 2-core machine."""
 from __future__ import annotations
 
 
@@ -13,7 +13,7 @@ import pytest
 
 from conftest import REPO, plan_quietly
 
-pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (13 min)
+pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (about 5 min)
 
 
 @pytest.fixture(scope="module")

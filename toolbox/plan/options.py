@@ -94,7 +94,7 @@ class PlannerOptions(StanceWeights):
                             "motion with every adaptation: after it no motion-driven adaptation starts and a running "
                             "motion segment stops (the plan then reports the segment, its blocking constraints and "
                             "the time spent), so that climb run on any scenario ends within about 15 minutes with "
-                            "its checks; 0: no limit. The scaled 0.362 m climb plans in about 10 minutes on 2 cores",
+                            "its checks; 0: no limit. The scaled 0.362 m climb plans in under 4 minutes on 2 cores",
                             _NUM, minimum=0.0)
     lookahead: bool = opt(True, "lookahead",
                           "plan every stance together with a second knot in which the contacts the next stage "
