@@ -145,7 +145,7 @@ def cop_margins(robot, posture: dict, min_load: float = 0.01) -> dict[str, float
     data = model.createData()
     q = posture_q(model, posture)
     pin.framesForwardKinematics(model, data, q)
-    weight = robot.total_mass * np.linalg.norm(model.gravity.linear)
+    weight = robot.weight
     out = {}
     for c in posture["contacts"]:
         site = robot.contact_site(c["site"])
@@ -264,7 +264,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     pin.framesForwardKinematics(model, data, q)
     pin.computeJointJacobians(model, data, q)
     com = pin.centerOfMass(model, data, q)
-    weight = robot.total_mass * np.linalg.norm(model.gravity.linear)
+    weight = robot.weight
     surfaces = env.surfaces()
     tau = pin.computeGeneralizedGravity(model, data, q).copy()
     force_sum = robot.total_mass * model.gravity.linear.copy()

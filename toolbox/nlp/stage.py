@@ -321,7 +321,7 @@ class StageBuilder:
         self.robot, self.kin = robot, kin
         spheres, boxes = collision_model(robot)
         self.geometry = C.CollisionGeometry(spheres, boxes, smoothing_beta, clearance, contact_slack)
-        self.weight = robot.total_mass * float(np.linalg.norm(kin.gravity_vector))
+        self.weight = robot.weight  # [N]
         self._cache: dict[StageStructure, BuiltStage] = {}
         self._kin_fn: dict[tuple, ca.Function] = {}
         self.joint_names = robot.joint_names

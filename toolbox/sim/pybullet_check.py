@@ -103,7 +103,7 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     pin.framesForwardKinematics(model, data, q_end)
     drift = float(np.linalg.norm(world.base()[0] - p0))
     slip = max((float(np.linalg.norm(robot.contact_position(data, f) - start[f])) for f in frames), default=0.0)
-    weight = robot.total_mass * 9.81
+    weight = robot.weight
     contacts, weak = [], []
     for c in post["contacts"]:
         link, body = collision_link(robot, c["frame"]), surface_body(c["surface"])
