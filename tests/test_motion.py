@@ -358,6 +358,32 @@ def test_a_coarse_problem_found_infeasible_fails_its_segment_at_once(shifted, mo
     assert len([n for name, n in calls if name == failed.spec.name]) > 1  # the fine solves were tried
 
 
+def test_a_fine_solve_found_infeasible_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
+    """A fine solve Ipopt finds locally infeasible (step limits too tight for the knot count, the
+    usual cause) is solved again with 1.5x the knots at once: the adaptive-barrier retry, which
+    rescued none of the traced fine failures, is skipped for it (motion.md)."""
+    import toolbox.motion.planner as mp
+
+    real, calls, marked = mp.SegmentProblem.solve, [], []
+
+    def first_fine_infeasible(self, *args, **kwargs):
+        result = real(self, *args, **kwargs)
+        calls.append((self.spec.name, self.n, self.adaptive_mu))
+        if self.spec.kind == "swing" and self.n > 4 and not marked:
+            marked.append((self.spec.name, self.n))
+            result.success, result.status = False, "Infeasible_Problem_Detected"
+        return result
+
+    monkeypatch.setattr(mp.SegmentProblem, "solve", first_fine_infeasible)
+    _, motion = _replanned(shifted, coarse_knots=4)
+    assert marked, "no fine swing solve ran"
+    name, n = marked[0]
+    at_n = [adaptive for seg, k, adaptive in calls if seg == name and k == n]
+    assert at_n == [False], calls  # no adaptive-barrier retry at that knot count
+    assert [k for seg, k, _ in calls if seg == name and k > n], calls  # more knots instead
+    assert next(s for s in motion.segments if s.spec.name == name).success
+
+
 def test_the_plans_time_budget_stops_the_motion_and_no_adaptation_starts(tmp_path):
     """planner.max_plan_s: the whole plan's wall time. With 1 ms the stances still plan (a stance
     solve is never cut), the first motion segment stops at once and fails naming the budget, and no

@@ -57,6 +57,44 @@ def test_a_converging_solve_is_left_as_it_was():
     assert watch.stalled is None and watch.ref is None
 
 
+def test_the_segment_watch_stops_a_solve_whose_violation_does_not_fall():
+    """DeadlineWatch's progress rule (motion.stall_window): the stuck toy's violation stays at 1.0,
+    so the solve stops after ``window`` iterations and says so; the converging toy's solve is left
+    exactly as it was; a violation that keeps falling 10x per window, or stays below the level, is
+    never stopped."""
+    from toolbox.solve.callback import DeadlineWatch
+
+    P = _toy(stuck=True)
+    watch = DeadlineWatch("toy_watch", ng=len(P.lbg), window=4)
+    watch.arm(float("inf"), P.lbg, P.ubg)
+    _, stats = _solve(P, watch)
+    _, stats_free = _solve(P)
+    assert watch.stalled is not None and not stats["success"]
+    k, best, before = watch.stalled
+    assert k == 4 and best == pytest.approx(1.0) and before == pytest.approx(1.0)
+    assert stats["iter_count"] < stats_free["iter_count"]
+
+    P = _toy(stuck=False)
+    watch = DeadlineWatch("toy_watch2", ng=len(P.lbg), window=3)
+    watch.arm(float("inf"), P.lbg, P.ubg)
+    x, stats = _solve(P, watch)
+    x_free, stats_free = _solve(P)
+    assert stats["success"] and watch.stalled is None and np.array_equal(x, x_free)
+
+    # the rule itself, on given values of g (one row, 0 <= g): over 10x lower every 3 iterations runs on;
+    # falling 4x in 3 iterations above 1e-3 stops; flat below 1e-3 runs on
+    def run(values, window=3):
+        w = DeadlineWatch("toy_watch3", ng=1, window=window)
+        w.arm(float("inf"), [0.0], [np.inf])
+        return next((i for i, v in enumerate(values) if w.on_iterate({"g": np.array([-v])})), None), w
+
+    assert run([10.0 ** (-i / 2.5) for i in range(30)])[0] is None
+    stop, w = run([1.0, 0.5, 0.2, 0.1] + [0.05] * 10)
+    assert stop == 5 and w.stalled == (5, 0.05, 0.2)  # 0.2 three iterations before: 4x, not 10x
+    assert run([1.0, 0.1, 0.01] + [5e-4] * 20)[0] is None
+    assert DeadlineWatch("toy_watch4").reads == {}  # without ng and window: the deadline only
+
+
 def test_row_label_of_the_assembled_problem():
     P = _toy(stuck=True)
     assert [P.row_label(i) for i in range(2)] == ["ring[r]", "flat[x0 beyond 5]"]

@@ -462,6 +462,7 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
             n = int(np.clip(n_time, settings.min_knots + 1, settings.max_knots))
             t_c = np.concatenate([[0.0], np.cumsum(dt_c)])
             coarse_note["duration_s"] = float(t_c[-1])
+            coarse_note["knots_needed"] = n_time  # before the clip to [min_knots + 1, max_knots]
             qs, fs = _resample(coarse.q, coarse.forces, n, t_c)
             if spec.lift is not None or spec.arrive is not None:
                 # the lift-off and approach knots where the coarse path has them in time
@@ -476,7 +477,7 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
             break  # the coarse solve spent the segment's budget (without one, a solve always runs: a
             # deadline passed before it stops it at its first iteration, and it fails saying so)
         result = _solve_with_rows(ctx, replace(job, n=n, qs=qs, fs=fs), spec, clearance, retry=not optional,
-                                  budget=left, deadline=deadline)
+                                  budget=left, deadline=deadline, retry_infeasible=False)
         total_it += result.iterations
         total_t += result.time_s
         total_build += result.build_s
@@ -505,6 +506,10 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     if result is None:  # no solve after the coarse one: it spent the budget
         result = coarse
         result.success = False
+    elif (not result.success and n >= settings.max_knots and coarse_note is not None
+          and coarse_note.get("knots_needed", 0) > settings.max_knots):
+        result.status = (f"{result.status}; the coarse path needs {coarse_note['knots_needed']} knots under the "
+                         f"speed limits, motion.max_knots = {settings.max_knots}")
     if not result.success and total_it >= settings.max_iterations:
         result.status = (f"{result.status}; iteration budget spent (motion.max_iterations = "
                          f"{settings.max_iterations}, used {total_it})")
@@ -526,12 +531,14 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
 
 
 def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retry: bool = True,
-                     budget: int = SOLVE_MAX_ITER, deadline: float = float("inf")):
+                     budget: int = SOLVE_MAX_ITER, deadline: float = float("inf"), retry_infeasible: bool = True):
     """One segment with ``job.n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER; no further solve starts after ``deadline``, a time.perf_counter() value).
-    Iterations and times are summed over the solves."""
+    ``retry``: a failed solve is tried once more with Ipopt's adaptive barrier, unless Ipopt found
+    it locally infeasible and ``retry_infeasible`` is false (the fine solves: more knots serve them
+    better). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
     from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
@@ -571,7 +578,8 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
                                    deadline=deadline)
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if (retry and not result.success and not adaptive and budget - it > 0 and time.perf_counter() < deadline
-                and getattr(problem, "solver_name", "ipopt") == "ipopt"):
+                and getattr(problem, "solver_name", "ipopt") == "ipopt"
+                and (retry_infeasible or not result.status.startswith(_LOCALLY_INFEASIBLE))):
             adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True

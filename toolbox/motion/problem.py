@@ -57,6 +57,8 @@ class SegmentResult:
 
 SOLVERS = ("ipopt", "fatrop")
 SOLVE_MAX_ITER = 1500  # iteration limit of one segment solve (motion.max_iterations bounds all of a segment's)
+STALL_LEVEL = 1e-3  # motion.stall_window stops a solve only while its best constraint violation is above this
+STALL_GAIN = 10.0  # ... and has not fallen this many times over the window
 FATROP_BOUND_RELAX = 1e-8  # relative widening of the fixed variables' bounds for fatrop
 
 
@@ -342,7 +344,9 @@ class SegmentProblem(_Segment):
             if self.solver_name == "ipopt":
                 plugin, opts = solver_options("ipopt")
                 opts = {**opts, "ipopt.max_iter": max_iter, "ipopt.tol": 1e-6}
-                watch = DeadlineWatch(f"{self.name}_deadline")  # a solve stops at the segment's deadline
+                # a solve stops at the segment's deadline, and when it makes no progress
+                watch = DeadlineWatch(f"{self.name}_deadline", ng=len(nlp.lbg), window=self.settings.stall_window,
+                                      level=STALL_LEVEL, gain=STALL_GAIN)
                 opts = {**opts, **watch.solver_options}
                 if self.adaptive_mu:
                     opts["ipopt.mu_strategy"] = "adaptive"
@@ -396,12 +400,12 @@ class SegmentProblem(_Segment):
         lbx, ubx = nlp.bounds_of(lo_x.ravel(order="F"), up_x.ravel(order="F"))
         x0 = nlp.x_of(Z0.ravel(order="F"))
         if watch is not None:
-            watch.arm(deadline)
+            watch.arm(deadline, nlp.lbg, nlp.ubg)
         t1 = time.perf_counter()
         res = S(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=nlp.lbg, ubg=nlp.ubg)
         solve_s = time.perf_counter() - t1
         stats = S.stats()
-        _trace_solve(self.name, n, stats, solve_s)
+        _trace_solve(self.name, n, stats, solve_s, adaptive=self.adaptive_mu)
         Z = nlp.z_of(np.array(res["x"]).ravel(), m.nz * n).reshape((m.nz, n), order="F")
         if self.solver_name == "fatrop":
             Z = np.clip(Z, lo, up)  # the fixed variables back on their values (within the relaxation)
@@ -416,15 +420,20 @@ class SegmentProblem(_Segment):
         status = str(stats.get("return_status"))
         if self.solver_name == "fatrop":
             status = "Solve_Succeeded" if stats.get("success") else f"fatrop return flag {status}"
+        elif watch is not None and watch.stalled is not None:
+            k, best, before = watch.stalled
+            status = (f"Stalled: constraint violation {best:.1e} at its best after {k} iterations, {before:.1e} "
+                      f"{watch.window} iterations before (less than {STALL_GAIN:g}x lower; motion.stall_window)")
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
                              int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
                              meta={"solver": self.solver_name})
 
 
-def _trace_solve(name: str, n: int, stats: dict, solve_s: float) -> None:
+def _trace_solve(name: str, n: int, stats: dict, solve_s: float, adaptive: bool = False) -> None:
     """With $CLIMB_SEGMENT_TRACE naming a file, append one JSON line per segment solve: its name,
-    knots, status, iterations, time and Ipopt's primal infeasibility after every iteration (the
-    data a stall or progress rule is chosen from; docs/motion.md)."""
+    knots, status, iterations, time, whether Ipopt's adaptive barrier ran and its primal and dual
+    infeasibility after every iteration (the data a stall or progress rule is chosen from;
+    docs/motion.md)."""
     import os
 
     path = os.environ.get("CLIMB_SEGMENT_TRACE")
@@ -434,7 +443,7 @@ def _trace_solve(name: str, n: int, stats: dict, solve_s: float) -> None:
 
     its = stats.get("iterations") or {}
     line = {"segment": name, "knots": int(n), "status": str(stats.get("return_status")),
-            "iterations": int(stats.get("iter_count", -1)), "solve_s": round(float(solve_s), 3),
+            "iterations": int(stats.get("iter_count", -1)), "solve_s": round(float(solve_s), 3), "adaptive": adaptive,
             "inf_pr": [float(v) for v in its.get("inf_pr", [])],
             "inf_du": [float(v) for v in its.get("inf_du", [])]}
     with open(path, "a") as fh:

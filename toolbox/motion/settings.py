@@ -89,6 +89,12 @@ class MotionSettings(SegmentWeights):
                                "and a running one stops at it (an Ipopt iteration callback), so a segment that "
                                "cannot be solved fails within this plus one iteration; 0: no limit. The default climb's longest "
                                "segment takes 33-46 s on 2 cores, the scaled climb's 69 s", _NUM, minimum=0.0)
+    stall_window: int = opt(300, "stall_window",
+                            "a segment's Ipopt solve stops (status Stalled) when its largest constraint violation, at "
+                            "its best so far, is above 1e-3 and not 10x lower than this many iterations before; 0: "
+                            "off. The scaled climb's elbow swing sat at 2e-2 from iteration 50 to Ipopt's limit "
+                            "(1500, 70-112 s); no solve that converged in the traced climbs was that slow to make "
+                            "progress", (int,), minimum=0)
 
     def __post_init__(self):
         check_fields(self, "motion")

@@ -50,21 +50,43 @@ class DeadlineWatch(IterationCallback):
     """Stops a solve once ``time.perf_counter()`` passes ``deadline`` (set before each solve; inf:
     never). One solver serves every solve of a cached problem, each with its own deadline: Ipopt's
     ``max_wall_time`` is fixed when the solver is made, so a solve started late in a time budget
-    would run the whole budget again."""
+    would run the whole budget again.
 
-    def __init__(self, name: str = "deadline_watch"):
+    With ``ng`` (the size of g) and ``window`` > 0 it also stops a solve that makes no progress:
+    the largest violation of g's bounds, at its best so far, not ``gain`` times lower than it was
+    ``window`` iterations before while still above ``level``. After such a stop ``stalled`` holds
+    (iterations, best violation, best violation ``window`` iterations before); :meth:`arm` before
+    each solve, with g's bounds."""
+
+    def __init__(self, name: str = "deadline_watch", ng: int = 0, window: int = 0, level: float = 1e-3,
+                 gain: float = 10.0):
         self.deadline = float("inf")
         self.stopped = False
-        super().__init__(name, {})
+        self.window, self.level, self.gain = int(window), float(level), float(gain)
+        self.lower = self.upper = None
+        self.best: list[float] = []
+        self.stalled = None
+        super().__init__(name, {"g": int(ng)} if ng and window > 0 else {})
 
     @property
     def solver_options(self) -> dict:
         return {"iteration_callback": self, "iteration_callback_step": 1}
 
-    def arm(self, deadline: float) -> None:
+    def arm(self, deadline: float, lbg=None, ubg=None) -> None:
         self.deadline, self.stopped = float(deadline), False
+        self.best, self.stalled = [], None
+        if lbg is not None:
+            self.lower, self.upper = np.asarray(lbg, float).ravel(), np.asarray(ubg, float).ravel()
 
     def on_iterate(self, values) -> bool:
         if time.perf_counter() >= self.deadline:
             self.stopped = True
+        elif "g" in values and self.lower is not None:
+            g = values["g"]
+            v = float(max(np.max(self.lower - g, initial=0.0), np.max(g - self.upper, initial=0.0)))
+            self.best.append(min(v, self.best[-1]) if self.best else v)
+            k = len(self.best) - 1
+            if k >= self.window and self.best[k] > self.level and self.best[k - self.window] < self.gain * self.best[k]:
+                self.stalled = (k, self.best[k], self.best[k - self.window])
+                self.stopped = True
         return self.stopped
