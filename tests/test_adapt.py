@@ -221,13 +221,14 @@ def forced(tmp_path_factory):
     mp = pytest.MonkeyPatch()
     mp.setattr(Planner, "solve", failing_knee)
     try:
-        for on in (True, False):
+        for on in (True, False, "budget"):
             d = tmp_path_factory.mktemp(f"adapt_{on}")
             (d / "knee_on_box.yaml").write_text(SCENARIO)
+            overrides = ({"planner.adaptation.enabled": True, "planner.max_plan_s": 0.001} if on == "budget"
+                         else {"planner.adaptation.enabled": on})
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                scenario, plan, paths = plan_scenario(d / "knee_on_box.yaml", d / "out",
-                                                      overrides={"planner.adaptation.enabled": on})
+                scenario, plan, paths = plan_scenario(d / "knee_on_box.yaml", d / "out", overrides=overrides)
             out[on] = (scenario, plan, read_plan_json(paths["plan.json"]), paths)
     finally:
         mp.undo()
@@ -259,6 +260,15 @@ def test_forced_failure_gets_the_step_up_recorded_in_plan_json(forced):
 def test_without_adaptation_the_forced_failure_ends_the_plan(forced):
     scenario, plan, data, paths = forced[False]
     assert not plan.success and "knee_up" in plan.failure and "forced.by.the.test" in plan.failure
+    assert data["adaptations"] == [] and "adapted_from" not in data["stages"][1]
+
+
+def test_a_stance_failing_after_the_plans_time_budget_is_not_adapted(forced):
+    """planner.max_plan_s covers the stances too: with 1 ms, adaptation on, the forced knee failure
+    ends the plan at once, naming the budget, and no rule is tried."""
+    scenario, plan, data, paths = forced["budget"]
+    assert not plan.success and "knee_up" in plan.failure and "forced.by.the.test" in plan.failure
+    assert "planner.max_plan_s = 0.001 s" in plan.failure
     assert data["adaptations"] == [] and "adapted_from" not in data["stages"][1]
 
 

@@ -41,7 +41,7 @@ def plan_scenario(scenario_path, out_dir=None, progress=None, overrides: dict | 
 
     planner = Planner(scenario.robot, kin, scenario.environment, scenario.options)
     plan = plan_stages(scenario.robot, kin, scenario.environment, scenario.stages, scenario.options, on_posture,
-                       planner=planner)
+                       planner=planner, deadline=deadline)
     paths = {"plan.json": write_plan_json(plan, out)}
     motion = None
     if scenario.motion.enabled and plan.success and scenario.options.mode == "nlp":
@@ -97,7 +97,7 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture, deadlin
         print(f"  motion failed at {failed['name']}: stage {k} adapted by {adaptation.rule} ({replaced})",
               file=sys.stderr, flush=True)
         candidate = plan_stages(scenario.robot, kin, scenario.environment, stages, options, on_posture,
-                                planner=planner)
+                                planner=planner, deadline=deadline)
         candidate.adaptations = list(history) + candidate.adaptations
         stages = list(candidate.stages)  # with the adaptations its own stances needed, if any
         if not candidate.success:

@@ -16,6 +16,8 @@ other exception is a bug and propagates.
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from toolbox.scene.contacts import ContactSpec, StageSpec
@@ -166,11 +168,14 @@ def _start_posture(robot, stage: StageSpec) -> np.ndarray:
 
 
 def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
-                options: PlannerOptions | None = None, progress=None, planner: Planner | None = None) -> Plan:
+                options: PlannerOptions | None = None, progress=None, planner: Planner | None = None,
+                deadline: float = float("inf")) -> Plan:
     """Stances for every stage, transitions between them; stops at the first failure (a
     ToolboxError raised inside a solve also ends the chain as a partial plan, the postures before
     it kept). ``progress(plan, posture)`` is called after every posture. Pass a ``planner`` to
-    reuse its built graphs and solvers."""
+    reuse its built graphs and solvers. No adaptation starts after ``deadline`` (planner.max_plan_s,
+    a time.perf_counter() value): the failure then ends the plan and says so."""
+
     options = options or PlannerOptions()
     validate_stages(robot, environment, stages, options.workspace)
     planner = planner or Planner(robot, kin, environment, options)
@@ -208,7 +213,13 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
                 if k in pending:  # the alternative applied here failed too
                     pending.pop(k)["outcome"] = f"failed: {_failure_text(failed)}"
                 alternative = None
-                if options.adaptation and options.mode == "nlp" and applied.get(k, 0) < options.adaptation_attempts:
+                may_adapt = options.adaptation and options.mode == "nlp" and applied.get(k, 0) < options.adaptation_attempts
+                if may_adapt and time.perf_counter() >= deadline:
+                    plan = _fail(plan, failed)
+                    plan.failure += (f"; no adaptation tried, the plan's time budget is spent (planner.max_plan_s = "
+                                     f"{options.max_plan_s:g} s)")
+                    return plan
+                if may_adapt:
                     alternative = adapt_stages(robot, stages, k, _failure_text(failed), tried.setdefault(k, set()))
                 if alternative is None:
                     return _fail(plan, failed)

@@ -91,8 +91,8 @@ class PlannerOptions(StanceWeights):
                                    minimum=0)
     max_plan_s: float = opt(840.0, "max_plan_s",
                             "wall time of the whole plan [s], from the start of its stances to the end of its "
-                            "motion with every adaptation: after it no motion-driven adaptation starts and a running "
-                            "motion segment stops (the plan then reports the segment, its blocking constraints and "
+                            "motion with every adaptation: after it no adaptation starts (of a failed stance or a failed "
+                            "motion segment) and a running motion segment stops (a stance solve is not cut) (the plan then reports the segment, its blocking constraints and "
                             "the time spent), so that climb run on any scenario ends within about 15 minutes with "
                             "its checks; 0: no limit. The scaled 0.362 m climb plans in under 4 minutes on 2 cores",
                             _NUM, minimum=0.0)
