@@ -175,7 +175,6 @@ def plan_stages(robot, kin, environment: Environment, stages: list[StageSpec],
     it kept). ``progress(plan, posture)`` is called after every posture. Pass a ``planner`` to
     reuse its built graphs and solvers. No adaptation starts after ``deadline`` (planner.max_plan_s,
     a time.perf_counter() value): the failure then ends the plan and says so."""
-
     options = options or PlannerOptions()
     validate_stages(robot, environment, stages, options.workspace)
     planner = planner or Planner(robot, kin, environment, options)
