@@ -368,8 +368,9 @@ def _write_block(path, name: str, text: str) -> None:
 
 def _cmd_check(args) -> int:
     from toolbox.app.report import check_plan_file, format_check
+    from toolbox.sim.pybullet_check import CheckSettings
 
-    result, path = check_plan_file(args.plan, progress=_sim_progress)
+    result, path = check_plan_file(args.plan, CheckSettings(replay=args.replay), progress=_sim_progress)
     print(format_check(result))
     print(f"wrote {path}")
     return 0 if result["passed"] else 1
@@ -529,6 +530,9 @@ def _run_commands(sub) -> None:
 
     p = sub.add_parser("check", help="check DIR/plan.json in PyBullet: DIR/check.json")
     p.add_argument("plan", help="a plan.json")
+    p.add_argument("--replay", action="store_true",
+                   help="also the naive replay: the postures joined by linear interpolation and executed "
+                        "(check.json's replay block, reported, not judged; off by default)")
     p.set_defaults(func=_cmd_check)
 
     p = sub.add_parser("execute", help="execute DIR/plan.json's motion in PyBullet: DIR/check.json's execution "
@@ -550,7 +554,7 @@ def _run_commands(sub) -> None:
                         "robustness_mujoco with --sim mujoco)")
     p.add_argument("--block", default=None, metavar="NAME", help="with --markdown: the block's name instead")
     p.add_argument("--stabiliser", action=argparse.BooleanOptionalAction, default=None,
-                   help="balance feedback on the centre of mass through the stance legs on top of the joint loop "
+                   help="balance feedback on the centre of mass through the contacts held on top of the joint loop "
                         "(toolbox.sim.stabiliser; ExecuteSettings.stabiliser, on by default): --no-stabiliser "
                         "executes with the joint loop alone")
     p.set_defaults(func=_cmd_execute)

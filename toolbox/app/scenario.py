@@ -70,8 +70,9 @@ SCHEMA: dict[str, Any] = {
         "workers": ((int,), 1, "processes running the robustness cases"),
         "simulators": ((list,), ["pybullet"], "where climb run executes the motion (and its robustness cases): "
                                               "pybullet, mujoco; every one is judged"),
-        "stabiliser": ((bool,), True, "balance feedback on the centre of mass through the stance soles on top of "
-                                      "the joint loop (toolbox.sim.stabiliser) in every execution of climb run"),
+        "stabiliser": ((bool,), True, "balance feedback on the centre of mass on top of the joint loop, through "
+                                      "the soles held, or with no sole held through the knees, elbows and palms "
+                                      "(toolbox.sim.stabiliser), in every execution of climb run"),
     },
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),

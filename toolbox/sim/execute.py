@@ -33,7 +33,8 @@ SIMULATORS = ("pybullet", "mujoco")
 
 #: the settings that perturb the execution (toolbox.sim.robustness)
 PERTURBATIONS = ("latency_s", "position_noise_rad", "noise_seed", "gain_scale", "friction_scale", "mass_scale",
-                 "push_N_s", "push_direction", "push_at_s", "push_duration_s")
+                 "push_N_s", "push_direction", "push_at_s", "push_duration_s",
+                 "stabiliser_kp", "stabiliser_kd", "stabiliser_points_kp", "stabiliser_points_kd")
 
 JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching", "fallen")
 REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, touching fraction)",
@@ -72,8 +73,10 @@ class ExecuteSettings:
     # balance feedback on top of the joint loop (toolbox.sim.stabiliser), on by default (with it the
     # default climb executes every required robustness case in MuJoCo too; docs/verification.md):
     stabiliser: bool = True
-    stabiliser_kp: float = 500.0         # [N/m] on the CoM's horizontal error
+    stabiliser_kp: float = 500.0         # [N/m] on the CoM's horizontal error, through the soles held
     stabiliser_kd: float = 200.0         # [N s/m] on its rate
+    stabiliser_points_kp: float = 5000.0  # [N/m] the same with no sole held, through the held points
+    stabiliser_points_kd: float = 800.0   # [N s/m] (knees, elbows, palms; toolbox.sim.stabiliser)
 
     def __post_init__(self):
         from toolbox.errors import ToolboxError
@@ -84,7 +87,8 @@ class ExecuteSettings:
         need(0 < self.time_step <= 1e-3 + 1e-12, "time_step", "0 < dt <= 0.001 s")
         need(self.simulator in SIMULATORS, "simulator", " or ".join(SIMULATORS))
         need(isinstance(self.stabiliser, bool), "stabiliser", "true or false")
-        for key in ("latency_s", "position_noise_rad", "push_N_s", "stabiliser_kp", "stabiliser_kd"):
+        for key in ("latency_s", "position_noise_rad", "push_N_s", "stabiliser_kp", "stabiliser_kd",
+                    "stabiliser_points_kp", "stabiliser_points_kd"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
         need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
         steps = self.latency_s / self.time_step
@@ -313,7 +317,8 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
 
         from toolbox.sim.stabiliser import CoMStabiliser
 
-        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, settings.time_step)
+        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, settings.time_step,
+                                   points_gains=(settings.stabiliser_points_kp, settings.stabiliser_points_kd))
         base_sensor = _Sensor(replace(settings, position_noise_rad=0.0))  # the base pose, as late as the joints
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)

@@ -1,0 +1,65 @@
+"""The centre-of-mass feedback of toolbox.sim.stabiliser: which contacts it pushes against, and
+that its torque moves the CoM the way it asks, judged by the contact-constrained dynamics
+(Pinocchio, independent of the stabiliser's own Jacobian algebra)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from toolbox.io.controller import held_contact_jacobian
+from toolbox.kinematics.floating_base import posture_q
+from toolbox.sim.stabiliser import CoMStabiliser
+
+DATA = Path(__file__).parent / "data"
+ON_THE_TABLE = ["l_knee", "r_knee", "l_hand", "r_hand"]  # the default climb's stage 5: no sole held
+
+
+@pytest.fixture(scope="module")
+def kneeling(robot):
+    plan = json.loads((DATA / "reference_plan.json").read_text())
+    return posture_q(robot.model, next(p for p in plan["postures"] if p["name"] == "stage5"))
+
+
+def _com_acceleration_from_rest(robot, q, tau, sites):
+    """The CoM's acceleration [m/s^2] the joint torques ``tau`` alone give from rest with ``sites``
+    held (gravity is the joint loop's: superposed, it is left out): M a = S^T tau + J^T lambda, J a = 0."""
+    model, data = robot.model, robot.model.createData()
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    J = held_contact_jacobian(robot, data, q, sites)
+    Minv = np.linalg.inv(M)
+    MJ = Minv @ J.T
+    Minv_held = Minv - MJ @ np.linalg.pinv(J @ MJ, rcond=1e-9) @ MJ.T
+    a = Minv_held @ np.concatenate([np.zeros(6), tau])
+    assert np.abs(J @ a).max() < 1e-8  # the held contacts do not move
+    return pin.jacobianCenterOfMass(model, data, q) @ a
+
+
+def test_with_no_sole_held_the_feedback_pushes_through_the_held_points(robot, kneeling):
+    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3, points_gains=(5000.0, 800.0))
+    assert stab.support(ON_THE_TABLE) == (ON_THE_TABLE, 5000.0, 800.0)
+    behind = kneeling.copy()
+    behind[0] -= 0.01  # the robot 1 cm behind its plan: F = 5000 N/m x 1 cm = 50 N forwards
+    tau = stab.torque(0.0, behind, kneeling, ON_THE_TABLE)
+    assert np.abs(tau).max() > 0.1
+    acc = _com_acceleration_from_rest(robot, behind, tau, ON_THE_TABLE)
+    assert acc[0] > 0.05 and acc[0] > 3 * abs(acc[1]), acc  # forwards, towards the plan's CoM
+
+
+def test_a_sole_segment_pushes_through_its_soles_alone(robot, kneeling):
+    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3, points_gains=(5000.0, 800.0))
+    assert stab.support(["l_foot", "l_hand", "r_foot", "r_hand"]) == (["l_foot", "r_foot"], 500.0, 200.0)
+
+
+def test_contacts_that_leave_the_base_free_get_no_correction(robot, kneeling):
+    """One point, or two (a line the body can turn about), do not fix the floating base."""
+    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3)
+    behind = kneeling.copy()
+    behind[0] -= 0.01
+    for held in (["l_knee"], ["l_knee", "r_knee"]):
+        assert not stab.torque(0.0, behind, kneeling, held).any(), held
+    assert stab.torque(0.0, behind, kneeling, ON_THE_TABLE[:3]).any()  # three points fix it
