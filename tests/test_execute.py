@@ -305,10 +305,24 @@ def test_check_plan_executes_a_motion_block(stance, robot):
     from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
     one = dict(stance, postures=stance["postures"][:1])
-    result = check_plan(one, robot, CheckSettings(duration_s=0.5, replay=False))
-    assert result["execution"]["executed"] is True and "replay" not in result
+    result = check_plan(one, robot, CheckSettings(duration_s=0.5))
+    assert result["execution"]["executed"] is True and "replay" not in result  # the naive replay is opt-in
     assert result["settings"]["controller"] == "motion.controller"  # the hold uses the motion's gains
     assert "execution" not in check_plan({**one, "motion": None}, robot, CheckSettings(duration_s=0.2, replay=False))
+
+
+def test_the_naive_replay_runs_when_asked(plan, tmp_path):
+    """climb check leaves the naive replay out unless --replay asks for it (reported, not judged)."""
+    from toolbox.cli import main
+
+    two = dict(plan, postures=plan["postures"][:2], motion=None)
+    path = tmp_path / "plan.json"
+    path.write_text(json.dumps(two))
+    assert main(["check", str(path)]) == 0
+    assert "replay" not in json.loads((tmp_path / "check.json").read_text())
+    assert main(["check", str(path), "--replay"]) == 0
+    replay = json.loads((tmp_path / "check.json").read_text())["replay"]
+    assert replay["judged"] is False and replay["stayed_up"] is True
 
 
 def test_fall_test_is_relative_to_the_planned_tilt(rng):

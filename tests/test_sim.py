@@ -13,7 +13,7 @@ from toolbox.sim.pybullet_check import CheckSettings, check_plan
 @pytest.fixture(scope="module")
 def checked(default_plan):
     scenario, plan, paths, out = default_plan
-    result, path = check_plan_file(paths["plan.json"])
+    result, path = check_plan_file(paths["plan.json"], CheckSettings(replay=True))
     return scenario, plan, paths, out, result, path
 
 

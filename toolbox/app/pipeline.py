@@ -223,7 +223,7 @@ def compare_modes(scenario_path) -> dict:
 
 def run_timings(clock: dict, plan) -> dict:
     """Wall times [s] of a climb run's phases: the stances (``plan_s``), the motion between them
-    (``motion_s``, as planned), the PyBullet holds and the statics and replay checks
+    (``motion_s``, as planned), the PyBullet holds and the statics checks
     (``checks_s``, with the execution when there is no video), the filmed execution
     (``execution_video_s``), the other simulators' executions and the robustness cases
     (``robustness_s``, 0 when off), convergence record

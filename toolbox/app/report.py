@@ -79,7 +79,7 @@ def plan_and_robot(plan_path: Path):
 
 def check_plan_file(plan_path, settings=None, progress=None) -> tuple[dict, Path]:
     """PyBullet check of DIR/plan.json (posture holds; the motion's execution when plan.json has a
-    motion block; the naive replay, reported, not judged); writes DIR/check.json."""
+    motion block; the naive replay with settings.replay, reported, not judged); writes DIR/check.json."""
     from toolbox.sim.pybullet_check import check_plan
 
     plan_path = Path(plan_path)

@@ -45,7 +45,7 @@ class CheckSettings:
     max_base_drift_m: float = 0.02
     loaded_share: float = 0.10           # a planned contact with >= this share of the weight is judged ...
     min_force_share: float = 0.10        # ... and fails when it carries < this share of its planned normal force
-    replay: bool = True                  # the naive replay (reported, not judged)
+    replay: bool = False                 # the naive replay (reported, not judged; opt-in: climb check --replay)
     replay_seconds_per_transition: float = 2.0
     execute: bool = True                 # execute the plan's motion block when it has one
     solver_iterations: int = 100
