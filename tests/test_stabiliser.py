@@ -12,6 +12,7 @@ import pytest
 
 from toolbox.io.controller import held_contact_jacobian
 from toolbox.kinematics.floating_base import posture_q
+from toolbox.sim.execute import ExecuteSettings
 from toolbox.sim.stabiliser import CoMStabiliser
 
 DATA = Path(__file__).parent / "data"
@@ -22,6 +23,13 @@ ON_THE_TABLE = ["l_knee", "r_knee", "l_hand", "r_hand"]  # the default climb's s
 def kneeling(robot):
     plan = json.loads((DATA / "reference_plan.json").read_text())
     return posture_q(robot.model, next(p for p in plan["postures"] if p["name"] == "stage5"))
+
+
+def _default_stabiliser(robot) -> CoMStabiliser:
+    """The stabiliser as an execution with the default settings makes it."""
+    s = ExecuteSettings()
+    return CoMStabiliser(robot, None, s.stabiliser_kp, s.stabiliser_kd, s.time_step,
+                         (s.stabiliser_points_kp, s.stabiliser_points_kd))
 
 
 def _com_acceleration_from_rest(robot, q, tau, sites):
@@ -40,10 +48,12 @@ def _com_acceleration_from_rest(robot, q, tau, sites):
 
 
 def test_with_no_sole_held_the_feedback_pushes_through_the_held_points(robot, kneeling):
-    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3, points_gains=(5000.0, 800.0))
-    assert stab.support(ON_THE_TABLE) == (ON_THE_TABLE, 5000.0, 800.0)
+    stab = _default_stabiliser(robot)
+    s = ExecuteSettings()
+    assert stab.support(ON_THE_TABLE) == (ON_THE_TABLE, s.stabiliser_points_kp, s.stabiliser_points_kd)
+    assert s.stabiliser_points_kp > s.stabiliser_kp  # a line of two loaded points needs the stiffer loop
     behind = kneeling.copy()
-    behind[0] -= 0.01  # the robot 1 cm behind its plan: F = 5000 N/m x 1 cm = 50 N forwards
+    behind[0] -= 0.01  # the robot 1 cm behind its plan: F = kp x 1 cm forwards
     tau = stab.torque(0.0, behind, kneeling, ON_THE_TABLE)
     assert np.abs(tau).max() > 0.1
     acc = _com_acceleration_from_rest(robot, behind, tau, ON_THE_TABLE)
@@ -51,13 +61,14 @@ def test_with_no_sole_held_the_feedback_pushes_through_the_held_points(robot, kn
 
 
 def test_a_sole_segment_pushes_through_its_soles_alone(robot, kneeling):
-    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3, points_gains=(5000.0, 800.0))
-    assert stab.support(["l_foot", "l_hand", "r_foot", "r_hand"]) == (["l_foot", "r_foot"], 500.0, 200.0)
+    stab, s = _default_stabiliser(robot), ExecuteSettings()
+    assert stab.support(["l_foot", "l_hand", "r_foot", "r_hand"]) == (["l_foot", "r_foot"], s.stabiliser_kp,
+                                                                        s.stabiliser_kd)
 
 
 def test_contacts_that_leave_the_base_free_get_no_correction(robot, kneeling):
     """One point, or two (a line the body can turn about), do not fix the floating base."""
-    stab = CoMStabiliser(robot, None, 500.0, 200.0, 1e-3)
+    stab = _default_stabiliser(robot)
     behind = kneeling.copy()
     behind[0] -= 0.01
     for held in (["l_knee"], ["l_knee", "r_knee"]):

@@ -318,7 +318,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
         from toolbox.sim.stabiliser import CoMStabiliser
 
         stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, settings.time_step,
-                                   points_gains=(settings.stabiliser_points_kp, settings.stabiliser_points_kd))
+                                   (settings.stabiliser_points_kp, settings.stabiliser_points_kd))
         base_sensor = _Sensor(replace(settings, position_noise_rad=0.0))  # the base pose, as late as the joints
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)

@@ -18,8 +18,9 @@ which gains:
   (measured: the scaled climb falls 4.5 s in, in a segment with both feet and both palms held,
   with 5000 N/m through every contact).
 - a segment that holds no sole (knees, elbows and palms on the table): every held contact as a
-  3-D point, with ``points_gains`` (``stabiliser_points_kp``/``_kd``, 5000 N/m, 800 N s/m:
-  critically damped for COMAN's 31.5 kg). On a line of two loaded points (a knee and the
+  3-D point, with ``points_gains`` (``stabiliser_points_kp``/``_kd``; their defaults are
+  :class:`~toolbox.sim.execute.ExecuteSettings`'s: 5000 N/m, 800 N s/m, critically damped for
+  COMAN's 31.5 kg). On a line of two loaded points (a knee and the
   opposite elbow, the palms planned at 0.2-0.4 N) the CoM tips about that line unless the third
   contacts take load: the 0.32 m table's right-knee swing falls with 500, 2000 and 3000 N/m and
   executes with 5000 (docs/verification.md).
@@ -37,8 +38,8 @@ __all__ = ["CoMStabiliser"]
 
 
 class CoMStabiliser:
-    def __init__(self, robot, motion, kp: float, kd: float, time_step: float, filter_s: float = 0.01,
-                 points_gains: tuple[float, float] = (5000.0, 800.0)):
+    def __init__(self, robot, motion, kp: float, kd: float, time_step: float,
+                 points_gains: tuple[float, float], filter_s: float = 0.01):
         import pinocchio as pin
 
         from toolbox.io.controller import rigid_site
