@@ -85,3 +85,71 @@ def test_motion_gains_follow_the_segments(shift_weight_plan):
     for seg, gains in zip(m.segments, m.schedule):
         assert m.gains(0.5 * (seg["t0"] + seg["t1"]))[0] is gains[0]
     assert m.gains(m.duration + 1.0)[0] is m.schedule[-1][0]  # the final hold keeps the last segment's
+
+
+def test_a_lightly_loaded_sole_gets_the_gains_of_a_foot_that_can_roll():
+    """A sole planned below LIGHT_SOLE_SHARE of the weight can tip onto an edge or a corner: its
+    ankle must stay stable 2 ms late with the foot held at a single point (free to turn)."""
+    import pinocchio as pin
+
+    from toolbox.io.controller import LIGHT_SOLE_SHARE
+    from toolbox.model.robot import Robot
+
+    robot = Robot.load()
+    q = robot.q_home
+    w = robot.weight
+    t = [0.0, 1.0, 2.0]
+    seg = [{"name": "lean right", "t0": 0.0, "t1": 2.0, "contacts": ["l_foot", "r_foot"]}]
+    light = 0.5 * LIGHT_SOLE_SHARE * w
+    normal = (["l_foot", "r_foot"], [[0.5 * w, 0.5 * w], [light, w - light], [0.5 * w, 0.5 * w]])
+    (rolled,) = scheduled_gains(robot, t, np.tile(q, (3, 1)), seg, normal=normal)
+    (rigid,) = scheduled_gains(robot, t, np.tile(q, (3, 1)), seg)
+    (loaded,) = scheduled_gains(robot, t, np.tile(q, (3, 1)), seg, normal=(normal[0], [[0.5 * w, 0.5 * w]] * 3))
+    assert rolled["rolling"] == ["l_foot"] and rigid["rolling"] == loaded["rolling"] == []
+    assert loaded["kp"] == rigid["kp"]
+    assert rolled["kp"]["RAnkSag"] == rigid["kp"]["RAnkSag"] == 6 * robot.torque_limits["RAnkSag"]
+
+    # the left sole on one point, the right one rigid: the KKT mobility from Pinocchio's frame Jacobians
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+
+    def jac(site):
+        return pin.getFrameJacobian(model, data, robot.frame_id(robot.contact_site(site).frame), pin.LOCAL_WORLD_ALIGNED)
+
+    J = np.vstack([jac("l_foot")[:3], jac("r_foot")])
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    n, m = model.nv, len(J)
+    G = np.linalg.inv(np.block([[M, J.T], [J, np.zeros((m, m))]]))[:n, :n][6:, 6:]
+    names = robot.joint_names
+    arrays = {k: (np.array([g["kp"][j] for j in names]), np.array([g["kd"][j] for j in names]))
+              for k, g in (("rolled", rolled), ("rigid", rigid))}
+    for steps in (0, 1, 2):
+        assert closed_loop_radius(G, *arrays["rolled"], steps) < 1.0, steps
+    assert closed_loop_radius(G, *arrays["rigid"], 2) > 1.0  # the rigid sole's ankle gains diverge on a corner
+
+
+def test_the_execution_blends_from_one_segments_gains_to_the_next(shift_weight_plan):
+    """No step in the gains at a segment boundary: each segment starts on the previous one's gains
+    and reaches its own after min(blend, its duration), linearly."""
+    from toolbox.model.robot import plan_with_robot
+    from toolbox.sim.execute import ExecuteSettings
+
+    plan, robot = plan_with_robot(shift_weight_plan)
+    m = read_motion(plan, robot)
+    blend = ExecuteSettings().gain_blend_s
+    assert blend > 0
+    changed = 0
+    for i in range(1, len(m.segments)):
+        seg, (kp0, kd0), (kp1, kd1) = m.segments[i], m.schedule[i - 1], m.schedule[i]
+        w = min(blend, seg["t1"] - seg["t0"])
+        before, start = m.gains(seg["t0"] - 1e-6, blend), m.gains(seg["t0"], blend)
+        np.testing.assert_allclose(before[0], kp0, atol=1e-6 * kp0.max())
+        np.testing.assert_allclose(start[0], kp0, atol=1e-6 * kp0.max())
+        np.testing.assert_allclose(start[1], kd0, atol=1e-6 * kd0.max())
+        np.testing.assert_allclose(m.gains(seg["t0"] + 0.5 * w, blend)[0], 0.5 * (kp0 + kp1), rtol=1e-9)
+        assert all(g is h for g, h in zip(m.gains(seg["t0"] + w + 1e-9, blend), (kp1, kd1)))
+        assert m.gains(seg["t0"], 0.0)[0] is kp1  # blend 0: the step of before
+        changed += bool(np.abs(kp1 - kp0).max() > 1.0)
+    assert changed  # the motion's schedule does change between segments

@@ -33,6 +33,15 @@ planned contacts C, at the segment's middle sample q:
   state (the constrained G is below the free one), below the 0.62 at which a damping loop two steps
   late turns unstable, so a foot that leaves the ground early cannot chatter.
 
+A sole is held rigid in the design only while the plan loads it: a sole whose planned normal force
+falls below ``LIGHT_SOLE_SHARE`` (25 %) of the robot's weight anywhere in the segment (a foot being
+unloaded, placed, or leaning on its edge while a hand takes the weight) is designed as a 3-D point, as
+if it rolls, so its ankle gets the gains of a foot free to turn. A lightly loaded sole cannot hold a
+stiff ankle's moment errors flat: on the scaled climb's `stage0->stage1/swing:r_hand` the left sole,
+planned at 50-77 N, tips onto its toe's inner corner in PyBullet even with no latency, and with 2 ms
+its ankle designed for a rigid sole (kp 300 N m/rad on a foot balanced on a corner) chatters and the
+robot falls (docs/verification.md). The schedule records these soles per segment (``rolling``).
+
 The swinging limb's joints thus get the free limb's gains (ShYaw 10 N m/rad instead of 300) and
 the stance legs keep their stiffness. ``tests/test_controller.py`` checks the design against the
 eigenvalues of the discrete closed loop with the latency (not against its own bound).
@@ -44,7 +53,7 @@ import numpy as np
 from toolbox.errors import ToolboxError
 
 __all__ = ["default_gains", "gain_arrays", "scheduled_gains", "constrained_mobility", "held_contact_jacobian",
-           "rigid_site", "DESIGN_LATENCY_S"]
+           "light_soles", "rigid_site", "DESIGN_LATENCY_S", "LIGHT_SOLE_SHARE"]
 
 #: the joint loop's latency the scheduled gains are designed for [s]
 DESIGN_LATENCY_S = 0.002
@@ -54,6 +63,8 @@ PHASE_BUDGET = 0.28
 DAMPING_RATIO = 0.8
 #: bound on the eigenvalues of dt G Kd (discrete damping loop)
 D_BOUND = 0.25
+#: a sole planned below this share of the robot's weight in a segment is designed as a rolling point
+LIGHT_SOLE_SHARE = 0.25
 
 
 def default_gains(robot, time_step: float = 1e-3) -> dict:
@@ -107,9 +118,9 @@ def rigid_site(robot, name: str) -> bool:
     return site.kind == "surface" and robot.chains[site.chain].group == "leg"
 
 
-def held_contact_jacobian(robot, data, q: np.ndarray, sites) -> np.ndarray:
+def held_contact_jacobian(robot, data, q: np.ndarray, sites, rolling=()) -> np.ndarray:
     """The stacked world-aligned Jacobians (rows x nv) of the held ``sites`` at ``q``: 6 rows for a
-    :func:`rigid_site`, 3 (translation) for any other; (0, nv) without sites."""
+    :func:`rigid_site` not in ``rolling``, 3 (translation) for any other; (0, nv) without sites."""
     import pinocchio as pin
 
     model = robot.model
@@ -120,14 +131,14 @@ def held_contact_jacobian(robot, data, q: np.ndarray, sites) -> np.ndarray:
     rows = []
     for name in sites:
         J = pin.getFrameJacobian(model, data, robot.frame_id(robot.contact_site(name).frame), pin.LOCAL_WORLD_ALIGNED)
-        rows.append(J if rigid_site(robot, name) else J[:3])
+        rows.append(J if rigid_site(robot, name) and name not in rolling else J[:3])
     return np.vstack(rows)
 
 
-def constrained_mobility(robot, q: np.ndarray, sites=()) -> np.ndarray:
+def constrained_mobility(robot, q: np.ndarray, sites=(), rolling=()) -> np.ndarray:
     """The joint block (nj x nj) of the inverse inertia at ``q`` with the contact ``sites`` held: a
-    surface site on a leg chain as a rigid 6-D contact of its frame, any other site as a 3-D point
-    (module docstring); no sites: every limb free."""
+    surface site on a leg chain as a rigid 6-D contact of its frame unless it is in ``rolling``, any
+    other site as a 3-D point (module docstring); no sites: every limb free."""
     import pinocchio as pin
 
     model = robot.model
@@ -136,14 +147,14 @@ def constrained_mobility(robot, q: np.ndarray, sites=()) -> np.ndarray:
     M = np.triu(M) + np.triu(M, 1).T
     Minv = np.linalg.inv(M)
     if sites:
-        J = held_contact_jacobian(robot, data, q, sites)
+        J = held_contact_jacobian(robot, data, q, sites, rolling)
         MJ = Minv @ J.T
         Minv = Minv - MJ @ np.linalg.pinv(J @ MJ, rcond=1e-9) @ MJ.T
     return Minv[6:, 6:]
 
 
-def _designed(robot, q, sites, latency_s: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    Gc, Gf = constrained_mobility(robot, q, sites), constrained_mobility(robot, q)
+def _designed(robot, q, sites, latency_s: float, dt: float, rolling=()) -> tuple[np.ndarray, np.ndarray]:
+    Gc, Gf = constrained_mobility(robot, q, sites, rolling), constrained_mobility(robot, q)
     omega = PHASE_BUDGET / (latency_s + 1.5 * dt)
     inertia = 1.0 / np.clip(np.diag(Gc), 1e-12, None)
     tau = np.array([robot.torque_limits[n] for n in robot.joint_names])
@@ -152,15 +163,33 @@ def _designed(robot, q, sites, latency_s: float, dt: float) -> tuple[np.ndarray,
     return kp, kd
 
 
-def scheduled_gains(robot, t, q, segments, latency_s: float = DESIGN_LATENCY_S, time_step: float = 1e-3) -> list[dict]:
-    """Per motion segment ``{"segment": name, "kp": {joint: N m/rad}, "kd": {joint: N m s/rad}}``,
-    designed at the segment's middle sample for its ``contacts`` (module docstring)."""
+def light_soles(robot, t, seg: dict, normal: tuple | None) -> list[str]:
+    """The soles (:func:`rigid_site`) among ``seg``'s contacts whose planned normal force drops below
+    ``LIGHT_SOLE_SHARE`` of the robot's weight at a sample of the segment; ``normal``: (sites,
+    (N, n_sites) planned normal forces [N]) or None (no forces planned: none is light)."""
+    if normal is None:
+        return []
+    sites, forces = list(normal[0]), np.asarray(normal[1], float)
+    t = np.asarray(t, float)
+    inside = (t >= float(seg["t0"]) - 1e-9) & (t <= float(seg["t1"]) + 1e-9)
+    return [s for s in seg.get("contacts", []) if s in sites and rigid_site(robot, s) and inside.any()
+            and forces[inside, sites.index(s)].min() < LIGHT_SOLE_SHARE * robot.weight]
+
+
+def scheduled_gains(robot, t, q, segments, latency_s: float = DESIGN_LATENCY_S, time_step: float = 1e-3,
+                    normal: tuple | None = None) -> list[dict]:
+    """Per motion segment ``{"segment": name, "kp": {joint: N m/rad}, "kd": {joint: N m s/rad},
+    "rolling": [sole]}``, designed at the segment's middle sample for its ``contacts``, the soles of
+    :func:`light_soles` (``normal``: the planned normal forces, (sites, (N, n_sites) [N])) as rolling
+    points (module docstring)."""
     t = np.asarray(t, float)
     out = []
     for seg in segments:
         k = min(int(np.searchsorted(t, 0.5 * (float(seg["t0"]) + float(seg["t1"])))), len(t) - 1)
-        kp, kd = _designed(robot, np.asarray(q[k], float), list(seg.get("contacts", [])), latency_s, time_step)
-        out.append({"segment": seg["name"],
+        rolling = light_soles(robot, t, seg, normal)
+        kp, kd = _designed(robot, np.asarray(q[k], float), list(seg.get("contacts", [])), latency_s, time_step,
+                           rolling)
+        out.append({"segment": seg["name"], "rolling": rolling,
                     "kp": {n: float(round(v, 3)) for n, v in zip(robot.joint_names, kp)},
                     "kd": {n: float(round(v, 4)) for n, v in zip(robot.joint_names, kd)}})
     return out

@@ -62,7 +62,7 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     forces: {site: (N, n_points, 3)} planned world forces [N] at the site's ``force_frames`` (0
        when the site is not in contact); sites absent carry no force.
     normals: {site: surface normal} for the planned normal force per site (+z when absent).
-    controller: {"kp": number | {joint: number}, "kd": ..., optional "schedule": [{"segment", "kp", "kd"}]}
+    controller: {"kp": number | {joint: number}, "kd": ..., optional "schedule": [{"segment", "kp", "kd", "rolling"}]}
        (per-segment gains, one entry per segment in order); default :func:`toolbox.io.controller.default_gains`
        plus the latency-designed :func:`toolbox.io.controller.scheduled_gains`.
     tau_ff: (N, nj) feed-forward torques [N m]; default the inverse dynamics of the sampled path with
@@ -98,7 +98,8 @@ def motion_block(robot, t: Sequence[float], q: np.ndarray, segments: Sequence[Ma
     if controller is None:
         from toolbox.io.controller import DESIGN_LATENCY_S, default_gains, scheduled_gains
 
-        controller = {**default_gains(robot), "schedule": scheduled_gains(robot, t, q, segments),
+        normal = (sites, site_normal_forces(robot, sites, vectors, normals))
+        controller = {**default_gains(robot), "schedule": scheduled_gains(robot, t, q, segments, normal=normal),
                       "design_latency_s": DESIGN_LATENCY_S}
     if rate_hz is None:
         rate_hz = float(1.0 / np.max(np.diff(t))) if n > 1 else MIN_RATE_HZ
@@ -258,11 +259,23 @@ class Motion:
                 return i
         return len(self.segments) - 1
 
-    def gains(self, s: float) -> tuple[np.ndarray, np.ndarray]:
-        """(kp, kd) at time s [s]: the scheduled segment's (the last one's after the motion), else kp, kd."""
+    def gains(self, s: float, blend_s: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(kp, kd) at time s [s]: the scheduled segment's (the last one's after the motion), else kp,
+        kd. ``blend_s`` > 0: over the first ``min(blend_s, the segment's duration)`` of a segment, the
+        linear blend from the previous segment's gains to its own (continuous: each segment ends on
+        its own gains)."""
         if not self.schedule:
             return self.kp, self.kd
-        return self.schedule[self.segment_at(s)]
+        i = self.segment_at(s)
+        if i == 0 or blend_s <= 0.0:
+            return self.schedule[i]
+        seg = self.segments[i]
+        a = (s - float(seg["t0"])) / max(min(blend_s, float(seg["t1"]) - float(seg["t0"])), 1e-9)
+        if a >= 1.0:
+            return self.schedule[i]
+        (kp0, kd0), (kp1, kd1) = self.schedule[i - 1], self.schedule[i]
+        a = max(a, 0.0)
+        return kp0 + a * (kp1 - kp0), kd0 + a * (kd1 - kd0)
 
     @property
     def duration(self) -> float:

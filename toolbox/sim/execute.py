@@ -34,7 +34,7 @@ SIMULATORS = ("pybullet", "mujoco")
 #: the settings that perturb the execution (toolbox.sim.robustness)
 PERTURBATIONS = ("latency_s", "position_noise_rad", "noise_seed", "gain_scale", "friction_scale", "mass_scale",
                  "push_N_s", "push_direction", "push_at_s", "push_duration_s",
-                 "stabiliser_kp", "stabiliser_kd", "stabiliser_points_kp", "stabiliser_points_kd")
+                 "stabiliser_kp", "stabiliser_kd", "stabiliser_points_kp", "stabiliser_points_kd", "gain_blend_s")
 
 JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching", "fallen")
 REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, touching fraction)",
@@ -77,6 +77,10 @@ class ExecuteSettings:
     stabiliser_kd: float = 200.0         # [N s/m] on its rate
     stabiliser_points_kp: float = 5000.0  # [N/m] the same with no sole held, through the held points
     stabiliser_points_kd: float = 800.0   # [N s/m] (knees, elbows, palms; toolbox.sim.stabiliser)
+    # the joint loop goes from one segment's scheduled gains to the next linearly over the first
+    # gain_blend_s of the segment (at most its duration; 0: a step): a step back to a stance ankle's
+    # stiffness after a lightly loaded sole's soft gains throws the foot (docs/verification.md)
+    gain_blend_s: float = 0.2             # [s]
 
     def __post_init__(self):
         from toolbox.errors import ToolboxError
@@ -88,7 +92,7 @@ class ExecuteSettings:
         need(self.simulator in SIMULATORS, "simulator", " or ".join(SIMULATORS))
         need(isinstance(self.stabiliser, bool), "stabiliser", "true or false")
         for key in ("latency_s", "position_noise_rad", "push_N_s", "stabiliser_kp", "stabiliser_kd",
-                    "stabiliser_points_kp", "stabiliser_points_kd"):
+                    "stabiliser_points_kp", "stabiliser_points_kd", "gain_blend_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
         need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
         steps = self.latency_s / self.time_step
@@ -340,7 +344,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             if step == n_total:
                 break
             qj, vj = sensor.measure(*world.joint_state())
-            kp, kd = (settings.gain_scale * g for g in m.gains(s))
+            kp, kd = (settings.gain_scale * g for g in m.gains(s, settings.gain_blend_s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
             if stabiliser is not None:
                 pose, _ = base_sensor.measure(np.concatenate(world.base()), np.zeros(0))
