@@ -22,9 +22,9 @@ which gains:
   :class:`~toolbox.sim.execute.ExecuteSettings`'s: 5000 N/m, 800 N s/m, critically damped for
   COMAN's 31.5 kg). On a line of two loaded points (a knee and the
   opposite elbow, the palms planned at 0.2-0.4 N) the CoM tips about that line unless the third
-  contacts take load: the 0.32 m table's right-knee swing falls with 500, 2000 and 3000 N/m and
-  executes with 5000 and 10000; 10000 pins the scaled climb's wrists at their torque limits
-  (docs/verification.md).
+  contacts take load: the 0.32 m table's right-knee swing falls with 500 N/m and executes with
+  2000-10000 (with the joint gains of 2026-12-22, 2000 and 3000 fell too); 10000 holds the scaled
+  climb's right wrist at its torque limit through the final hold (docs/verification.md).
 
 A segment whose held contacts do not fix the floating base (rank of J_f,base below 6: no contact,
 one point, points on a line) gets no correction. The velocities are finite differences,
