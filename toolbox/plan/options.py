@@ -79,10 +79,11 @@ class PlannerOptions(StanceWeights):
                                  "share of every surface's friction coefficient the planner leaves unused: the "
                                  "forces of postures and motion knots are planned inside the cone of "
                                  "(1 - friction_margin) mu, for slips the plan does not model (the statics check "
-                                 "judges them against both). Off by default: at 0.1 the default climb plans the "
-                                 "same motion (1747 Ipopt iterations against 1735) and executes nominally "
-                                 "(16.7 / 3.3 mm), but its 2 ms latency case then falls in PyBullet "
-                                 "(stage5->stage6/shift, docs/verification.md)", _NUM, minimum=0.0)
+                                 "judges them against both). Off by default, measured on the default climb only: at "
+                                 "0.1 it plans (229 s) and executes (16.5 / 1.2 mm) every required robustness case "
+                                 "in PyBullet and MuJoCo (2026-12-23, with the rolling-sole gains; before them its "
+                                 "2 ms latency case fell in PyBullet in stage5->stage6/shift); the scaled climb "
+                                 "and the other shipped scenarios are not measured with it", _NUM, minimum=0.0)
     adaptation: bool = opt(True, "adaptation.enabled",
                            "when a stage's postures cannot be planned, try the adaptation rules of "
                            "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "
