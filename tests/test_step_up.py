@@ -63,3 +63,40 @@ def test_the_stabiliser_keeps_the_step_up_upright_with_more_mass(step_up):
     assert not without["executed"] and without["fallen"]
     assert with_it["executed"], with_it["reasons"]
     assert with_it["settings"]["stabiliser"] is True
+
+
+def _right_foot_first(text: str, height: float) -> str:
+    """scenarios/step_up.yaml with the right foot stepping first onto a box of ``height`` [m]."""
+    h = f"{height:g}"
+    text = text.replace("height: 0.12", f"height: {h}").replace("0.12]", f"{h}]")
+    left, right = "{site: l_foot, surface: table, reference: [0.25, 0.08, %s]}" % h, \
+                  "{site: r_foot, surface: table, reference: [0.25, -0.08, %s]}" % h
+    stages = (f"  - name: right_up\n    contacts:\n      - {right}\n"
+              "      - {site: l_foot, surface: floor, reference: null}\n"
+              "  - name: both_up\n    contacts:\n      - {site: r_foot, surface: table, reference: null}\n"
+              f"      - {left}\n")
+    head, rest = text.split("  - name: left_up\n", 1)
+    return head + stages + rest[rest.index("outputs:"):]
+
+
+@pytest.mark.slow
+def test_the_right_foot_first_onto_a_higher_box_plans_and_executes_with_the_defaults(tmp_path):
+    """Not the scenario the step-up was tuned on: the right foot first, the box 0.15 m (the issue's
+    range is 0.10-0.15 m either foot first), every setting the default. Measured: the motion plans
+    in 19 s and executes, worst base deviation 7.1 mm, final 5.1 mm; the inertial check's least
+    factor is 1.94, in place:r_foot."""
+    from conftest import scenario_copy
+    from toolbox.app.report import check_plan_file
+
+    path = scenario_copy(tmp_path, "step_up")
+    path.write_text(_right_foot_first(path.read_text(), 0.15))
+    scenario, plan, paths = plan_quietly(path, tmp_path / "out")
+    assert [s.name for s in scenario.stages] == ["stand", "right_up", "both_up"]
+    assert scenario.environment.boxes[0].size[2] == pytest.approx(0.15)
+    assert plan.success and plan.motion_plan["success"], plan.failure
+    check, _ = check_plan_file(paths["plan.json"])
+    assert check["passed"], check["dynamics"]
+    assert min(s["min_inertial_factor"] for s in check["dynamics"]["segments"]) >= 1.0
+    ex = check["execution"]
+    assert ex["executed"], ex["reasons"]
+    assert ex["max_base_deviation_m"] < 0.03 and ex["final_base_error_m"] < 0.02

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from toolbox.check.statics import _mean_rates, contact_torques, dynamic_feed_forward
+from toolbox.check.statics import mean_rates, contact_torques, dynamic_feed_forward
 from toolbox.io.motion_block import read_motion
 from toolbox.kinematics.collision import collision_model
 from toolbox.motion.settings import MotionSettings
@@ -66,7 +66,7 @@ def test_feed_forward_reproduces_the_paths_accelerations(planned):
     window = plan["motion"]["feed_forward"]["accel_window_s"]
     tau, df = dynamic_feed_forward(robot, m.t, m.q, m.points, m.vectors, window)
     assert np.allclose(tau, m.tau_ff, atol=1e-6)  # what plan.json carries
-    v, a = _mean_rates(robot.model, m.t, m.q, window)
+    v, a = mean_rates(robot.model, m.t, m.q, window)
     model, data = robot.model, robot.model.createData()
     k = int(np.argmax(np.abs(a[:, 6:]).sum(axis=1)))  # the sample that accelerates most
     assert np.abs(a[k]).max() > 0.05

@@ -15,13 +15,14 @@ See docs/api.md.
 __version__ = "0.2.0"
 
 __all__ = ["__version__", "load_scenario", "plan_scenario", "run_scenario", "plan_stages", "PlannerOptions",
-           "read_plan_json", "check_plan_statics", "StaticsTolerance", "check_plan_file", "rebuild_stage",
+           "read_plan_json", "check_plan_statics", "StaticsTolerance", "check_motion_dynamics", "check_plan_file", "rebuild_stage",
            "stage_for_embedding", "export_stage", "packaged_scenarios", "Robot", "ToolboxError",
            "motion_block", "validate_motion", "read_motion", "execute_motion", "execute_plan_file", "default_gains"]
 
 _WHERE = {"load_scenario": "app.scenario", "plan_scenario": "app.pipeline", "run_scenario": "app.pipeline",
           "plan_stages": "plan", "PlannerOptions": "plan.options", "read_plan_json": "io.plan_json",
           "check_plan_statics": "check.statics", "StaticsTolerance": "check.statics",
+          "check_motion_dynamics": "check.dynamics",
           "check_plan_file": "app.report", "rebuild_stage": "plan.rebuild", "stage_for_embedding": "app.export",
           "export_stage": "app.export", "packaged_scenarios": "model.data", "Robot": "model.robot",
           "ToolboxError": "errors", "motion_block": "io.motion_block", "validate_motion": "io.motion_block",

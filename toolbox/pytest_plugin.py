@@ -23,8 +23,9 @@ __all__ = ["climb_check", "check_scenario"]
 def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = None) -> dict:
     """Plan + independent checks; raises AssertionError with a report on any failure: a stage that
     does not plan, a posture or a motion knot that fails the Pinocchio statics check, a motion that
-    does not plan, and (``pybullet``) a posture that does not hold or a motion that does not
-    execute. ``motion``: False skips the motion (None: as the scenario says)."""
+    does not plan, and (``pybullet``) a posture that does not hold, a motion whose inertial loads
+    its contacts cannot carry (:func:`toolbox.check.dynamics.check_motion_dynamics`) or a motion
+    that does not execute. ``motion``: False skips the motion (None: as the scenario says)."""
     from toolbox.io.plan_json import read_plan_json
     from toolbox.app.report import check_plan_file, format_check
     from toolbox.app.pipeline import execute_as_scenario_says, format_summary, plan_scenario
@@ -47,6 +48,11 @@ def check_scenario(path, out_dir, pybullet: bool = True, motion: bool | None = N
         for r in check["postures"]:
             if not r["passed"]:
                 problems.append(f"PyBullet: {r['name']}: drift {r['base_drift_m']:.3f} m, slip {r['max_contact_slip_m']:.3f} m")
+        dyn = check.get("dynamics")
+        if dyn is not None and not dyn["passed"]:
+            bad = [s for s in dyn["segments"] if not s["passed"]]
+            problems.append("inertial loads not carried: " + ", ".join(
+                f"{s['name']} (factor {s['min_inertial_factor']:.2f} at {s['t_worst_s']} s)" for s in bad))
         ex = check.get("execution")
         if ex is not None and not ex["executed"]:
             problems.append(f"PyBullet: the motion does not execute (worst base deviation {ex['max_base_deviation_m']:.3f} m, "

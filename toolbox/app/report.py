@@ -243,13 +243,15 @@ def format_run(plan, result: dict, statics: list | None = None) -> str:
     bad_statics = [r["name"] for r in statics or [] if not r["passed"]]
     lines.append(f"plan {plan.status}" + (f": {plan.failure}" if plan.failure else "") +
                  (f"; statics FAILED at {', '.join(bad_statics)}" if bad_statics else "; statics passed") +
-                 f"; PyBullet {'passed' if result['passed'] else 'FAILED'}")
+                 f"; PyBullet {'passed' if all(r['passed'] for r in result['postures']) else 'FAILED'}")
     mp = plan.motion_plan
     if mp is not None:
         segs = mp["segments"]
         lines.append(f"motion {'planned' if mp['success'] else 'FAILED'}: {sum(s['success'] for s in segs)}/{len(segs)} "
                      f"segments, {sum(s['n_knots'] for s in segs)} knots, {mp['duration_s']:.1f} s of motion, planned in "
                      f"{mp['plan_s']:.1f} s" + (f"; {mp['failure']}" if mp["failure"] else ""))
+    if result.get("dynamics"):
+        lines.append(format_dynamics(result["dynamics"]))
     if result.get("execution"):
         lines.append(format_execution(result["execution"]).splitlines()[-1])
     lines += _replay_line(result)
@@ -281,9 +283,25 @@ def format_check(result: dict) -> str:
                      f"{1e3 * r['max_contact_slip_m']:9.1f} {r['max_torque_ratio']:7.3f} {_worst_contact(r):>20s}  "
                      f"{'; '.join(r.get('reasons', [])) or '-'} / "
                      f"{','.join(r['missing_contacts']) or '-'} / {','.join(r['unexpected_contacts']) or '-'}")
+    if result.get("dynamics"):
+        lines.append(format_dynamics(result["dynamics"]))
     if result.get("execution"):
         lines.append(format_execution(result["execution"]))
     return "\n".join(lines + _replay_line(result))
+
+
+def format_dynamics(dyn: dict) -> str:
+    """The motion's inertial check (check.json ``dynamics``): the segment with the least inertial
+    factor, and the verdict."""
+    segs = dyn["segments"]
+    if not segs:
+        return "inertial loads: no moving segment"
+    worst = min(segs, key=lambda s: s["min_inertial_factor"])
+    failed = [s["name"] for s in segs if not s["passed"]]
+    at = f" at {worst['t_worst_s']:.2f} s" if worst["t_worst_s"] is not None else ""
+    verdict = "carried" if dyn["passed"] else "NOT carried in " + ", ".join(failed)
+    return (f"inertial loads: {verdict}; least factor {worst['min_inertial_factor']:.2f} "
+            f"(required {dyn['required_factor']:g}) in {worst['name']}{at}")
 
 
 def format_execution(ex: dict) -> str:

@@ -13,10 +13,16 @@ from toolbox.scene.environment import Box, Environment
 from toolbox.errors import ToolboxError
 from toolbox.kinematics.floating_base import posture_q
 
-__all__ = ["dynamic_feed_forward", "cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
+__all__ = ["ACCEL_WINDOW_S", "dynamic_feed_forward", "mean_rates", "cop_margins", "check_posture", "environment_from_plan", "StaticsTolerance", "check_plan_statics",
            "contact_torques", "posture_feedforward", "motion_knot_postures", "check_motion_statics",
            "unload_posture", "contact_moved", "planned_min_load",
            "planned_friction_margin"]
+
+
+#: the accelerations of the default feed-forward are differences of mean velocities over this much
+#: either side of a sample [s] (:func:`dynamic_feed_forward`; plan.json records it as
+#: ``motion.feed_forward.accel_window_s``)
+ACCEL_WINDOW_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -184,7 +190,7 @@ def contact_torques(robot, q: np.ndarray, points) -> np.ndarray:
     return tau
 
 
-def _mean_rates(model, t: np.ndarray, q: np.ndarray, window_s: float) -> tuple[np.ndarray, np.ndarray]:
+def mean_rates(model, t: np.ndarray, q: np.ndarray, window_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Velocity (central difference of neighbours) and acceleration (difference of the mean
     velocities over ``window_s`` before and after) at every sample of a configuration path."""
     import pinocchio as pin
@@ -202,7 +208,7 @@ def _mean_rates(model, t: np.ndarray, q: np.ndarray, window_s: float) -> tuple[n
     return v, a
 
 
-def dynamic_feed_forward(robot, t, q, points, vectors, window_s: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
+def dynamic_feed_forward(robot, t, q, points, vectors, window_s: float = ACCEL_WINDOW_S) -> tuple[np.ndarray, np.ndarray]:
     """Joint feed-forward torques [N m] (n, nj) of a sampled motion from its inverse dynamics, and
     the contact-force corrections it needed [N] (n, n_points, 3).
 
@@ -218,7 +224,7 @@ def dynamic_feed_forward(robot, t, q, points, vectors, window_s: float = 0.2) ->
     model = robot.model
     data = model.createData()
     t, q = np.asarray(t, float), np.asarray(q, float)
-    v, a = _mean_rates(model, t, q, window_s)
+    v, a = mean_rates(model, t, q, window_s)
     vectors = np.asarray(vectors, float).reshape(len(t), len(points), 3)
     tau = np.zeros((len(t), model.nv - 6))
     corrections = np.zeros_like(vectors)

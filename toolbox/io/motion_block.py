@@ -12,15 +12,13 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from toolbox.check.statics import ACCEL_WINDOW_S
 from toolbox.errors import ToolboxError
 
 __all__ = ["MIN_RATE_HZ", "SEGMENT_KEYS", "Motion", "motion_block", "validate_motion", "read_motion",
            "site_normal_forces"]
 
 MIN_RATE_HZ = 50.0
-#: the accelerations of the default feed-forward are differences of mean velocities over this much
-#: either side of a sample [s] (toolbox.check.statics.dynamic_feed_forward)
-ACCEL_WINDOW_S = 0.2
 SEGMENT_KEYS = ("name", "kind", "from", "to", "t0", "t1", "contacts", "moving")
 _KEYS = ("rate_hz", "joint_names", "t", "base_position", "base_quaternion", "joints", "tau_ff", "segments",
          "controller", "forces")

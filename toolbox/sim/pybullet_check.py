@@ -15,8 +15,9 @@ A posture fails when
   than ``min_force_share`` of its planned normal force (means over the last ``window_s``;
   realised force: ``getContactPoints`` normal forces between the contact's link and its body).
 
-Then, when the plan has a ``motion`` block, the motion is executed (:mod:`toolbox.sim.execute`);
-and the naive replay (postures joined by linear interpolation, :mod:`toolbox.sim.replay`) is
+Then, when the plan has a ``motion`` block, its inertial loads are checked against its contacts
+(:func:`toolbox.check.dynamics.check_motion_dynamics`, Pinocchio and a linear program; judged: part
+of ``passed``) and the motion is executed (:mod:`toolbox.sim.execute`); and the naive replay (postures joined by linear interpolation, :mod:`toolbox.sim.replay`) is
 executed the same way and *reported, not judged*.
 """
 from __future__ import annotations
@@ -141,9 +142,11 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
 
 
 def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progress=None) -> dict:
-    """The check.json content: ``postures`` (one entry per posture, judged), ``passed`` (every
-    posture passed), ``execution`` (when the plan has a motion block; see
-    :func:`toolbox.sim.execute.execute_motion`) and ``replay`` (reported, not judged)."""
+    """The check.json content: ``postures`` (one entry per posture, judged), ``dynamics`` (when the
+    plan has a motion block: :func:`toolbox.check.dynamics.check_motion_dynamics`, judged),
+    ``passed`` (every posture held and the motion's inertial loads carried), ``execution`` (when
+    the plan has a motion block; see :func:`toolbox.sim.execute.execute_motion`) and ``replay``
+    (reported, not judged)."""
     from toolbox.sim.execute import ExecuteSettings, execute_motion
 
     settings = settings or CheckSettings()
@@ -158,6 +161,12 @@ def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progres
                 progress(r)
     out = {"settings": {**asdict(settings), "controller": source}, "passed": all(r["passed"] for r in results),
            "postures": results}
+    if plan.get("motion") is not None:
+        from toolbox.check.dynamics import check_motion_dynamics
+        from toolbox.io.motion_block import read_motion
+
+        out["dynamics"] = check_motion_dynamics(plan, robot, read_motion(plan, robot, plan.get("_path")))
+        out["passed"] = out["passed"] and out["dynamics"]["passed"]
     if settings.execute and plan.get("motion") is not None:
         out["execution"] = execute_motion(plan, robot, ExecuteSettings(time_step=settings.time_step))
     if settings.replay and len(plan["postures"]) > 1:
