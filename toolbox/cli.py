@@ -20,6 +20,50 @@ def _cmd_model(args) -> int:
     return 0
 
 
+def _cmd_robot_check(args) -> int:
+    from toolbox.model.robot import Robot
+    from toolbox.model.robot_check import check_robot, format_robot_check
+
+    robot = Robot.load(args.robot)
+    results = check_robot(robot)
+    print(format_robot_check(robot, results))
+    return 0 if all(r["passed"] for r in results) else 1
+
+
+def _cmd_robot_spheres(args) -> int:
+    from toolbox.model.robot import Robot
+    from toolbox.model.spheres import coverage_table, format_coverage_table
+
+    target = Path(args.target)
+    robot = None if target.suffix == ".urdf" else Robot.load(args.target)
+    urdf = target if robot is None else robot.urdf_path  # the loaded copy: package:// meshes resolved
+    counts = _int_list(args.spheres, "--spheres")
+    if args.write:
+        from toolbox.model.spheres import spheres_file
+
+        if len(counts) != 1 or args.links:
+            raise ToolboxError("--write: give one sphere count (--spheres N) and no --links: the file covers every "
+                               "link the collision model cannot take as it is")
+        command = f"climb robot spheres {args.target} --spheres {counts[0]} --write {args.write}"
+        name = target.name if robot is None else robot.source_urdf_path.name
+        Path(args.write).write_text(spheres_file(urdf, counts[0], args.use, args.samples, args.seed, command, name))
+        print(f"wrote {args.write}")
+        return 0
+    links = [x for x in args.links.split(",") if x] if args.links else None
+    print(format_coverage_table(coverage_table(urdf, counts, links, args.use, args.samples, args.seed)))
+    return 0
+
+
+def _int_list(text: str, flag: str) -> list[int]:
+    try:
+        out = [int(x) for x in text.split(",") if x]
+    except ValueError:
+        raise ToolboxError(f"{flag}: expected comma-separated whole numbers, got {text!r}") from None
+    if not out or min(out) < 1:
+        raise ToolboxError(f"{flag}: expected whole numbers >= 1, got {text!r}")
+    return out
+
+
 def _cmd_urdf(args) -> int:
     from toolbox.model.modelgen import load_table, urdf_xml
 
@@ -379,11 +423,11 @@ def _cmd_check(args) -> int:
 def _cmd_plot(args) -> int:
     from toolbox.io.plan_json import read_plan_json, robot_for_plan
     from toolbox.app.report import make_figures
-    from toolbox.model.robot import Robot
+    from toolbox.model.robot import Robot, robot_config_of_plan
 
     out = Path(args.dir)
     plan = read_plan_json(out / "plan.json")
-    robot = robot_for_plan(Robot.load((out / plan["robot"]["urdf"]).resolve().parent), plan)
+    robot = robot_for_plan(Robot.load(robot_config_of_plan(plan, out)), plan)
     for path in make_figures(out, robot, tuple(args.formats)):
         print(f"wrote {path}")
     return 0
@@ -459,10 +503,29 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _robot_commands(sub) -> None:
-    """climb model, climb urdf."""
+    """climb model, climb robot check, climb urdf."""
     p = sub.add_parser("model", help="print a robot's joints, frames, chains and contact sites")
     p.add_argument("robot", nargs="?", default=None, help="robot folder or robot.yaml (default: robots/coman)")
     p.set_defaults(func=_cmd_model)
+
+    robot = sub.add_parser("robot", help="robot descriptions: check, spheres")
+    rsub = robot.add_subparsers(dest="robot_command", metavar="SUBCOMMAND")
+    rsub.required = True
+    p = rsub.add_parser("check", help="check a robot.yaml and its URDF: masses, limits, the home posture standing "
+                                      "on both soles (exit 1 if a check fails)")
+    p.add_argument("robot", nargs="?", default=None, help="robot folder or robot.yaml (default: robots/coman)")
+    p.set_defaults(func=_cmd_robot_check)
+    p = rsub.add_parser("spheres", help="fit collision spheres to each link's mesh geometry and print their coverage "
+                                        "(a markdown table; docs/robot-model.md)")
+    p.add_argument("target", help="a URDF file, a robot folder or robot.yaml, or a packaged robot's name")
+    p.add_argument("--spheres", default="2,3", help="sphere counts per link, comma-separated (default 2,3)")
+    p.add_argument("--links", default="", help="only these links, comma-separated (default: every link with a mesh)")
+    p.add_argument("--use", default="collision", choices=("collision", "visual"), help="which geometry to cover")
+    p.add_argument("--samples", type=int, default=20000, help="surface points the coverage is measured on")
+    p.add_argument("--seed", type=int, default=1, help="the samples' seed")
+    p.add_argument("--write", metavar="FILE", help="write the fitted spheres as a robot's collision_spheres file "
+                                                   "(robot.yaml key collision_spheres) instead of the table")
+    p.set_defaults(func=_cmd_robot_spheres)
 
     p = sub.add_parser("urdf", help="generate a robot's URDF from its parameter table (model.yaml)")
     p.add_argument("table", help="the parameter table, e.g. robots/coman/model.yaml")
