@@ -78,7 +78,7 @@ def plan_to_dict(plan, out_dir: Path | str) -> dict:
     out_dir = Path(out_dir).resolve()
     from toolbox.options import options_to_dict
 
-    urdf = os.path.relpath(robot.urdf_path, out_dir)
+    urdf = os.path.relpath(robot.source_urdf_path, out_dir)  # the file robot.yaml names
     config = os.path.relpath(robot.config_path, out_dir)
     env_d = env.to_dict()
     limits = plan.torque_limits or dict(robot.torque_limits)

@@ -34,6 +34,8 @@ class CollisionBox:
 
 
 def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
+    """The URDF's sphere and box collision primitives per link (its mesh geometry is not used),
+    then the spheres robot.yaml's ``collision_spheres`` file fits to the meshes."""
     spheres, boxes = [], []
     for link in robot.urdf.robot.links:
         limb = robot.chain_of_link(link.name) or "body"
@@ -46,6 +48,9 @@ def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
                 h = np.asarray(g.box.size) / 2
                 signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
                 boxes.append(CollisionBox(link.name, (T[:3, :3] @ (signs * h).T).T + T[:3, 3], limb))
+    for link, fitted in getattr(robot, "collision_spheres", {}).items():  # robot.yaml's collision_spheres file
+        limb = robot.chain_of_link(link) or "body"
+        spheres += [CollisionSphere(link, np.asarray(c, float).copy(), float(r), limb) for c, r in fitted]
     return spheres, boxes
 
 

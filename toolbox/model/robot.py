@@ -12,10 +12,11 @@ from typing import Optional
 
 import numpy as np
 from toolbox.errors import ChainError, FrameNotFoundError, RobotConfigError, UnknownNameError
-from toolbox.model.urdf import pinocchio_model, read_urdf
+from toolbox.model.urdf import package_share, pinocchio_model, prepared_urdf, read_urdf
 from toolbox.io.yaml_io import read_mapping
 
-__all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "default_robot_dir"]
+__all__ = ["Robot", "Chain", "ContactSite", "ParentJoint", "CHAIN_GROUPS", "default_robot_dir", "plan_with_robot",
+           "robot_config_of_plan"]
 
 def default_robot_dir(name: str = "coman") -> Path:
     """A robot folder shipped with the toolbox (``robots/<name>``)."""
@@ -79,7 +80,8 @@ class Robot:
         import pinocchio as pin
 
         self.config_path = config_path
-        self.urdf_path = urdf_path
+        self.urdf_path = urdf_path          # the file loaded (:func:`prepared_urdf`'s)
+        self.source_urdf_path = urdf_path   # the file robot.yaml names
         self.name: str = str(config.get("name", urdf_path.stem))
         self.urdf = read_urdf(urdf_path)
         self.model = pinocchio_model(urdf_path, floating=True)
@@ -95,21 +97,74 @@ class Robot:
         self.torque_limits = self._torque_limits(config.get("torque_limits") or {})
         self.q_home = self._home(config.get("home") or {})
         self.demonstration_markers = self._markers(config.get("demonstration_markers") or {})
+        self.collision_spheres = self._collision_spheres(config.get("collision_spheres"))
         self.total_mass = float(pin.computeTotalMass(self.model))
         self.weight = self.total_mass * float(np.linalg.norm(self.model.gravity.linear))  # [N]
 
     # ---------------------------------------------------------------- construction
     @classmethod
     def load(cls, path: Path | str | None = None) -> "Robot":
+        """A robot from its folder, its robot.yaml, or the name of a packaged robot (``robots/<name>``,
+        e.g. ``"coman"``). robot.yaml's ``urdf`` is a path relative to it, or ``{package: <Python
+        distribution>, path: <file under its share folder>, extra: <this project's pip extra that
+        installs it>}``; its optional ``frames`` adds frames the URDF lacks (:func:`prepared_urdf`)."""
         path = Path(path) if path is not None else default_robot_dir()
+        if not path.exists() and len(path.parts) == 1 and default_robot_dir(path.name).is_dir():
+            path = default_robot_dir(path.name)
         config_path = path / "robot.yaml" if path.is_dir() else path
         config = read_mapping(config_path, "robot.yaml not found")
-        if "urdf" not in config:
-            raise RobotConfigError(config_path, "urdf", "missing: give the URDF path (relative to robot.yaml)")
-        urdf_path = (config_path.parent / str(config["urdf"])).resolve()
+        urdf_path = cls._urdf_source(config_path, config)
+        frames = cls._extra_frames(config_path, config.get("frames"), urdf_path)
+        robot = cls(config_path, config, prepared_urdf(urdf_path, frames))
+        robot.source_urdf_path = urdf_path
+        return robot
+
+    @staticmethod
+    def _urdf_source(config_path: Path, config: dict) -> Path:
+        """The URDF robot.yaml's ``urdf`` names (module docstring of :meth:`load`)."""
+        spec = config.get("urdf")
+        if spec is None:
+            raise RobotConfigError(config_path, "urdf", "missing: give the URDF path (relative to robot.yaml) "
+                                                        "or {package, path}")
+        if isinstance(spec, dict):
+            if not isinstance(spec.get("package"), str) or not isinstance(spec.get("path"), str):
+                raise RobotConfigError(config_path, "urdf", f"expected {{package: <name>, path: <file>}}, got {spec!r}")
+            share = package_share(spec["package"])
+            if share is None:
+                how = f'pip install -e ".[{spec["extra"]}]"' if spec.get("extra") else f"pip install {spec['package']}"
+                raise RobotConfigError(config_path, "urdf.package",
+                                       f"the Python package '{spec['package']}' that holds this robot's URDF is not "
+                                       f"installed: {how}")
+            urdf_path = share / spec["path"]
+        else:
+            urdf_path = (config_path.parent / str(spec)).resolve()
         if not urdf_path.is_file():
             raise RobotConfigError(config_path, "urdf", f"file {urdf_path} not found")
-        return cls(config_path, config, urdf_path)
+        return urdf_path
+
+    @staticmethod
+    def _extra_frames(config_path: Path, spec, urdf_path: Path) -> dict:
+        """robot.yaml's ``frames``: {name: {parent: <link of the URDF>, xyz: [3 m], rpy: [3 rad]}}, checked."""
+        if spec is None:
+            return {}
+        if not isinstance(spec, dict):
+            raise RobotConfigError(config_path, "frames", f"expected {{name: {{parent, xyz, rpy}}}}, got {type(spec).__name__}")
+        links = {link.name for link in read_urdf(urdf_path).robot.links}
+        for name, f in spec.items():
+            key = f"frames.{name}"
+            if name in links:
+                raise RobotConfigError(config_path, key, f"the URDF already has a link '{name}'")
+            if not isinstance(f, dict) or set(f) - {"parent", "xyz", "rpy"}:
+                raise RobotConfigError(config_path, key, f"expected {{parent: <link>, xyz: [x, y, z], rpy: [r, p, y]}}, "
+                                                         f"got {f!r}")
+            if f.get("parent") not in links:
+                raise RobotConfigError(config_path, f"{key}.parent",
+                                       str(UnknownNameError(str(f.get("parent")), sorted(links), f"the links of {urdf_path.name}")))
+            for k in ("xyz", "rpy"):
+                v = f.get(k, [0.0, 0.0, 0.0])
+                if not (isinstance(v, list) and len(v) == 3 and all(isinstance(x, (int, float)) and np.isfinite(x) for x in v)):
+                    raise RobotConfigError(config_path, f"{key}.{k}", f"expected 3 finite numbers, got {v!r}")
+        return spec
 
     def _mapping(self, config: dict, key: str) -> dict:
         value = config.get(key) or {}
@@ -328,6 +383,30 @@ class Robot:
             limits[jname] = float(value)
         return limits
 
+    def _collision_spheres(self, name) -> dict[str, list[tuple[np.ndarray, float]]]:
+        """robot.yaml's ``collision_spheres``: a YAML file beside it (written by ``climb robot spheres
+        ROBOT --write FILE``) of spheres fitted to the links' meshes, {link: [{xyz: [m], radius: m}]};
+        the planner's collision model adds them to the URDF's own spheres and boxes. {} without."""
+        if name is None:
+            return {}
+        path = (self.config_path.parent / str(name)).resolve()
+        data = read_mapping(path, f"collision spheres file not found (robot.yaml key collision_spheres of "
+                                  f"{self.config_path})")
+        out = {}
+        for link, spheres in (data.get("links") or {}).items():
+            if link not in self._links:
+                raise RobotConfigError(path, f"links.{link}", str(UnknownNameError(str(link), sorted(self._links),
+                                                                                f"the links of {self.urdf_path.name}")))
+            items = []
+            for i, sph in enumerate(spheres or []):
+                xyz, r = (sph or {}).get("xyz"), (sph or {}).get("radius")
+                if not (isinstance(xyz, list) and len(xyz) == 3 and all(isinstance(x, (int, float)) for x in xyz)
+                        and isinstance(r, (int, float)) and r > 0):
+                    raise RobotConfigError(path, f"links.{link}[{i}]", f"expected {{xyz: [x, y, z], radius: > 0}}, got {sph!r}")
+                items.append((np.asarray(xyz, float), float(r)))
+            out[str(link)] = items
+        return out
+
     def _markers(self, spec: dict) -> dict[str, str]:
         if not isinstance(spec, dict):
             raise RobotConfigError(self.config_path, "demonstration_markers", "expected {marker: contact site}")
@@ -386,7 +465,8 @@ class Robot:
         return random_configuration(self.model, rng, base_box)
 
     def summary(self) -> str:
-        lines = [f"robot {self.name}: {self.urdf_path}",
+        loaded = f" (loaded as {self.urdf_path})" if self.urdf_path != self.source_urdf_path else ""
+        lines = [f"robot {self.name}: {self.source_urdf_path}{loaded}",
                  f"  total mass {self.total_mass:.6f} kg, nq={self.model.nq}, nv={self.model.nv}",
                  f"  joints ({len(self.joint_names)}):"]
         for jname in self.joint_names:
@@ -427,12 +507,21 @@ def random_configuration(model, rng: np.random.Generator, base_box: float = 1.0)
     return q
 
 
+def robot_config_of_plan(plan: dict, base: Path) -> Path:
+    """The robot.yaml a plan.json dict was made with: its ``robot.config`` (relative to ``base``,
+    the folder of plan.json), else (files written before that key) the robot.yaml beside its
+    ``robot.urdf``."""
+    rel = plan["robot"].get("config")
+    if rel:
+        return (Path(base) / rel).resolve()
+    return (Path(base) / plan["robot"]["urdf"]).resolve().parent / "robot.yaml"
+
+
 def plan_with_robot(plan_path) -> tuple[dict, "Robot"]:
-    """(plan.json as a dict, the robot it was planned for, with the plan's effective torque limits):
-    the robot folder is the one holding the URDF plan.json names (relative to plan.json)."""
+    """(plan.json as a dict, the robot it was planned for (:func:`robot_config_of_plan`), with the
+    plan's effective torque limits)."""
     from toolbox.io.plan_json import read_plan_json, robot_for_plan
 
     plan_path = Path(plan_path)
     plan = read_plan_json(plan_path)
-    urdf = (plan_path.parent / plan["robot"]["urdf"]).resolve()
-    return plan, robot_for_plan(Robot.load(urdf.parent), plan)
+    return plan, robot_for_plan(Robot.load(robot_config_of_plan(plan, plan_path.parent)), plan)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from toolbox.errors import ModelFileError
 
-__all__ = ["read_urdf", "pinocchio_model"]
+__all__ = ["read_urdf", "pinocchio_model", "prepared_urdf", "package_share", "write_once"]
 
 
 def read_urdf(path: Path | str):
@@ -71,3 +71,80 @@ def pinocchio_model(path: Path | str, floating: bool = True):
         return pin.buildModelFromUrdf(str(path))
     except Exception as exc:
         raise ModelFileError(path, f"Pinocchio could not build the model: {exc}") from None
+
+
+def write_once(text: str, stem: str, folder: str) -> Path:
+    """``text`` written to ``<tmp>/<folder>/<stem>-<hash of text>.urdf`` unless that file exists
+    (atomically: a file another process is writing is never read half-written); its path."""
+    import hashlib
+    import os
+    import tempfile
+
+    digest = hashlib.sha1(text.encode()).hexdigest()[:16]
+    out = Path(tempfile.gettempdir()) / folder / f"{stem}-{digest}.urdf"
+    if not out.is_file():
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text)
+        tmp.replace(out)
+    return out
+
+
+def package_share(package: str, near: Path | None = None) -> Path | None:
+    """The folder a ``package://<package>/`` URI names (ROS's convention: the package's share
+    folder): a folder named ``package`` among ``near``'s ancestors, else the ``share/<package>``
+    folder an installed Python distribution of that name carries (the cmeel wheels, e.g.
+    example-robot-data, install under ``site-packages/cmeel.prefix/share``); None if neither."""
+    from importlib import metadata
+
+    if near is not None:
+        for parent in Path(near).resolve().parents:
+            if parent.name == package:
+                return parent
+    try:
+        dist = metadata.distribution(package)
+    except metadata.PackageNotFoundError:
+        return None
+    marker = f"share/{package}/"
+    for f in dist.files or ():
+        s = f.as_posix()
+        if marker in s:
+            return Path(dist.locate_file(s[:s.index(marker) + len(marker) - 1]))
+    return None
+
+
+def prepared_urdf(source: Path, frames: dict | None = None) -> Path:
+    """The URDF the toolbox loads for ``source``: ``source`` itself when it has no ``package://``
+    mesh and ``frames`` is empty; else a copy (:func:`write_once`) with every ``package://`` mesh
+    resolved to an absolute path (:func:`package_share`) and each of ``frames`` added as a
+    massless link on a fixed joint: ``{name: {parent: <link>, xyz: [x, y, z], rpy: [r, p, y]}}``
+    (metres, radians, in the parent link's frame; :meth:`toolbox.model.robot.Robot.load` checks
+    them). Raises ModelFileError naming a ``package://`` mesh whose package is not found."""
+    import xml.etree.ElementTree as ET
+
+    source = Path(source)
+    read_urdf(source)
+    text = source.read_text()
+    frames = frames or {}
+    if "package://" not in text and not frames:
+        return source
+    root = ET.fromstring(text)
+    for mesh in root.iter("mesh"):
+        name = mesh.get("filename", "")
+        if name.startswith("package://"):
+            package, _, rest = name[len("package://"):].partition("/")
+            share = package_share(package, source)
+            if share is None:
+                raise ModelFileError(source, f"mesh '{name}': package '{package}' is neither a folder above "
+                                             f"the URDF nor an installed Python distribution")
+            mesh.set("filename", str(share / rest))
+        elif name and "://" not in name and not Path(name).is_absolute():
+            mesh.set("filename", str((source.parent / name).resolve()))
+    for name, spec in frames.items():  # validated by Robot.load
+        xyz, rpy = spec.get("xyz", [0.0, 0.0, 0.0]), spec.get("rpy", [0.0, 0.0, 0.0])
+        ET.SubElement(root, "link", name=name)
+        joint = ET.SubElement(root, "joint", name=f"{name}_joint", type="fixed")
+        ET.SubElement(joint, "origin", xyz=" ".join(f"{x:.9g}" for x in xyz), rpy=" ".join(f"{x:.9g}" for x in rpy))
+        ET.SubElement(joint, "parent", link=spec["parent"])
+        ET.SubElement(joint, "child", link=name)
+    return write_once(ET.tostring(root, encoding="unicode"), source.stem, "toolbox-robots")

@@ -62,7 +62,7 @@ class CollisionRows:
         fl = links.get("floor", set())
         r = self.radius - np.array([slack if lk in fl else 0.0 for lk in self.sphere_link]) + sphere_extra
         cz = k[:, 2] - env.floor_z - clear
-        cz[[lk in fl for lk in self.corner_link]] = np.nan
+        cz[np.array([lk in fl for lk in self.corner_link], dtype=bool)] = np.nan
         out["floor"] = (c[:, 2] - env.floor_z - r, cz)
         gap["floor"] = (c[:, 2] - env.floor_z - r, cz)
         for b in env.boxes:
@@ -80,7 +80,7 @@ class CollisionRows:
 
             sk = smooth(k) - clear ** 2
             ek = exact(k) - clear
-            skip = np.array([lk in bl for lk in self.corner_link])
+            skip = np.array([lk in bl for lk in self.corner_link], dtype=bool)  # (0,) for a robot without boxes
             sk[skip] = np.nan
             ek[skip] = np.nan
             out[b.name] = (smooth(c) - rb ** 2, sk)

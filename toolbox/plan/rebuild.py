@@ -47,13 +47,10 @@ class RebuiltStage:
 
 def robot_of_plan(plan: dict):
     """The Robot a plan.json was made with (its robot folder, relative to the file)."""
-    from toolbox.model.robot import Robot
-
-    base = Path(plan.get("_path", ".")).parent
-    rel = plan["robot"].get("config") or plan["robot"]["urdf"]
     from toolbox.io.plan_json import robot_for_plan
+    from toolbox.model.robot import Robot, robot_config_of_plan
 
-    return robot_for_plan(Robot.load((base / rel).resolve().parent if rel.endswith(".urdf") else (base / rel).resolve()), plan)
+    return robot_for_plan(Robot.load(robot_config_of_plan(plan, Path(plan.get("_path", ".")).parent)), plan)
 
 
 def rebuild_stage(plan, posture: str, builder=None) -> RebuiltStage:

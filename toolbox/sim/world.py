@@ -19,7 +19,6 @@ execution (:mod:`toolbox.sim.execute`), so both see the same bodies, friction an
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -44,15 +43,11 @@ def collision_link(robot, frame: str) -> str:
 def simulation_urdf(robot) -> Path:
     """The robot's URDF without the links that carry no mass, no geometry and no such descendant
     (written once per URDF content to the temporary folder; mesh file names made absolute)."""
-    import hashlib
-    import tempfile
     import xml.etree.ElementTree as ET
 
+    from toolbox.model.urdf import write_once
+
     text = Path(robot.urdf_path).read_text()
-    digest = hashlib.sha1((str(robot.urdf_path) + text).encode()).hexdigest()[:16]
-    out = Path(tempfile.gettempdir()) / "toolbox-sim" / f"{Path(robot.urdf_path).stem}-{digest}.urdf"
-    if out.is_file():
-        return out
     root = ET.fromstring(text)
     children: dict[str, list[str]] = {}
     for j in root.findall("joint"):
@@ -77,11 +72,7 @@ def simulation_urdf(robot) -> Path:
         name = mesh.get("filename", "")
         if name and "://" not in name and not Path(name).is_absolute():
             mesh.set("filename", str((Path(robot.urdf_path).parent / name).resolve()))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(ET.tostring(root, encoding="unicode"))
-    tmp.replace(out)
-    return out
+    return write_once(ET.tostring(root, encoding="unicode"), Path(robot.urdf_path).stem, "toolbox-sim")
 
 
 def surface_body(surface: str) -> str:
