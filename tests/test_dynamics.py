@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from toolbox.check.dynamics import FACTOR_CAP, _cone_rows, check_motion_dynamics, inertial_factor
-from toolbox.errors import ToolboxError
 from toolbox.io.motion_block import read_motion
 
 WEIGHT = 300.0  # [N]
@@ -36,6 +35,20 @@ def test_a_sole_pushed_forwards_tips_when_the_centre_of_pressure_reaches_its_edg
     jac, cones = _sole(a=0.1, b=0.05, h=0.5)
     push = GRAVITY + np.array([20.0, 0, 0, 0, 0, 0])
     assert inertial_factor(jac, cones, GRAVITY, push) == pytest.approx(0.1 * WEIGHT / (0.5 * 20.0), rel=1e-6)
+
+
+def test_an_off_centre_sole_tips_backwards_sooner_than_forwards():
+    """The sole from 0.05 m behind the centre of mass to 0.15 m ahead: pushed forwards, the centre
+    of pressure moves back and reaches the heel at s = 0.05 m g / (h F); pushed backwards, the toe
+    at s = 0.15 m g / (h F) (a sign error in the inertial part would swap them)."""
+    corners = [np.array([x, y, -0.5]) for x in (0.15, -0.05) for y in (0.05, -0.05)]
+    jac = np.vstack([np.hstack([np.eye(3), np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]]).T])
+                     for r in corners])
+    ex, ey, ez = np.eye(3)
+    cones = [_cone_rows(ez, ex, ey, MU)] * 4
+    push = np.array([20.0, 0, 0, 0, 0, 0])
+    assert inertial_factor(jac, cones, GRAVITY, GRAVITY + push) == pytest.approx(0.05 * WEIGHT / (0.5 * 20.0), rel=1e-6)
+    assert inertial_factor(jac, cones, GRAVITY, GRAVITY - push) == pytest.approx(0.15 * WEIGHT / (0.5 * 20.0), rel=1e-6)
 
 
 def test_a_low_sole_pushed_forwards_slides_before_it_tips():
@@ -103,11 +116,55 @@ def test_the_shift_weight_motion_carries_its_inertial_loads_but_not_at_twice_the
     assert by_kind["swing"]["max_momentum_rate_ratio"] > 2.0 * kinds["swing"]["max_momentum_rate_ratio"]
 
 
-def test_a_held_contact_on_no_surface_is_named(shift_weight_plan):
+def test_the_planned_forces_balance_the_base_rows_the_check_uses(shift_weight_plan):
+    """The check's frames: at a sample of the shift, the planned point forces through
+    the contact Jacobians' base columns (LOCAL_WORLD_ALIGNED) give the base rows of g(q), which
+    Pinocchio expresses in the base's own frame, to the statics residual."""
+    import pinocchio as pin
+
     from toolbox.model.robot import plan_with_robot
 
     plan, robot = plan_with_robot(shift_weight_plan)
+    m = read_motion(plan, robot)
+    model, data = robot.model, robot.model.createData()
+    k = len(m.t) // 3
+    pin.computeJointJacobians(model, data, m.q[k])
+    pin.framesForwardKinematics(model, data, m.q[k])
+    wrench = sum(robot.contact_point(data, f)[1][:, :6].T @ m.vectors[k, i] for i, (_, f) in enumerate(m.points))
+    gravity = pin.computeGeneralizedGravity(model, data, m.q[k])[:6]
+    assert np.linalg.norm(m.q[k, 3:6]) > 1e-3  # the base is turned: a frame error would show
+    # measured 3e-4 N; the base rows taken in the world frame instead would miss by 8 N
+    assert np.abs(wrench - gravity).max() < 1e-3 * robot.weight
+
+
+def test_corners_beyond_a_surfaces_edge_are_left_out_and_listed(shift_weight_plan):
+    """The feet on a box whose front edge runs 1 cm behind the toes (the floor far below): the
+    toe corners rest on nothing, so the program leaves them out and the segment lists them; with
+    the floor gone entirely the held feet are on no surface, which fails the segment, named."""
+    import pinocchio as pin
+
+    from toolbox.model.robot import plan_with_robot
+
+    plan, robot = plan_with_robot(shift_weight_plan)
+    m = read_motion(plan, robot)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, m.q[0])
+    x = [robot.contact_position(data, f)[0] for s in ("l_foot", "r_foot") for f in robot.contact_site(s).force_frames]
+    edge = max(x) - 0.01
+    ledge = copy.deepcopy(plan)
+    ledge["environment"]["floor_z"] = -1.0
+    ledge["environment"]["boxes"] = [{"name": "ledge", "center": [edge - 1.0, 0.0, -0.5], "size": [2.0, 2.0, 1.0]}]
+    got = check_motion_dynamics(ledge, robot, read_motion(ledge, robot))
+    off = {o["point"] for s in got["segments"] for o in s["off_surface"]}
+    toes = {f"{s}:{f}" for s in ("l_foot", "r_foot") for f in robot.contact_site(s).force_frames
+            if robot.contact_position(data, f)[0] > edge}
+    assert toes and toes <= off
+    nominal = check_motion_dynamics(plan, robot, m)
+    assert all(not s["off_surface"] for s in nominal["segments"])
     sunk = copy.deepcopy(plan)
     sunk["environment"]["floor_z"] = -0.2
-    with pytest.raises(ToolboxError, match=r"stand->left_foot/shift.*held contact 'l_foot' is on no surface"):
-        check_motion_dynamics(sunk, robot, read_motion(sunk, robot))
+    bad = check_motion_dynamics(sunk, robot, read_motion(sunk, robot))
+    assert not bad["passed"]
+    first = bad["segments"][0]
+    assert first["name"] == "stand->left_foot/shift" and not first["passed"]
+    assert "held contact 'l_foot' is on no surface" in first["error"]

@@ -109,11 +109,12 @@ def test_a_urdf_and_its_meshes_found_through_an_installed_package(tmp_path, monk
     site = tmp_path / "site"
     urdf = (REPO / "robots" / "coman" / "coman.urdf").read_text()
     stl = trimesh.creation.box(extents=[0.1, 0.1, 0.1]).export(file_type="stl_ascii")
+    # the mesh in a second package, which is no folder above the URDF: found from its RECORD only
     box = ('<robot name="b"><link name="a"><collision><geometry>'
-           '<mesh filename="package://fake-robot-data/meshes/box.stl"/></geometry></collision></link></robot>')
+           '<mesh filename="package://fake-mesh-data/meshes/box.stl"/></geometry></collision></link></robot>')
     _fake_distribution(site, "fake-robot-data", {"cmeel.prefix/share/fake-robot-data/robots/coman.urdf": urdf,
-                                                 "cmeel.prefix/share/fake-robot-data/meshes/box.stl": stl,
                                                  "cmeel.prefix/share/fake-robot-data/robots/box.urdf": box})
+    _fake_distribution(site, "fake-mesh-data", {"cmeel.prefix/share/fake-mesh-data/meshes/box.stl": stl})
     monkeypatch.syspath_prepend(str(site))
     share = package_share("fake-robot-data")
     assert share == site / "cmeel.prefix" / "share" / "fake-robot-data"
@@ -122,7 +123,9 @@ def test_a_urdf_and_its_meshes_found_through_an_installed_package(tmp_path, monk
     assert robot.source_urdf_path == share / "robots" / "coman.urdf"
     assert len(robot.joint_names) == 29
     prepared = prepared_urdf(share / "robots" / "box.urdf")
-    assert f'filename="{share / "meshes" / "box.stl"}"' in prepared.read_text()
+    meshes = site / "cmeel.prefix" / "share" / "fake-mesh-data"
+    assert package_share("fake-mesh-data") == meshes
+    assert f'filename="{meshes / "meshes" / "box.stl"}"' in prepared.read_text()
 
 
 def test_g1_collision_model_takes_the_fitted_spheres(g1):

@@ -105,6 +105,9 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
             check, _ = check_plan_file(paths["plan.json"])
             rec["check_passed"] = bool(check["passed"])
             rec["postures_passed"] = int(sum(r["passed"] for r in check["postures"]))
+            rec["holds_passed"] = all(r["passed"] for r in check["postures"])
+            if "dynamics" in check:  # the motion's inertial loads carried (toolbox.check.dynamics)
+                rec["dynamics_passed"] = bool(check["dynamics"]["passed"])
             if "execution" in check:  # a planned motion: climbed means executed in PyBullet
                 ex = check["execution"]
                 rec["executed"] = bool(ex["executed"])
@@ -121,9 +124,10 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
         rec["traceback"] = traceback.format_exc(limit=3)
     rec["plan_time_s"] = time.perf_counter() - t0
     # postures_hold: the stances and transitions plan and hold in PyBullet; climbed: besides, the
-    # motion between them was planned and executed in PyBullet (no motion: not climbed)
-    rec["postures_hold"] = bool(rec["status"] == "complete" and rec.get("check_passed") is True)
-    rec["climbed"] = bool(rec["postures_hold"] and rec.get("executed") is True)
+    # motion between them was planned, its inertial loads carried, and executed in PyBullet (no
+    # motion: not climbed)
+    rec["postures_hold"] = bool(rec["status"] == "complete" and rec.get("holds_passed") is True)
+    rec["climbed"] = bool(rec["postures_hold"] and rec.get("executed") is True and rec.get("dynamics_passed", True))
     (pdir / "result.json").write_text(json.dumps(rec))
     return rec
 

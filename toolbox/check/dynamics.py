@@ -110,17 +110,21 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
     largest centroidal momentum rate over the weight (linear: a share of the weight; angular about
     the centre of mass: [m], the centre-of-pressure shift it asks for), and ``passed`` (least factor
     >= ``required``). The accelerations are differences of mean velocities over ``window_s``
-    either side of a sample (default: the window the block's feed-forward was computed with,
-    ``motion.feed_forward.accel_window_s``, else :data:`toolbox.check.statics.ACCEL_WINDOW_S`): the samples are linear
-    between knots, so the path's own second difference is a train of impulses at the knots, and the
-    controller tracks it through the same smoothed accelerations it feeds forward. Raises
-    ToolboxError on a held contact on no surface."""
+    either side of a sample (default :data:`toolbox.check.statics.ACCEL_WINDOW_S`, the default
+    feed-forward's: the samples are linear between knots, so the path's own second difference is
+    a train of impulses at the knots; the window plan.json's feed-forward used is reported beside
+    it, not taken from the file being checked). The samples judged are those from the segment's
+    start to its end, both included. A held force point off its surface's plane by more than
+    ``ON_SURFACE_M`` or beyond its edges is left out of the program and listed in the segment's
+    ``off_surface`` (with the first time); a held contact on no surface, or a segment with no
+    sample, fails the segment with its ``error``."""
     import pinocchio as pin
 
     from toolbox.check.statics import ACCEL_WINDOW_S, environment_from_plan, mean_rates
 
-    if window_s is None:
-        window_s = float((plan["motion"].get("feed_forward") or {}).get("accel_window_s", ACCEL_WINDOW_S))
+    planned_window = (plan["motion"].get("feed_forward") or {}).get("accel_window_s")
+    if window_s is None:  # the check's own smoothing, not the one of the file it checks
+        window_s = ACCEL_WINDOW_S
     env = environment_from_plan(plan)
     model = robot.model
     data = model.createData()
@@ -132,11 +136,23 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
         if seg["kind"] == "hold":
             continue
         where = f"motion segment '{seg['name']}'"
-        ks = [k for k in range(1, len(t) - 1) if seg["t0"] - 1e-9 <= t[k] <= seg["t1"] + 1e-9]
-        mid = ks[len(ks) // 2] if ks else 0
+        ks = [k for k in range(len(t)) if seg["t0"] - 1e-9 <= t[k] <= seg["t1"] + 1e-9]
+        if not ks:  # no sample inside the segment: nothing to judge it on, so it does not pass
+            out.append({"name": seg["name"], "kind": seg["kind"], "min_inertial_factor": 0.0, "t_worst_s": None,
+                        "max_momentum_rate_ratio": 0.0, "max_angular_momentum_rate_m": 0.0, "off_surface": [],
+                        "error": "no sample inside the segment", "passed": False})
+            continue
+        mid = ks[len(ks) // 2]
         pin.framesForwardKinematics(model, data, q[mid])
-        surfaces = {s: _site_surfaces(robot, env, data, s, where) for s in seg["contacts"]}
+        try:
+            surfaces = {s: _site_surfaces(robot, env, data, s, where) for s in seg["contacts"]}
+        except ToolboxError as exc:  # recorded as a failed segment: the rest of check.json is kept
+            out.append({"name": seg["name"], "kind": seg["kind"], "min_inertial_factor": 0.0, "t_worst_s": None,
+                        "max_momentum_rate_ratio": 0.0, "max_angular_momentum_rate_m": 0.0, "off_surface": [],
+                        "error": str(exc), "passed": False})
+            continue
         worst, t_worst, lin, ang = FACTOR_CAP, None, 0.0, 0.0
+        off = {}  # held force points left out of the program (off their surface or beyond its edges): first time
         for k in ks:
             total = pin.rnea(model, data, q[k], v[k], a[k])[:6].copy()
             gravity = pin.computeGeneralizedGravity(model, data, q[k])[:6].copy()
@@ -150,15 +166,19 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
                 rows = _cone_rows(s.normal, s.t1, s.t2, s.friction)
                 for f in robot.contact_site(site).force_frames:
                     x, J = robot.contact_point(data, f)
-                    if abs(s.local(x)[2]) <= ON_SURFACE_M:
+                    if s.contains(x, tol=ON_SURFACE_M):  # on the plane and inside the surface's edges
                         jac.append(J[:, :6])
                         cones.append(rows)
+                    else:
+                        off.setdefault(f"{site}:{f}", float(t[k]))
             J_base = np.vstack(jac) if jac else np.zeros((0, 6))
             factor = inertial_factor(J_base, cones, gravity, total, RESIDUAL)
             if factor < worst:
                 worst, t_worst = factor, float(t[k])
         out.append({"name": seg["name"], "kind": seg["kind"], "min_inertial_factor": worst, "t_worst_s": t_worst,
                     "max_momentum_rate_ratio": lin, "max_angular_momentum_rate_m": ang,
+                    "off_surface": [{"point": p, "first_s": ts} for p, ts in off.items()],
                     "passed": bool(worst >= required)})
     return {"judged": True, "required_factor": required, "factor_cap": FACTOR_CAP, "accel_window_s": window_s,
+            "feed_forward_accel_window_s": planned_window,
             "passed": all(s["passed"] for s in out), "segments": out}

@@ -76,13 +76,13 @@ class Robot:
     """A validated robot description. Attributes: ``model`` (pinocchio.Model with a free-flyer
     root), ``chains``, ``contact_sites``, ``torque_limits`` [N m] per actuated joint, ``q_home``."""
 
-    def __init__(self, config_path: Path, config: dict, urdf_path: Path):
+    def __init__(self, config_path: Path, config: dict, urdf_path: Path, source_urdf_path: Path | None = None):
         import pinocchio as pin
 
         self.config_path = config_path
-        self.urdf_path = urdf_path          # the file loaded (:func:`prepared_urdf`'s)
-        self.source_urdf_path = urdf_path   # the file robot.yaml names
-        self.name: str = str(config.get("name", urdf_path.stem))
+        self.urdf_path = urdf_path                                # the file loaded (:func:`prepared_urdf`'s)
+        self.source_urdf_path = source_urdf_path or urdf_path     # the file robot.yaml names
+        self.name: str = str(config.get("name", self.source_urdf_path.stem))
         self.urdf = read_urdf(urdf_path)
         self.model = pinocchio_model(urdf_path, floating=True)
         self.frame_names: list[str] = [f.name for f in self.model.frames]
@@ -115,9 +115,7 @@ class Robot:
         config = read_mapping(config_path, "robot.yaml not found")
         urdf_path = cls._urdf_source(config_path, config)
         frames = cls._extra_frames(config_path, config.get("frames"), urdf_path)
-        robot = cls(config_path, config, prepared_urdf(urdf_path, frames))
-        robot.source_urdf_path = urdf_path
-        return robot
+        return cls(config_path, config, prepared_urdf(urdf_path, frames), urdf_path)
 
     @staticmethod
     def _urdf_source(config_path: Path, config: dict) -> Path:

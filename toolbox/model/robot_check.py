@@ -61,7 +61,7 @@ def check_robot(robot, floor_tol_m: float = 1e-3, flat_tol_rad: float = 0.01) ->
             ev = np.linalg.eigvalsh(np.asarray(inertia.inertia))
             if ev.min() <= 0:
                 bad.append(f"{model.names[i]}: inertia not positive definite (eigenvalues {ev.round(6).tolist()})")
-            elif ev.max() > ev.sum() - ev.max() + 1e-12:
+            elif ev.max() > (ev.sum() - ev.max()) * (1.0 + 1e-9):  # relative: thin rods and discs sit at equality
                 bad.append(f"{model.names[i]}: principal moments {ev.round(6).tolist()} break the triangle inequality")
     add("masses", not bad and robot.total_mass > 0,
         "; ".join(bad) if bad else f"total {robot.total_mass:.3f} kg over {model.njoints - 1} bodies")

@@ -74,19 +74,23 @@ def pinocchio_model(path: Path | str, floating: bool = True):
 
 
 def write_once(text: str, stem: str, folder: str) -> Path:
-    """``text`` written to ``<tmp>/<folder>/<stem>-<hash of text>.urdf`` unless that file exists
-    (atomically: a file another process is writing is never read half-written); its path."""
+    """``text`` written to ``<tmp>/<folder>-<user>/<stem>-<hash of text>.urdf`` unless that file
+    already holds it (atomically, through a uniquely named temporary file: a file another process
+    or thread is writing is never read half-written); its path."""
     import hashlib
     import os
     import tempfile
 
     digest = hashlib.sha1(text.encode()).hexdigest()[:16]
-    out = Path(tempfile.gettempdir()) / folder / f"{stem}-{digest}.urdf"
-    if not out.is_file():
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text)
-        tmp.replace(out)
+    user = os.getuid() if hasattr(os, "getuid") else os.getlogin()
+    out = Path(tempfile.gettempdir()) / f"{folder}-{user}" / f"{stem}-{digest}.urdf"
+    if out.is_file() and out.read_text() == text:
+        return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".tmp")  # a name no other writer has
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    Path(tmp).replace(out)
     return out
 
 
