@@ -13,11 +13,11 @@ WEIGHT = 300.0  # [N]
 MU = 0.5
 
 
-def _sole(a: float, b: float, h: float):
+def _sole(a: float, b: float, h: float, back: float | None = None):
     """A rigid body with its base frame at the centre of mass, world-aligned, on a flat sole whose
-    four corners are at (+-a, +-b, -h): the corners' base Jacobian columns (J^T f = [f; r x f]) and
-    their friction pyramids on a floor of friction MU."""
-    corners = [np.array([sx * a, sy * b, -h]) for sx in (1, -1) for sy in (1, -1)]
+    four corners are at (a or -back, +-b, -h) (back = a by default): the corners' base Jacobian
+    columns (J^T f = [f; r x f]) and their friction pyramids on a floor of friction MU."""
+    corners = [np.array([x, sy * b, -h]) for x in (a, -(a if back is None else back)) for sy in (1, -1)]
     jac = []
     for r in corners:
         skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
@@ -41,11 +41,7 @@ def test_an_off_centre_sole_tips_backwards_sooner_than_forwards():
     """The sole from 0.05 m behind the centre of mass to 0.15 m ahead: pushed forwards, the centre
     of pressure moves back and reaches the heel at s = 0.05 m g / (h F); pushed backwards, the toe
     at s = 0.15 m g / (h F) (a sign error in the inertial part would swap them)."""
-    corners = [np.array([x, y, -0.5]) for x in (0.15, -0.05) for y in (0.05, -0.05)]
-    jac = np.vstack([np.hstack([np.eye(3), np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]]).T])
-                     for r in corners])
-    ex, ey, ez = np.eye(3)
-    cones = [_cone_rows(ez, ex, ey, MU)] * 4
+    jac, cones = _sole(a=0.15, b=0.05, h=0.5, back=0.05)
     push = np.array([20.0, 0, 0, 0, 0, 0])
     assert inertial_factor(jac, cones, GRAVITY, GRAVITY + push) == pytest.approx(0.05 * WEIGHT / (0.5 * 20.0), rel=1e-6)
     assert inertial_factor(jac, cones, GRAVITY, GRAVITY - push) == pytest.approx(0.15 * WEIGHT / (0.5 * 20.0), rel=1e-6)

@@ -24,7 +24,9 @@ __all__ = ["check_robot", "format_robot_check"]
 
 
 def _soles(robot) -> list[str]:
-    return [n for n, s in robot.contact_sites.items() if s.kind == "surface" and robot.chains[s.chain].group == "leg"]
+    from toolbox.io.controller import rigid_site  # the one definition of a sole
+
+    return [n for n in robot.contact_sites if rigid_site(robot, n)]
 
 
 def _hull_margin(points: np.ndarray, p: np.ndarray) -> float:
