@@ -367,3 +367,36 @@ def test_the_scenario_key_turns_the_stabiliser_off(tmp_path):
     assert execution_settings(off).stabiliser is False
     with pytest.raises(ScenarioError, match=r"execution.stabiliser: expected bool, got str 'sometimes'"):
         load_scenario(scenario_copy(tmp_path, "shift_weight", "\nexecution: {stabiliser: sometimes}\n"))
+
+
+def test_the_stabilisers_gain_rate_and_latency_are_scenario_settings(tmp_path):
+    """execution.stabiliser_force_gain / _rate_hz / _latency_s reach the execution; a value the
+    execution cannot run is a named error at load, before anything is planned."""
+    from conftest import scenario_copy
+    from toolbox.app.pipeline import execution_settings
+    from toolbox.app.scenario import ScenarioError, load_scenario
+
+    s = execution_settings(load_scenario(scenario_copy(
+        tmp_path, "shift_weight", "\nexecution: {stabiliser_force_gain: 0.2, stabiliser_rate_hz: 250, "
+                                  "stabiliser_latency_s: 0.002}\n")))
+    assert (s.stabiliser_force_gain, s.stabiliser_rate_hz, s.stabiliser_latency_s) == (0.2, 250.0, 0.002)
+    for extra, message in (("stabiliser_rate_hz: 5000", r"execution.stabiliser_rate_hz: expected 0 < rate <= "),
+                           ("stabiliser_latency_s: 0.0015", r"execution.stabiliser_latency_s: expected a whole number"),
+                           ("stabiliser_force_gain: -1", r"execution.stabiliser_force_gain: expected a number >= 0")):
+        with pytest.raises(ScenarioError, match=message):
+            load_scenario(scenario_copy(tmp_path, "shift_weight", f"\nexecution: {{{extra}}}\n"))
+
+
+def test_a_slower_and_later_stabiliser_is_what_the_execution_runs(shift_weight_plan):
+    """The stabiliser's own rate and latency: at 1 kHz and the joint loop's latency it is the default
+    execution, step for step; at 100 Hz, 20 ms late, the same motion runs differently (and, this
+    slow motion, still executes)."""
+    from toolbox.model.robot import plan_with_robot
+
+    plan, robot = plan_with_robot(shift_weight_plan)
+    nominal = execute_motion(plan, robot, ExecuteSettings())
+    same = execute_motion(plan, robot, ExecuteSettings(stabiliser_rate_hz=1000.0, stabiliser_latency_s=0.0))
+    slow = execute_motion(plan, robot, ExecuteSettings(stabiliser_rate_hz=100.0, stabiliser_latency_s=0.02))
+    assert same["trace"]["base_position"] == nominal["trace"]["base_position"]
+    assert slow["trace"]["base_position"] != nominal["trace"]["base_position"]
+    assert slow["executed"], slow["reasons"]

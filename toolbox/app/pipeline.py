@@ -295,10 +295,13 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
 
 
 def execution_settings(scenario):
-    """The execution settings a scenario asks for (its ``execution`` section: the stabiliser)."""
+    """The execution settings a scenario asks for (its ``execution`` section: the stabiliser's)."""
     from toolbox.sim.execute import ExecuteSettings
 
-    return ExecuteSettings(stabiliser=bool(scenario.config["execution"]["stabiliser"]))
+    ex = scenario.config["execution"]
+    return ExecuteSettings(stabiliser=bool(ex["stabiliser"]), stabiliser_force_gain=float(ex["stabiliser_force_gain"]),
+                           stabiliser_rate_hz=float(ex["stabiliser_rate_hz"]),
+                           stabiliser_latency_s=float(ex["stabiliser_latency_s"]))
 
 
 def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> bool:

@@ -73,6 +73,13 @@ SCHEMA: dict[str, Any] = {
         "stabiliser": ((bool,), True, "balance feedback on the centre of mass on top of the joint loop, through "
                                       "the soles held, or with no sole held through the knees, elbows and palms "
                                       "(toolbox.sim.stabiliser), in every execution of climb run"),
+        "stabiliser_force_gain": ((int, float), 0.5, "with the stabiliser: the share of the error between the held "
+                                                     "contacts' measured and planned wrenches (normal forces, soles' "
+                                                     "centres of pressure) the joint torques correct; 0: off"),
+        "stabiliser_rate_hz": ((int, float), 1000.0, "the stabiliser's update rate [Hz] (at most the control "
+                                                     "rate, 1 / execution time step)"),
+        "stabiliser_latency_s": ((int, float), -1.0, "how late the stabiliser sees the robot (base pose, joints, "
+                                                     "contacts) [s], whole control steps; < 0: as the joint loop"),
     },
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
@@ -305,6 +312,15 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
     if bad or not ex["simulators"]:
         raise ScenarioError(path, "execution.simulators", f"expected a list of {', '.join(SIMULATORS)}, got "
                             f"{ex['simulators']!r}", lines.get("execution.simulators"))
+    from toolbox.sim.execute import ExecuteSettings
+
+    keys = ("stabiliser_force_gain", "stabiliser_rate_hz", "stabiliser_latency_s")
+    try:  # the stabiliser's settings, judged by the execution's own rules before anything is planned
+        ExecuteSettings(**{k: float(ex[k]) for k in keys})
+    except ToolboxError as exc:
+        key = next((k for k in keys if f"execution.{k}:" in str(exc)), keys[0])
+        raise ScenarioError(path, f"execution.{key}", str(exc).split(": ", 1)[-1],
+                            lines.get(f"execution.{key}")) from None
     if ex["robustness"] is None:
         if ex["required"]:
             raise ScenarioError(path, "execution.required", "needs execution.robustness (the cases to run)",

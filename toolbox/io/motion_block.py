@@ -249,6 +249,11 @@ class Motion:
     points: list[list[str]]     # [site, frame] per force point (may be empty)
     vectors: np.ndarray | None  # (N, n_points, 3) planned world forces [N], or None
     schedule: list | None = None  # per segment (kp, kd) arrays, or None: kp, kd throughout
+    rolling: list | None = None   # per segment the soles the schedule designed as rolling points, or None
+
+    def rolling_at(self, s: float) -> list[str]:
+        """The soles designed as rolling points in the segment running at time s [s] (none without a schedule)."""
+        return list(self.rolling[self.segment_at(s)]) if self.rolling else []
 
     def segment_at(self, s: float) -> int:
         """The index of the segment running at time s [s] (the last one after the motion)."""
@@ -295,6 +300,10 @@ def _validate_schedule(controller: dict, segments: list, names, where: str) -> N
             raise ToolboxError(f"{where}[{i}]: expected the gains of segment '{seg['name']}' "
                                f"({{segment, kp, kd}}), got segment {entry.get('segment') if isinstance(entry, dict) else entry!r}")
         gain_arrays(entry, names, f"{where}[{i}]")
+        rolling = entry.get("rolling", [])
+        if not isinstance(rolling, list) or any(r not in seg["contacts"] for r in rolling):
+            raise ToolboxError(f"{where}[{i}].rolling: expected a list of segment '{seg['name']}''s contacts "
+                               f"({', '.join(seg['contacts']) or 'none'}), got {rolling!r}")
 
 
 def read_motion(plan: dict, robot, path=None) -> Motion:
@@ -309,8 +318,9 @@ def read_motion(plan: dict, robot, path=None) -> Motion:
 
     kp, kd = gain_arrays(m["controller"], robot.joint_names)
     schedule = [gain_arrays(e, robot.joint_names) for e in m["controller"].get("schedule", [])] or None
+    rolling = [list(e.get("rolling", [])) for e in m["controller"].get("schedule", [])] or None
     fo = m["forces"]
     normal = np.asarray(fo["normal"], float).reshape(len(t), len(fo["sites"]))
     vectors = np.asarray(fo["vectors"], float) if fo.get("points") else None
     return Motion(float(m["rate_hz"]), t, q, np.asarray(m["tau_ff"], float)[:, order], list(m["segments"]), kp, kd,
-                  list(fo["sites"]), normal, [list(p) for p in fo.get("points", [])], vectors, schedule)
+                  list(fo["sites"]), normal, [list(p) for p in fo.get("points", [])], vectors, schedule, rolling)

@@ -34,11 +34,12 @@ SIMULATORS = ("pybullet", "mujoco")
 #: the settings that perturb the execution (toolbox.sim.robustness)
 PERTURBATIONS = ("latency_s", "position_noise_rad", "noise_seed", "gain_scale", "friction_scale", "mass_scale",
                  "push_N_s", "push_direction", "push_at_s", "push_duration_s",
-                 "stabiliser_kp", "stabiliser_kd", "stabiliser_points_kp", "stabiliser_points_kd", "gain_blend_s")
+                 "stabiliser_kp", "stabiliser_kd", "stabiliser_points_kp", "stabiliser_points_kd", "stabiliser_force_gain",
+                 "stabiliser_rate_hz", "stabiliser_latency_s", "gain_blend_s")
 
 JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching", "fallen")
-REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, touching fraction)",
-                       "segments[].lost_contacts", "segments[].unplanned_contacts", "segments[].max_torque_ratio",
+REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, their RMS difference, touching fraction)",
+                       "rms_normal_error_N (every held contact, every step)", "segments[].lost_contacts", "segments[].unplanned_contacts", "segments[].max_torque_ratio",
                        "segments[].saturated_fraction", "segments[].saturated_joints",
                        "segments[].max_base_deviation_m (judged through the overall worst)", "trace")
 
@@ -77,6 +78,11 @@ class ExecuteSettings:
     stabiliser_kd: float = 200.0         # [N s/m] on its rate
     stabiliser_points_kp: float = 5000.0  # [N/m] the same with no sole held, through the held points
     stabiliser_points_kd: float = 800.0   # [N s/m] (knees, elbows, palms; toolbox.sim.stabiliser)
+    # the held contacts' measured wrenches pulled to the plan's (toolbox.sim.stabiliser.WrenchFeedback;
+    # with the stabiliser): the share of the error the joint torques correct at rest, 0: off
+    stabiliser_force_gain: float = 0.5
+    stabiliser_rate_hz: float = 1000.0   # the stabiliser's update rate (its torque held in between; <= 1 / time_step)
+    stabiliser_latency_s: float = -1.0   # what it measures (base pose, joints, contacts) this late; < 0: latency_s
     # the joint loop goes from one segment's scheduled gains to the next linearly over the first
     # gain_blend_s of the segment (at most its duration; 0: a step): a step back to a stance ankle's
     # stiffness after a lightly loaded sole's soft gains throws the foot (docs/verification.md)
@@ -92,11 +98,17 @@ class ExecuteSettings:
         need(self.simulator in SIMULATORS, "simulator", " or ".join(SIMULATORS))
         need(isinstance(self.stabiliser, bool), "stabiliser", "true or false")
         for key in ("latency_s", "position_noise_rad", "push_N_s", "stabiliser_kp", "stabiliser_kd",
-                    "stabiliser_points_kp", "stabiliser_points_kd", "gain_blend_s"):
+                    "stabiliser_points_kp", "stabiliser_points_kd", "stabiliser_force_gain", "gain_blend_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) >= 0, key, "a number >= 0")
-        need(self.latency_s <= 0.1, "latency_s", "at most 0.1 s")
-        steps = self.latency_s / self.time_step
-        need(abs(steps - round(steps)) < 1e-6, "latency_s", f"a whole number of time steps ({self.time_step} s)")
+        for key in ("latency_s", "stabiliser_latency_s"):
+            value = getattr(self, key)
+            need(isinstance(value, (int, float)) and value <= 0.1, key, "at most 0.1 s")
+            steps = value / self.time_step
+            need(value < 0 and key == "stabiliser_latency_s" or abs(steps - round(steps)) < 1e-6, key,
+                 f"a whole number of time steps ({self.time_step} s)" + (", or < 0 (latency_s)" if key != "latency_s"
+                                                                          else ""))
+        need(isinstance(self.stabiliser_rate_hz, (int, float)) and 0 < self.stabiliser_rate_hz * self.time_step <= 1
+             + 1e-9, "stabiliser_rate_hz", f"0 < rate <= 1 / time_step ({1 / self.time_step:g} Hz)")
         for key in ("gain_scale", "friction_scale", "mass_scale", "push_duration_s"):
             need(isinstance(getattr(self, key), (int, float)) and getattr(self, key) > 0, key, "a number > 0")
         d = np.asarray(self.push_direction, float)
@@ -120,10 +132,12 @@ def _site_links(robot) -> dict[str, str]:
 
 
 def _segment_surfaces(plan: dict, seg: dict) -> dict[str, str]:
-    """{site: body} from the postures a segment goes from / to (when they are in the plan)."""
+    """{site: body} from the postures a segment goes from / to (when they are in the plan): a held
+    contact's surface in the "from" posture, the placed site's in the "to" posture (a sole placed
+    from the floor onto the table)."""
     by_name = {p["name"]: p for p in plan.get("postures", [])}
     out: dict[str, str] = {}
-    for key in ("to", "from"):
+    for key in ("to", "from") if seg.get("kind") != "place" else ("from", "to"):
         for c in by_name.get(seg.get(key), {}).get("contacts", []):
             out[c["site"]] = surface_body(c["surface"])
     return out
@@ -147,6 +161,7 @@ class _SegmentStats:
         self.touch = {s: 0 for s in self.contacts}
         self.f_real = {s: 0.0 for s in self.contacts}
         self.f_plan = {s: 0.0 for s in self.contacts}
+        self.f_sq_error = {s: 0.0 for s in self.contacts}
         self.unplanned: dict[str, int] = {}
 
     def add(self, dev: float, ratio: np.ndarray, contacts: dict, planned_normal: np.ndarray | None) -> None:
@@ -166,6 +181,7 @@ class _SegmentStats:
             col = self.columns[s]
             if planned_normal is not None and col is not None:
                 self.f_plan[s] += float(planned_normal[col])
+                self.f_sq_error[s] += (sum(f) - float(planned_normal[col])) ** 2
         for (lk, b) in contacts:
             if lk not in self.allowed:
                 key = f"{lk}@{b}"
@@ -175,6 +191,7 @@ class _SegmentStats:
         n = max(self.steps, 1)
         min_steps = settings.unplanned_min_s / settings.time_step
         contacts = {s: {"planned_normal_N": self.f_plan[s] / n, "realised_normal_N": self.f_real[s] / n,
+                        "rms_normal_error_N": float(np.sqrt(self.f_sq_error[s] / n)),
                         "touching_fraction": self.touch[s] / n} for s in self.contacts}
         return {"name": self.seg["name"], "kind": self.seg["kind"], "t0": self.seg["t0"], "t1": self.seg["t1"],
                 "reached": self.steps > 0, "max_base_deviation_m": self.max_dev, "contacts": contacts,
@@ -203,6 +220,31 @@ class _Reference:
             fn = (1 - a) * m.normal[k] + a * m.normal[k + 1] if m.normal.size else None
             return (1 - a) * m.q[k] + a * m.q[k + 1], self.dq[k], (1 - a) * m.tau_ff[k] + a * m.tau_ff[k + 1], fn
         return m.q[-1], np.zeros(m.q.shape[1] - 7), m.tau_ff[-1], (m.normal[-1] if m.normal.size else None)
+
+    def vectors_at(self, s: float) -> np.ndarray | None:
+        """The planned world forces at the force points [N] at time s [s] (linear; the last sample's
+        after the motion), None when the plan has none."""
+        m = self.m
+        if m.vectors is None:
+            return None
+        if s >= m.duration:
+            return m.vectors[-1]
+        k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
+        a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+        return (1 - a) * m.vectors[k] + a * m.vectors[k + 1]
+
+
+class _Delay:
+    """A value as it was ``steps`` calls of :meth:`push` ago (the first one until then)."""
+
+    def __init__(self, steps: int):
+        self.steps, self.buffer = int(steps), []
+
+    def push(self, value):
+        self.buffer.append(value)
+        if len(self.buffer) > self.steps + 1:
+            self.buffer.pop(0)
+        return self.buffer[0]
 
 
 class _Sensor:
@@ -315,15 +357,24 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
     ref, sensor = _Reference(m), _Sensor(settings)
-    stabiliser = base_sensor = None
+    stabiliser = base_sensor = wrench = touch_sensor = None
     if settings.stabiliser:
         from dataclasses import replace
 
         from toolbox.sim.stabiliser import CoMStabiliser
 
-        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, settings.time_step,
+        stab_every = max(1, int(round(1.0 / (settings.stabiliser_rate_hz * dt))))  # control steps per update
+        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, stab_every * dt,
                                    (settings.stabiliser_points_kp, settings.stabiliser_points_kd))
-        base_sensor = _Sensor(replace(settings, position_noise_rad=0.0))  # the base pose, as late as the joints
+        seen = settings.stabiliser_latency_s if settings.stabiliser_latency_s >= 0 else settings.latency_s
+        stab_sensor = _Sensor(replace(settings, latency_s=seen))  # the joints, as late as the stabiliser sees them
+        base_sensor = _Sensor(replace(settings, latency_s=seen, position_noise_rad=0.0))  # the base pose, as late
+        stab_tau = np.zeros(len(robot.joint_names))
+        if settings.stabiliser_force_gain > 0:
+            from toolbox.sim.stabiliser import WrenchFeedback
+
+            wrench = WrenchFeedback(robot, m, settings.stabiliser_force_gain, stab_every * dt, links)
+            touch_sensor = _Delay(base_sensor.delay)  # the contact points, as late as the rest
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
@@ -343,18 +394,26 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 on_frame(world, s)
             if step == n_total:
                 break
-            qj, vj = sensor.measure(*world.joint_state())
+            joints_now = world.joint_state()
+            qj, vj = sensor.measure(*joints_now)
             kp, kd = (settings.gain_scale * g for g in m.gains(s, settings.gain_blend_s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
+            points = world.contact_points()
             if stabiliser is not None:
                 pose, _ = base_sensor.measure(np.concatenate(world.base()), np.zeros(0))
-                contacts_now = m.segments[m.segment_at(s)]["contacts"]
-                tau = tau + stabiliser.torque(s, np.concatenate([pose, qj]), q_ref, contacts_now)
+                q_seen = np.concatenate([pose, stab_sensor.measure(*joints_now)[0]])
+                touched = touch_sensor.push(points) if touch_sensor is not None else None
+                if step % stab_every == 0:
+                    contacts_now, rolling = m.segments[m.segment_at(s)]["contacts"], m.rolling_at(s)
+                    stab_tau = stabiliser.torque(s, q_seen, q_ref, contacts_now, rolling)
+                    if wrench is not None:
+                        stab_tau = stab_tau + wrench.torque(q_seen, ref.vectors_at(s), contacts_now, rolling, touched)
+                tau = tau + stab_tau
             ratio = np.abs(tau) / limits
             base, quat = world.base()
             dev = float(np.linalg.norm(base - q_ref[:3]))
             max_dev = max(max_dev, dev)
-            contacts = world.contacts()
+            contacts = world.contacts(points=points)
             in_motion = s < m.duration
             for st in stats if in_motion else [hold]:
                 if st.seg["t0"] <= s < st.seg["t1"] or not in_motion:
@@ -388,9 +447,13 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     if off:
         reasons.append("final contacts not touching: " + ", ".join(off))
     segments = [st.result(settings) for st in stats] + [hold.result(settings)]
+    # every held contact's realised vs planned normal force, over every step it is held
+    sq = sum(sum(st.f_sq_error.values()) for st in stats + [hold])
+    n_held = sum(st.steps * len(st.contacts) for st in stats + [hold])
     return {"executed": not reasons, "reasons": reasons, "max_base_deviation_m": max_dev,
             "final_base_error_m": final_error, "final_base_position": [float(x) for x in base_end],
             "final_contacts_touching": final_contacts, "fallen": fallen, "fell_at_s": fell_at,
+            "rms_normal_error_N": float(np.sqrt(sq / n_held)) if n_held else 0.0,
             "duration_s": m.duration, "simulated_s": step * dt, "wall_s": _time.perf_counter() - wall,
             "segments": segments, "judged": list(JUDGED), "reported_not_judged": list(REPORTED_NOT_JUDGED),
             "settings": asdict(settings), "perturbed": settings.perturbed,

@@ -172,21 +172,30 @@ class MujocoWorld:
         pos, quat = self.base()
         return np.concatenate([pos, quat, self.joint_state()[0]])
 
-    def contacts(self, max_distance: float = 1e-3) -> dict[tuple[str, str], float]:
-        """{(robot link, body name): total normal force [N]} over the robot's contacts with the floor
-        and the boxes closer than ``max_distance`` [m]."""
-        out: dict[tuple[str, str], float] = {}
+    def contact_points(self, max_distance: float = 1e-3) -> list[tuple[str, str, np.ndarray, np.ndarray, float]]:
+        """The robot's contacts with the floor and the boxes closer than ``max_distance`` [m]: (robot
+        link, body name, world position [m], contact normal pointing into the robot, normal force
+        [N]) each, as :meth:`toolbox.sim.world.World.contact_points`."""
+        out = []
         f = np.zeros(6)
         for i in range(self.data.ncon):
             c = self.data.contact[i]
             if c.dist >= max_distance:
                 continue
-            for env_geom, robot_geom in ((c.geom1, c.geom2), (c.geom2, c.geom1)):
+            for env_geom, robot_geom, sign in ((c.geom1, c.geom2, 1.0), (c.geom2, c.geom1, -1.0)):
                 if env_geom in self.env_geoms and robot_geom not in self.env_geoms:
                     self.mj.mj_contactForce(self.model, self.data, i, f)
-                    key = (self.geom_body[robot_geom], self.env_geoms[env_geom])
-                    out[key] = out.get(key, 0.0) + float(abs(f[0]))
+                    # the frame's first axis points from geom1 to geom2
+                    out.append((self.geom_body[robot_geom], self.env_geoms[env_geom], np.array(c.pos),
+                                sign * np.array(c.frame[:3]), float(abs(f[0]))))
         return out
+
+    def contacts(self, max_distance: float = 1e-3, points=None) -> dict[tuple[str, str], float]:
+        """{(robot link, body name): total normal force [N]} over :meth:`contact_points` (or the
+        ``points`` it returned)."""
+        from toolbox.sim.world import contact_totals
+
+        return contact_totals(self.contact_points(max_distance) if points is None else points)
 
     def touching(self) -> set[tuple[str, str]]:
         return set(self.contacts())

@@ -97,7 +97,8 @@ def _row(name: str, change: dict, execution: dict, wall_s: float, required: bool
             "executed": execution["executed"], "reasons": execution["reasons"],
             "max_base_deviation_m": execution["max_base_deviation_m"],
             "final_base_error_m": execution["final_base_error_m"], "fell_at_s": execution["fell_at_s"],
-            "failed_in": _failed_in(execution), "max_saturated_fraction": sat, "wall_s": wall_s}
+            "failed_in": _failed_in(execution), "max_saturated_fraction": sat,
+            "rms_normal_error_N": execution.get("rms_normal_error_N"), "wall_s": wall_s}
 
 
 def _run_case(plan: dict, robot, base: ExecuteSettings, name: str, change: dict, required: bool,
@@ -120,7 +121,8 @@ def _worker(args) -> dict:
 def run_robustness(plan: dict, robot, cases: dict[str, dict], base: ExecuteSettings | None = None,
                    workers: int = 1, plan_path=None, motion=None, progress=None, required=None) -> dict:
     """check.json's ``robustness`` block: one row per case (executed, worst base deviation, final
-    error, where it failed, the worst share of saturated steps in a segment), in ``cases`` order.
+    error, where it failed, the worst share of saturated steps in a segment, the RMS difference between
+    the held contacts' realised and planned normal forces), in ``cases`` order.
     ``required``: the case names that must execute (None: :data:`REQUIRED`); ``workers`` > 1 runs
     cases in that many processes (needs ``plan_path``)."""
     base = base or ExecuteSettings()
@@ -147,12 +149,14 @@ def run_robustness(plan: dict, robot, cases: dict[str, dict], base: ExecuteSetti
 def robustness_markdown(block: dict, title: str) -> str:
     """A markdown table of a ``robustness`` block."""
     L = [f"{title}", "", "| case | perturbation | executed | worst base deviation [mm] | final error [mm] | "
-         "failed in | worst saturated share |", "| --- | --- | --- | --- | --- | --- | --- |"]
+         "failed in | worst saturated share | RMS normal-force error [N] |",
+         "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in block["cases"]:
         pert = ", ".join(f"{k} = {v}" for k, v in r["perturbation"].items()) or "-"
         ok = "yes" if r["executed"] else ("**no**" if r["required"] else "no (reported)")
         fell = f" (fell at {r['fell_at_s']:.2f} s)" if r["fell_at_s"] is not None else ""
         L.append(f"| {r['case']} | {pert} | {ok} | {1e3 * r['max_base_deviation_m']:.1f} | "
                  f"{1e3 * r['final_base_error_m']:.1f} | {(r['failed_in'] or '-') + fell} | "
-                 f"{r['max_saturated_fraction']:.2f} |")
+                 f"{r['max_saturated_fraction']:.2f} | "
+                 f"{'-' if r.get('rms_normal_error_N') is None else format(r['rms_normal_error_N'], '.1f')} |")
     return "\n".join(L) + "\n"

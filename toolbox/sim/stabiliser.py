@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["CoMStabiliser"]
+__all__ = ["CoMStabiliser", "WrenchFeedback"]
 
 
 class CoMStabiliser:
@@ -60,16 +60,18 @@ class CoMStabiliser:
 
     def support(self, contacts) -> tuple[list[str], float, float]:
         """The contacts the feedback pushes against in a segment holding ``contacts``, and its
-        gains (kp [N/m], kd [N s/m]): the soles if any is held, else every held contact."""
+        gains (kp [N/m], kd [N s/m]): the soles if any is held, else every held contact (a sole
+        the segment's gains treat as rolling is pushed against as a point: :meth:`torque`)."""
         held = [x for x in contacts if x in self.robot.contact_sites]
         soles = [x for x in held if x in self.soles]
         if soles:
             return soles, self.kp, self.kd
         return held, self.points_kp, self.points_kd
 
-    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts) -> np.ndarray:
+    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts, rolling=()) -> np.ndarray:
         """The joint torques [N m] the feedback adds at time s [s] for the measured configuration q
-        (base included), the planned q_ref and the segment's ``contacts``."""
+        (base included), the planned q_ref, the segment's ``contacts`` and the soles among them
+        designed as ``rolling`` points (3-D, not 6-D, rows: a light sole rolls about its edge)."""
         from toolbox.io.controller import held_contact_jacobian
 
         pin = self.pin
@@ -82,11 +84,112 @@ class CoMStabiliser:
         none = np.zeros(self.model.nv - 6)
         if not sites or (kp == 0 and kd == 0):
             return none
-        Jf = held_contact_jacobian(self.robot, self.data, q, sites)
-        if np.linalg.matrix_rank(Jf[:, :6], tol=1e-6) < 6:
+        Jf = held_contact_jacobian(self.robot, self.data, q, sites, rolling)
+        U, sv, Vt = np.linalg.svd(Jf[:, :6], full_matrices=False)
+        if sv.size < 6 or sv[-1] <= 1e-6:  # matrix rank below 6 (numpy's tolerance of matrix_rank's tol=1e-6)
             return none
         F = np.zeros(3)
         F[:2] = -kp * error[:2] - kd * self.rate[:2]
         Jc = pin.jacobianCenterOfMass(self.model, self.data, q)
-        J_rel = Jc[:, 6:] - Jc[:, :6] @ np.linalg.pinv(Jf[:, :6]) @ Jf[:, 6:]
+        J_rel = Jc[:, 6:] - ((Jc[:, :6] @ Vt.T) / sv) @ (U.T @ Jf[:, 6:])  # pinv(Jf_base) = V S^-1 U^T
         return J_rel.T @ F
+
+
+class WrenchFeedback:
+    """Feedback on the measured contact wrenches, tracking the plan's (``ExecuteSettings.force_gain``).
+
+    At every control step, for each contact held in the segment, with what the controller sees (the
+    contact points the simulator reports, as late as the joint state):
+
+        w = [F n; sum_k (p_k - o) x (f_k n)]        the normal forces' wrench about the site frame's origin o
+
+    measured (the points p_k, their normal forces f_k, n their mean normal) and planned (the plan's
+    force points at the same configuration, their forces' components along n). A sole
+    (:func:`~toolbox.io.controller.rigid_site`) not designed as rolling in the segment is tracked in
+    all 6 components: its normal force and its centre of pressure; any other held contact (a palm,
+    knee or elbow, or a rolling sole) in its normal force alone. The error e = w_plan - w is
+    low-passed (time constant ``filter_s``), projected on the wrenches the held contacts can change
+    without changing their sum on the floating base (the null space of J_f,base^T: shifting load
+    from one contact to another, moving a centre of pressure against another contact), and applied as
+
+        tau += -gain J_f,joints^T P e
+
+    the joint torques that change the contact forces by gain * P e at rest (M a + h = S^T tau + J^T f).
+    The sum the contacts carry is the CoM feedback's (:class:`CoMStabiliser`): what the null space
+    leaves out, a single sole's CoP included, is the centre of mass's motion. So in single support
+    this term adds nothing, in double support it sets how the weight is shared between the feet and
+    where each foot's CoP is, as planned. A plan without force points (``motion.forces.points``
+    empty) gets no correction.
+    """
+
+    def __init__(self, robot, motion, gain: float, time_step: float, links: dict, filter_s: float = 0.01):
+        import pinocchio as pin
+
+        from toolbox.io.controller import rigid_site
+
+        self.pin, self.robot, self.m = pin, robot, motion
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.gain = float(gain)
+        self.alpha = min(1.0, time_step / max(filter_s, time_step))
+        self.links = links  # {site: the robot link its contact points are on}
+        self.rigid = {name for name in robot.contact_sites if rigid_site(robot, name)}
+        self.points_of: dict[str, list[tuple[int, int]]] = {}  # site: [(column in vectors, frame id)]
+        for k, (site, frame) in enumerate(motion.points if motion is not None else []):
+            self.points_of.setdefault(site, []).append((k, robot.frame_id(frame)))
+        self.site_frame = {name: robot.frame_id(site.frame) for name, site in robot.contact_sites.items()}
+        self.error: dict[str, np.ndarray] = {}
+        self.key = None
+
+    @staticmethod
+    def _wrench(o, n, positions, forces) -> np.ndarray:
+        """[F n; sum (p - o) x (f n)] of normal forces ``forces`` (k,) at ``positions`` (k, 3) about ``o``."""
+        forces = np.asarray(forces, float)
+        if forces.size == 0:
+            return np.zeros(6)
+        a = forces @ (np.asarray(positions, float) - o)  # sum f (p - o): n is common
+        return np.array([*(forces.sum() * n), a[1] * n[2] - a[2] * n[1], a[2] * n[0] - a[0] * n[2],
+                         a[0] * n[1] - a[1] * n[0]])
+
+    def torque(self, q: np.ndarray, vectors: np.ndarray | None, contacts, rolling, points) -> np.ndarray:
+        """The joint torques [N m] the feedback adds for the measured configuration q (base
+        included), the planned force vectors now ((n_points, 3) [N], the motion block's order), the
+        segment's held ``contacts`` and ``rolling`` soles, and the measured ``points`` (a world's
+        ``contact_points()``)."""
+        pin = self.pin
+        none = np.zeros(self.model.nv - 6)
+        held = [x for x in contacts if x in self.points_of]
+        if self.gain == 0 or vectors is None or len(held) < 2:
+            self.error, self.key = {}, None
+            return none
+        key = (tuple(held), tuple(rolling))
+        if key != self.key:  # another segment's contacts: its errors start afresh
+            self.error, self.key = {}, key
+        pin.framesForwardKinematics(self.model, self.data, q)
+        rows, e_all = [], []
+        for site in held:
+            o = self.data.oMf[self.site_frame[site]].translation
+            mine = [(p, nrm, f) for lk, _, p, nrm, f in points if lk == self.links[site]]
+            f = np.array([x[2] for x in mine])
+            n = f @ np.array([x[1] for x in mine]) if mine else np.zeros(3)
+            n = n / np.linalg.norm(n) if np.linalg.norm(n) > 1e-9 else np.array([0.0, 0.0, 1.0])
+            measured = self._wrench(o, n, [x[0] for x in mine], f)
+            cols = [k for k, _ in self.points_of[site]]
+            corners = [self.data.oMf[fid].translation for _, fid in self.points_of[site]]
+            planned = self._wrench(o, n, corners, vectors[cols] @ n)
+            e = self.error.get(site)
+            e = planned - measured if e is None else e + self.alpha * (planned - measured - e)
+            self.error[site] = e
+            six = site in self.rigid and site not in rolling
+            e_all.append(e if six else e[:3])
+        from toolbox.io.controller import held_contact_jacobian
+
+        J = held_contact_jacobian(self.robot, self.data, q, held, rolling)
+        e = np.concatenate(e_all)
+        G = J[:, :6].T
+        try:  # the contacts fix the base (G has rank 6): P e = e - G^T (G G^T)^-1 G e
+            L = np.linalg.cholesky(G @ G.T)
+            Pe = e - G.T @ np.linalg.solve(L.T, np.linalg.solve(L, G @ e))
+        except np.linalg.LinAlgError:
+            Pe = e - np.linalg.pinv(G, rcond=1e-6) @ (G @ e)
+        return -self.gain * J[:, 6:].T @ Pe

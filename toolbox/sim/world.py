@@ -25,7 +25,7 @@ import numpy as np
 
 from toolbox.kinematics.floating_base import from_pybullet_base, to_pybullet_base
 
-__all__ = ["World", "collision_link", "surface_body", "simulation_urdf"]
+__all__ = ["World", "contact_totals", "collision_link", "surface_body", "simulation_urdf"]
 
 
 def collision_link(robot, frame: str) -> str:
@@ -78,6 +78,14 @@ def simulation_urdf(robot) -> Path:
 def surface_body(surface: str) -> str:
     """The body name of a surface name ("table.top" -> "table", "floor" -> "floor")."""
     return surface.split(".")[0]
+
+
+def contact_totals(points) -> dict[tuple[str, str], float]:
+    """{(robot link, body name): total normal force [N]} of a world's ``contact_points()``."""
+    out: dict[tuple[str, str], float] = {}
+    for link, body, _, _, f in points:
+        out[(link, body)] = out.get((link, body), 0.0) + f
+    return out
 
 
 class World:
@@ -226,15 +234,19 @@ class World:
         return np.array(self.pb.getLinkState(self.body, idx, computeForwardKinematics=True,
                                              physicsClientId=self.cid)[4])
 
-    def contacts(self, max_distance: float = 1e-3) -> dict[tuple[str, str], float]:
-        """{(robot link, body name): total normal force [N]} over the robot's contact points with the
-        floor and the boxes closer than ``max_distance`` [m] (penetration is negative)."""
-        out: dict[tuple[str, str], float] = {}
-        for c in self.pb.getContactPoints(bodyA=self.body, physicsClientId=self.cid):
-            if c[2] in self.body_names and c[8] < max_distance:
-                key = (self.link_names[c[3]], self.body_names[c[2]])
-                out[key] = out.get(key, 0.0) + float(c[9])
-        return out
+    def contact_points(self, max_distance: float = 1e-3) -> list[tuple[str, str, np.ndarray, np.ndarray, float]]:
+        """The robot's contact points with the floor and the boxes closer than ``max_distance`` [m]
+        (penetration is negative): (robot link, body name, world position on the robot [m], contact
+        normal pointing into the robot, normal force [N]) each."""
+        return [(self.link_names[c[3]], self.body_names[c[2]], np.asarray(c[5], float), np.asarray(c[7], float),
+                 float(c[9]))
+                for c in self.pb.getContactPoints(bodyA=self.body, physicsClientId=self.cid)
+                if c[2] in self.body_names and c[8] < max_distance]
+
+    def contacts(self, max_distance: float = 1e-3, points=None) -> dict[tuple[str, str], float]:
+        """{(robot link, body name): total normal force [N]} over :meth:`contact_points` (or the
+        ``points`` it returned)."""
+        return contact_totals(self.contact_points(max_distance) if points is None else points)
 
     def touching(self) -> set[tuple[str, str]]:
         """(robot link, body name) pairs in contact now."""
