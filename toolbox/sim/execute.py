@@ -405,9 +405,10 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 touched = touch_sensor.push(points) if touch_sensor is not None else None
                 if step % stab_every == 0:
                     contacts_now, rolling = m.segments[m.segment_at(s)]["contacts"], m.rolling_at(s)
-                    stab_tau = stabiliser.torque(s, q_seen, q_ref, contacts_now, rolling)
-                    if wrench is not None:
-                        stab_tau = stab_tau + wrench.torque(q_seen, ref.vectors_at(s), contacts_now, rolling, touched)
+                    stab_tau = stabiliser.torque(s, q_seen, q_ref, contacts_now)
+                    if wrench is not None:  # through the contacts the CoM feedback pushes against
+                        held = stabiliser.support(contacts_now)[0]
+                        stab_tau = stab_tau + wrench.torque(q_seen, ref.vectors_at(s), held, rolling, touched)
                 tau = tau + stab_tau
             ratio = np.abs(tau) / limits
             base, quat = world.base()

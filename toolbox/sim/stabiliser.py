@@ -61,17 +61,19 @@ class CoMStabiliser:
     def support(self, contacts) -> tuple[list[str], float, float]:
         """The contacts the feedback pushes against in a segment holding ``contacts``, and its
         gains (kp [N/m], kd [N s/m]): the soles if any is held, else every held contact (a sole
-        the segment's gains treat as rolling is pushed against as a point: :meth:`torque`)."""
+        the segment's gains treat as rolling is too: :meth:`torque`)."""
         held = [x for x in contacts if x in self.robot.contact_sites]
         soles = [x for x in held if x in self.soles]
         if soles:
             return soles, self.kp, self.kd
         return held, self.points_kp, self.points_kd
 
-    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts, rolling=()) -> np.ndarray:
+    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts) -> np.ndarray:
         """The joint torques [N m] the feedback adds at time s [s] for the measured configuration q
-        (base included), the planned q_ref, the segment's ``contacts`` and the soles among them
-        designed as ``rolling`` points (3-D, not 6-D, rows: a light sole rolls about its edge)."""
+        (base included), the planned q_ref and the segment's ``contacts``. A sole the segment's gains
+        design as rolling is still pushed against as a rigid 6-D contact here: as a 3-D point
+        (measured 2026-12-24, MuJoCo, the default climb with 0.2 deg of joint noise) the worst base
+        deviation went from 15.4 to 45.4 mm, in stage0->stage1/swing:r_hand."""
         from toolbox.io.controller import held_contact_jacobian
 
         pin = self.pin
@@ -84,7 +86,7 @@ class CoMStabiliser:
         none = np.zeros(self.model.nv - 6)
         if not sites or (kp == 0 and kd == 0):
             return none
-        Jf = held_contact_jacobian(self.robot, self.data, q, sites, rolling)
+        Jf = held_contact_jacobian(self.robot, self.data, q, sites)
         U, sv, Vt = np.linalg.svd(Jf[:, :6], full_matrices=False)
         if sv.size < 6 or sv[-1] <= 1e-6:  # matrix rank below 6 (numpy's tolerance of matrix_rank's tol=1e-6)
             return none
@@ -98,8 +100,10 @@ class CoMStabiliser:
 class WrenchFeedback:
     """Feedback on the measured contact wrenches, tracking the plan's (``ExecuteSettings.force_gain``).
 
-    At every control step, for each contact held in the segment, with what the controller sees (the
-    contact points the simulator reports, as late as the joint state):
+    At every update, for each contact the centre-of-mass feedback pushes against in the segment
+    (:meth:`CoMStabiliser.support`: the soles when a sole is held, the palms they hold left out, as
+    there; else every held contact), with what the stabiliser sees (the contact points the
+    simulator reports, as late as the joint state):
 
         w = [F n; sum_k (p_k - o) x (f_k n)]        the normal forces' wrench about the site frame's origin o
 
