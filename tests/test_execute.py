@@ -222,7 +222,9 @@ def test_cli_execute(stance, robot, tmp_path, capsys, default_plan):
     assert main(["execute", str(tmp_path / "plan.json")]) == 2
     assert "plan.json: motion: missing" in capsys.readouterr().err
     good = dict(base, motion=stance["motion"])
-    good["robot"] = dict(base["robot"], urdf=str((paths["plan.json"].parent / base["robot"]["urdf"]).resolve()))
+    # the plan moved to tmp_path: the files it names (relative to its old folder) made absolute
+    good["robot"] = dict(base["robot"], **{k: str((paths["plan.json"].parent / base["robot"][k]).resolve())
+                                           for k in ("urdf", "config") if k in base["robot"]})
     (tmp_path / "plan.json").write_text(json.dumps(good))
     (tmp_path / "check.json").write_text(json.dumps({"postures": [], "passed": True}))
     assert main(["execute", str(tmp_path / "plan.json")]) == 0

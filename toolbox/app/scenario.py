@@ -73,9 +73,10 @@ SCHEMA: dict[str, Any] = {
         "stabiliser": ((bool,), True, "balance feedback on the centre of mass on top of the joint loop, through "
                                       "the soles held, or with no sole held through the knees, elbows and palms "
                                       "(toolbox.sim.stabiliser), in every execution of climb run"),
-        "stabiliser_force_gain": ((int, float), 0.5, "with the stabiliser: the share of the error between the held "
-                                                     "contacts' measured and planned wrenches (normal forces, soles' "
-                                                     "centres of pressure) the joint torques correct; 0: off"),
+        "stabiliser_force_gain": ((int, float), 0.25, "with the stabiliser: the share of the error between the held "
+                                                     "soles' measured and planned wrenches (normal forces, centres of "
+                                                     "pressure) the joint torques correct; 0: off (0.5 made the scaled "
+                                                     "climb with 10 % more mass fall in PyBullet)"),
         "stabiliser_rate_hz": ((int, float), 1000.0, "the stabiliser's update rate [Hz] (at most the control "
                                                      "rate, 1 / execution time step)"),
         "stabiliser_latency_s": ((int, float), -1.0, "how late the stabiliser sees the robot (base pose, joints, "

@@ -78,9 +78,11 @@ class ExecuteSettings:
     stabiliser_kd: float = 200.0         # [N s/m] on its rate
     stabiliser_points_kp: float = 5000.0  # [N/m] the same with no sole held, through the held points
     stabiliser_points_kd: float = 800.0   # [N s/m] (knees, elbows, palms; toolbox.sim.stabiliser)
-    # the held contacts' measured wrenches pulled to the plan's (toolbox.sim.stabiliser.WrenchFeedback;
-    # with the stabiliser): the share of the error the joint torques correct at rest, 0: off
-    stabiliser_force_gain: float = 0.5
+    # the held soles' measured wrenches pulled to the plan's (toolbox.sim.stabiliser.WrenchFeedback;
+    # with the stabiliser): the share of the error the joint torques correct at rest, 0: off. 0.5 and
+    # 1.0 made the scaled climb with 10 % more mass fall in PyBullet in its right-knee swing (17.5 s,
+    # 17.1 s; it executes with 0 and 0.25), hence 0.25 (docs/verification.md)
+    stabiliser_force_gain: float = 0.25
     stabiliser_rate_hz: float = 1000.0   # the stabiliser's update rate (its torque held in between; <= 1 / time_step)
     stabiliser_latency_s: float = -1.0   # what it measures (base pose, joints, contacts) this late; < 0: latency_s
     # the joint loop goes from one segment's scheduled gains to the next linearly over the first
@@ -266,6 +268,47 @@ class _Sensor:
         return self.buffer[0]  # the oldest kept: ``delay`` steps ago (the first one until then)
 
 
+class _Balance:
+    """The stabiliser on top of the joint loop (``ExecuteSettings.stabiliser``): the CoM feedback and
+    the soles' wrench feedback of :mod:`toolbox.sim.stabiliser`, updated every 1 / ``stabiliser_rate_hz``
+    (their torque held in between) on what they see ``stabiliser_latency_s`` late (< 0: the joint
+    loop's latency): the base pose, the joint angles (with the joint loop's noise) and the contact points."""
+
+    def __init__(self, robot, m, settings: "ExecuteSettings", links: dict, ref: "_Reference"):
+        from dataclasses import replace
+
+        from toolbox.sim.stabiliser import CoMStabiliser, WrenchFeedback
+
+        dt = settings.time_step
+        self.m, self.ref = m, ref
+        self.every = max(1, int(round(1.0 / (settings.stabiliser_rate_hz * dt))))  # control steps per update
+        self.com = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, self.every * dt,
+                                 (settings.stabiliser_points_kp, settings.stabiliser_points_kd))
+        seen = settings.stabiliser_latency_s if settings.stabiliser_latency_s >= 0 else settings.latency_s
+        self.joints = _Sensor(replace(settings, latency_s=seen))
+        self.pose = _Sensor(replace(settings, latency_s=seen, position_noise_rad=0.0))
+        self.wrench = self.touch = None
+        if settings.stabiliser_force_gain > 0:
+            self.wrench = WrenchFeedback(robot, m, settings.stabiliser_force_gain, self.every * dt, links)
+            self.touch = _Delay(self.pose.delay)
+        self.tau = np.zeros(len(robot.joint_names))
+
+    def torque(self, step: int, s: float, base, joints, points, q_ref) -> np.ndarray:
+        """The stabiliser's joint torques [N m] at control step ``step`` (time s [s]) from the world's
+        state now: ``base`` (position, quaternion), ``joints`` (angles, velocities), contact ``points``."""
+        pose, _ = self.pose.measure(np.concatenate(base), np.zeros(0))
+        q_seen = np.concatenate([pose, self.joints.measure(*joints)[0]])
+        touched = self.touch.push(points) if self.touch is not None else None
+        if step % self.every == 0:
+            m = self.m
+            contacts = m.segments[m.segment_at(s)]["contacts"]
+            self.tau = self.com.torque(s, q_seen, q_ref, contacts)
+            if self.wrench is not None:
+                self.tau = self.tau + self.wrench.torque(q_seen, self.ref.vectors_at(s), contacts, m.rolling_at(s),
+                                                         touched)
+        return self.tau
+
+
 def _push_force(settings: "ExecuteSettings", duration: float, step: int) -> np.ndarray | None:
     """The push's force [N] at control step ``step``, None outside it: whole steps from
     round(t0 / dt), round(push_duration_s / dt) of them (at least one), the force the impulse over
@@ -357,24 +400,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
     ref, sensor = _Reference(m), _Sensor(settings)
-    stabiliser = base_sensor = wrench = touch_sensor = None
-    if settings.stabiliser:
-        from dataclasses import replace
-
-        from toolbox.sim.stabiliser import CoMStabiliser
-
-        stab_every = max(1, int(round(1.0 / (settings.stabiliser_rate_hz * dt))))  # control steps per update
-        stabiliser = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, stab_every * dt,
-                                   (settings.stabiliser_points_kp, settings.stabiliser_points_kd))
-        seen = settings.stabiliser_latency_s if settings.stabiliser_latency_s >= 0 else settings.latency_s
-        stab_sensor = _Sensor(replace(settings, latency_s=seen))  # the joints, as late as the stabiliser sees them
-        base_sensor = _Sensor(replace(settings, latency_s=seen, position_noise_rad=0.0))  # the base pose, as late
-        stab_tau = np.zeros(len(robot.joint_names))
-        if settings.stabiliser_force_gain > 0:
-            from toolbox.sim.stabiliser import WrenchFeedback
-
-            wrench = WrenchFeedback(robot, m, settings.stabiliser_force_gain, stab_every * dt, links)
-            touch_sensor = _Delay(base_sensor.delay)  # the contact points, as late as the rest
+    balance = _Balance(robot, m, settings, links, ref) if settings.stabiliser else None
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
@@ -399,17 +425,8 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             kp, kd = (settings.gain_scale * g for g in m.gains(s, settings.gain_blend_s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
             points = world.contact_points()
-            if stabiliser is not None:
-                pose, _ = base_sensor.measure(np.concatenate(world.base()), np.zeros(0))
-                q_seen = np.concatenate([pose, stab_sensor.measure(*joints_now)[0]])
-                touched = touch_sensor.push(points) if touch_sensor is not None else None
-                if step % stab_every == 0:
-                    contacts_now, rolling = m.segments[m.segment_at(s)]["contacts"], m.rolling_at(s)
-                    stab_tau = stabiliser.torque(s, q_seen, q_ref, contacts_now)
-                    if wrench is not None:  # through the contacts the CoM feedback pushes against
-                        held = stabiliser.support(contacts_now)[0]
-                        stab_tau = stab_tau + wrench.torque(q_seen, ref.vectors_at(s), held, rolling, touched)
-                tau = tau + stab_tau
+            if balance is not None:
+                tau = tau + balance.torque(step, s, world.base(), joints_now, points, q_ref)
             ratio = np.abs(tau) / limits
             base, quat = world.base()
             dev = float(np.linalg.norm(base - q_ref[:3]))

@@ -98,20 +98,23 @@ class CoMStabiliser:
 
 
 class WrenchFeedback:
-    """Feedback on the measured contact wrenches, tracking the plan's (``ExecuteSettings.force_gain``).
+    """Feedback on the measured contact wrenches, tracking the plan's (``ExecuteSettings.stabiliser_force_gain``).
 
-    At every update, for each contact the centre-of-mass feedback pushes against in the segment
-    (:meth:`CoMStabiliser.support`: the soles when a sole is held, the palms they hold left out, as
-    there; else every held contact), with what the stabiliser sees (the contact points the
-    simulator reports, as late as the joint state):
+    At every update, for each sole held in the segment (:func:`~toolbox.io.controller.rigid_site`;
+    palms, knees and elbows are left out, as the CoM feedback leaves the palms out where a sole is
+    held: the scaled climb with 10 % more mass, which executes in PyBullet without this term, fell
+    with it acting on every held contact in its right-knee swing, where the plan holds the body on
+    a knee and an elbow with both palms at 0.2-0.4 N and the palms taking load is what keeps it up;
+    measured 2026-12-24), with what the stabiliser sees (the contact points the simulator reports,
+    as late as the joint state):
 
         w = [F n; sum_k (p_k - o) x (f_k n)]        the normal forces' wrench about the site frame's origin o
 
     measured (the points p_k, their normal forces f_k, n their mean normal) and planned (the plan's
     force points at the same configuration, their forces' components along n). A sole
     (:func:`~toolbox.io.controller.rigid_site`) not designed as rolling in the segment is tracked in
-    all 6 components: its normal force and its centre of pressure; any other held contact (a palm,
-    knee or elbow, or a rolling sole) in its normal force alone. The error e = w_plan - w is
+    all 6 components: its normal force and its centre of pressure; a rolling sole in its normal
+    force alone. The error e = w_plan - w is
     low-passed (time constant ``filter_s``), projected on the wrenches the held contacts can change
     without changing their sum on the floating base (the null space of J_f,base^T: shifting load
     from one contact to another, moving a centre of pressure against another contact), and applied as
@@ -162,7 +165,7 @@ class WrenchFeedback:
         ``contact_points()``)."""
         pin = self.pin
         none = np.zeros(self.model.nv - 6)
-        held = [x for x in contacts if x in self.points_of]
+        held = [x for x in contacts if x in self.points_of and x in self.rigid]
         if self.gain == 0 or vectors is None or len(held) < 2:
             self.error, self.key = {}, None
             return none
@@ -170,7 +173,7 @@ class WrenchFeedback:
         if key != self.key:  # another segment's contacts: its errors start afresh
             self.error, self.key = {}, key
         pin.framesForwardKinematics(self.model, self.data, q)
-        rows, e_all = [], []
+        e_all = []
         for site in held:
             o = self.data.oMf[self.site_frame[site]].translation
             mine = [(p, nrm, f) for lk, _, p, nrm, f in points if lk == self.links[site]]
