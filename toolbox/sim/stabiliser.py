@@ -1,5 +1,8 @@
 """Balance feedback on top of the joint loop (``ExecuteSettings.stabiliser``): the centre of mass
-pulled back to the plan's by a virtual horizontal force applied through the contacts held.
+pulled back to the plan's by a virtual horizontal force applied through the contacts held
+(:class:`CoMStabiliser`), and the held soles' measured contact wrenches pulled to the planned ones
+(:class:`WrenchFeedback`, ``ExecuteSettings.stabiliser_force_gain``). Both run at
+``stabiliser_rate_hz`` on what they see ``stabiliser_latency_s`` late (toolbox.sim.execute).
 
 At every control step, with the state the controller sees (the joint loop's latency):
 
