@@ -296,12 +296,11 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
 
 def execution_settings(scenario):
     """The execution settings a scenario asks for (its ``execution`` section: the stabiliser's)."""
+    from toolbox.app.scenario import STABILISER_KEYS
     from toolbox.sim.execute import ExecuteSettings
 
     ex = scenario.config["execution"]
-    return ExecuteSettings(stabiliser=bool(ex["stabiliser"]), stabiliser_force_gain=float(ex["stabiliser_force_gain"]),
-                           stabiliser_rate_hz=float(ex["stabiliser_rate_hz"]),
-                           stabiliser_latency_s=float(ex["stabiliser_latency_s"]))
+    return ExecuteSettings(stabiliser=bool(ex["stabiliser"]), **{k: float(ex[k]) for k in STABILISER_KEYS})
 
 
 def execute_as_scenario_says(scenario, result: dict, plan_json, figures: bool) -> bool:

@@ -302,6 +302,10 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     return Scenario(path, cfg, robot, env, stages, options, demo, packaged, motion)
 
 
+#: the execution section's numeric stabiliser keys, each an ExecuteSettings field of the same name
+STABILISER_KEYS = ("stabiliser_force_gain", "stabiliser_rate_hz", "stabiliser_latency_s")
+
+
 def _check_execution(path, ex: dict, lines: dict) -> None:
     """The ``execution`` section: the robustness spec parses and every required case is in it."""
     if ex["workers"] < 1:
@@ -315,7 +319,7 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
                             f"{ex['simulators']!r}", lines.get("execution.simulators"))
     from toolbox.sim.execute import ExecuteSettings
 
-    keys = ("stabiliser_force_gain", "stabiliser_rate_hz", "stabiliser_latency_s")
+    keys = STABILISER_KEYS
     try:  # the stabiliser's settings, judged by the execution's own rules before anything is planned
         ExecuteSettings(**{k: float(ex[k]) for k in keys})
     except ToolboxError as exc:

@@ -214,11 +214,16 @@ class _Reference:
         self.m = m
         self.dq = np.diff(m.q[:, 7:], axis=0) / np.diff(m.t)[:, None]
 
+    def _between(self, s: float) -> tuple[int, float]:
+        """(k, a): time s [s] lies a share a of the way from sample k to sample k + 1."""
+        m = self.m
+        k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
+        return k, (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+
     def at(self, s: float):
         m = self.m
         if s < m.duration:
-            k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
-            a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+            k, a = self._between(s)
             fn = (1 - a) * m.normal[k] + a * m.normal[k + 1] if m.normal.size else None
             return (1 - a) * m.q[k] + a * m.q[k + 1], self.dq[k], (1 - a) * m.tau_ff[k] + a * m.tau_ff[k + 1], fn
         return m.q[-1], np.zeros(m.q.shape[1] - 7), m.tau_ff[-1], (m.normal[-1] if m.normal.size else None)
@@ -231,8 +236,7 @@ class _Reference:
             return None
         if s >= m.duration:
             return m.vectors[-1]
-        k = min(int(np.searchsorted(m.t, s, side="right")) - 1, len(m.t) - 2)
-        a = (s - m.t[k]) / (m.t[k + 1] - m.t[k])
+        k, a = self._between(s)
         return (1 - a) * m.vectors[k] + a * m.vectors[k + 1]
 
 
@@ -257,15 +261,12 @@ class _Sensor:
         self.delay = int(round(settings.latency_s / settings.time_step))
         self.noise = float(settings.position_noise_rad)
         self.rng = np.random.default_rng(settings.noise_seed)
-        self.buffer: list = []
+        self.late = _Delay(self.delay)
 
     def measure(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.noise > 0:
             q = q + self.rng.normal(0.0, self.noise, q.shape)
-        self.buffer.append((q, v))
-        if len(self.buffer) > self.delay + 1:
-            self.buffer.pop(0)
-        return self.buffer[0]  # the oldest kept: ``delay`` steps ago (the first one until then)
+        return self.late.push((q, v))  # ``delay`` steps ago (the first one until then)
 
 
 class _Balance:

@@ -166,7 +166,6 @@ class WrenchFeedback:
         included), the planned force vectors now ((n_points, 3) [N], the motion block's order), the
         segment's held ``contacts`` and ``rolling`` soles, and the measured ``points`` (a world's
         ``contact_points()``)."""
-        pin = self.pin
         none = np.zeros(self.model.nv - 6)
         held = [x for x in contacts if x in self.points_of and x in self.rigid]
         if self.gain == 0 or vectors is None or len(held) < 2:
@@ -175,7 +174,9 @@ class WrenchFeedback:
         key = (tuple(held), tuple(rolling))
         if key != self.key:  # another segment's contacts: its errors start afresh
             self.error, self.key = {}, key
-        pin.framesForwardKinematics(self.model, self.data, q)
+        from toolbox.io.controller import held_contact_jacobian
+
+        J = held_contact_jacobian(self.robot, self.data, q, held, rolling)  # also places the frames at q
         e_all = []
         for site in held:
             o = self.data.oMf[self.site_frame[site]].translation
@@ -192,9 +193,6 @@ class WrenchFeedback:
             self.error[site] = e
             six = site in self.rigid and site not in rolling
             e_all.append(e if six else e[:3])
-        from toolbox.io.controller import held_contact_jacobian
-
-        J = held_contact_jacobian(self.robot, self.data, q, held, rolling)
         e = np.concatenate(e_all)
         G = J[:, :6].T
         try:  # the contacts fix the base (G has rank 6): P e = e - G^T (G G^T)^-1 G e
