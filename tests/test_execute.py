@@ -402,3 +402,16 @@ def test_a_slower_and_later_stabiliser_is_what_the_execution_runs(shift_weight_p
     assert same["trace"]["base_position"] == nominal["trace"]["base_position"]
     assert slow["trace"]["base_position"] != nominal["trace"]["base_position"]
     assert slow["executed"], slow["reasons"]
+
+
+def test_a_schedules_rolling_sole_must_be_a_contact_of_its_segment(shift_weight_plan):
+    """controller.schedule[].rolling (the soles the gains design as rolling points, which the wrench
+    feedback then tracks in their normal force only) names contacts of its own segment."""
+    from toolbox.model.robot import plan_with_robot
+
+    plan, robot = plan_with_robot(shift_weight_plan)
+    assert read_motion(plan, robot).rolling is not None
+    bad = copy.deepcopy(plan)
+    bad["motion"]["controller"]["schedule"][0]["rolling"] = ["l_hand"]
+    with pytest.raises(ToolboxError, match=r"schedule\[0\]\.rolling: expected a list of segment .*got \['l_hand'\]"):
+        read_motion(bad, robot)
