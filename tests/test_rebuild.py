@@ -35,7 +35,7 @@ def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
 def test_attempts_and_start_points_are_recorded(default_plan):
     scenario, plan, paths, out = default_plan
     data = read_plan_json(paths["plan.json"])
-    assert data["planner"]["attempts"] == ["warm_small_mu", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free",
+    assert data["planner"]["attempts"] == ["warm_small_mu", "friction_free", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free",
                                           "collision_free"]
     for post, live in zip(data["postures"], plan.postures):
         att = post["attempts"]
@@ -101,7 +101,7 @@ def _postures_beside(plan_json, reference: str, q_tol: float, base_tol: float):
 
 def test_default_plan_matches_the_reference(tmp_path):
     """tests/data/reference_plan.json: the default plan before the term-object redesign, with the
-    options of then (no stability or torque margin, knees at their frames)."""
+    options of then (no stability, torque or friction margin, knees at their frames)."""
     import warnings
 
     from toolbox.app.pipeline import plan_scenario
@@ -109,7 +109,8 @@ def test_default_plan_matches_the_reference(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         scenario, plan, paths = plan_scenario(REPO / "scenarios" / "table_climb.yaml", tmp_path, overrides={
-            "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.lookahead": False,
+            "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.friction_margin": 0.0,
+            "planner.lookahead": False,
             "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003, "planner.pads": False,
             "planner.attempts": ["warm", "demonstrator_base", "margin_free", "collision_free"],
             "motion.enabled": False})

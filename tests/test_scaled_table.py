@@ -1,11 +1,11 @@
 """The demonstration on its own scaled table (scenarios/table_climb_scaled.yaml, 0.362 m, issue 13),
 planned and executed as `climb run` does: every posture plans as demonstrated, the motion's first
-plan stops at the right knee's arrival on the table, the motion-driven adaptation re-plans that
-stance with its look-ahead knot unloading the knee (`arrive_unloaded`: the contacts stay as
-demonstrated), the motion then plans and executes in PyBullet. Checked independently: Pinocchio
+plan stops at the right knee's arrival on the table, and the motion-driven adaptations (with the
+default friction margin of 2026-12-24: `arrive_unloaded`, then `via_stance` inserting a stance
+before stage 4) re-plan it until the motion plans; it then executes in PyBullet. Checked independently: Pinocchio
 statics of every posture and every motion knot, the PyBullet hold of the postures, the executed
 motion against the issue's limits (worst base deviation <= 5 cm, final error <= 3 cm, the final
-contacts touching the table). About 5 minutes on a 2-core machine."""
+contacts touching the table). About 9 minutes on a 2-core machine."""
 from __future__ import annotations
 
 
@@ -13,7 +13,7 @@ import pytest
 
 from conftest import REPO, plan_quietly
 
-pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (about 5 min)
+pytestmark = pytest.mark.slow  # the scaled 0.362 m climb planned, checked and executed (about 9 min)
 
 
 @pytest.fixture(scope="module")
@@ -31,19 +31,29 @@ def test_the_scaled_table_is_the_demonstrations(scaled):
 
 
 def test_the_demonstrated_contacts_plan_with_the_motion(scaled):
-    """13 postures, the demonstrated contacts in every stage (kneeling on the table in stage 3 and
-    4), the motion planned; any adaptation kept replaced no contact."""
+    """Every demonstrated stage keeps its demonstrated contacts (kneeling on the table in stage 3
+    and 4), the motion planned; a stance the adaptation inserts (via_stance, recorded) holds only
+    contacts of the stages around it, and each one adds a stance and a transition to the 13
+    demonstrated postures."""
     scenario, data = scaled
-    assert data["status"] == "complete" and len(data["postures"]) == 13
+    assert data["status"] == "complete"
     mp = data["motion_plan"]
     assert mp["success"], mp["failure"]
+    stages = data["stages"]
+    inserted = [i for i, st in enumerate(stages) if (st.get("adapted_from") or {}).get("inserted")]
+    assert len(data["postures"]) == 13 + 2 * len(inserted)
     kept = [a for a in data["adaptations"] if a.get("kept", True)]
-    assert all(a["replaced"] == {} for a in kept), kept
+    assert sorted(a["inserted"] for a in kept if "inserted" in a) == sorted(stages[i]["name"] for i in inserted)
+    assert all(a["replaced"] == {} for a in kept if "inserted" not in a), kept
+    for i in inserted:
+        around = {c["site"] for c in stages[i - 1]["contacts"]} | {c["site"] for c in stages[i + 1]["contacts"]}
+        assert stages[i]["adapted_from"]["rule"] == "via_stance"
+        assert {c["site"] for c in stages[i]["contacts"]} <= around, stages[i]["name"]
+    for stage in stages:
+        if "adapted_from" in stage and not stage["adapted_from"].get("inserted"):
+            assert [c["site"] for c in stage["contacts"]] == [c["site"] for c in stage["adapted_from"]["contacts"]]
     sites = {p["name"]: {c["site"] for c in p["contacts"]} for p in data["postures"]}
     assert "l_knee" in sites["stage3"] and {"l_knee", "r_knee"} <= sites["stage4"]
-    for stage in data["stages"]:
-        if "adapted_from" in stage:
-            assert [c["site"] for c in stage["contacts"]] == [c["site"] for c in stage["adapted_from"]["contacts"]]
 
 
 def test_every_posture_and_knot_is_statically_stable(scaled):

@@ -186,7 +186,7 @@ def _union_surface(prims, n: int = 20000, seed: int = 1) -> np.ndarray:
     ("RThighLowLeg", 2, 1.0, 0.0, (0.999, 1.005)),
     ("Waist", 2, 1.0, 0.0, (0.999, 1.005)),
     ("RLowLeg", 3, 1.0, 0.0, (1.0, 1.75)),
-    ("DWYTorso", 5, 0.999, 1e-4, (1.0, 1.6)),
+    ("DWYTorso", 5, 0.999, 1e-4, (1.0, 1.65)),
     ("RFoot", 1, 1.0, 0.0, (7.66, 7.68)),
     ("RFoot", 2, 1.0, 0.0, (4.14, 4.17)),
     ("RSoftHand", 1, 1.0, 0.0, (4.13, 4.15)),
@@ -197,7 +197,9 @@ def test_fit_of_coman_primitives(link, n, min_fraction, max_gap, volume_factor):
     over the primitives' summed volume. Measured: RThighLowLeg (2 spheres) and Waist (2) give the
     primitives back (fraction 1.0, volume 1.000); RLowLeg (3 overlapping spheres) 1.0, 1.683 (a
     local optimum: the fit's spheres are 51/45/53 mm against 45/40/40 mm); DWYTorso (5) 0.99974,
-    largest gap 0.043 mm (the icosphere is inscribed in the true sphere), 1.536; the sole box
+    largest gap 0.043 mm (the icosphere is inscribed in the true sphere), 1.633 with one BLAS thread
+    (the climb command's and, since 2026-12-24, the pytest plugin's; 1.536 with two: the fit's local
+    optimum depends on the rounding); the sole box
     0.20 x 0.10 x 0.04 m with 1 sphere 7.672 and 2 spheres 4.155, the palm box 4.138: the
     circumspheres, the best spheres can do for flat boxes."""
     prims = _primitives(link)

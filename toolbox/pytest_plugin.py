@@ -10,12 +10,26 @@ In a test file::
 test with a readable report if a stage fails, a posture violates statics by the independent
 Pinocchio check, or (with ``pybullet=True``) a posture does not hold in PyBullet. Or run
 ``pytest --climb-scenario scenarios/my_climb.yaml`` to check files without writing a test.
+
+Loading the plugin limits BLAS/OpenMP to one thread, as the ``climb`` command does
+(:func:`toolbox.solve.threads.limit_threads`; ``CLIMB_THREADS=N`` for more), so that a scenario
+plans under pytest as it does with ``climb run``.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+
+from toolbox.solve.threads import limit_threads
+
+# Plan in a test process as the climb command does: single-threaded BLAS unless CLIMB_THREADS (or
+# a thread variable the user set) says otherwise. The thread count changes the rounding in MUMPS,
+# and a long solve can then take another path: with planner.friction_margin 0.1 the default
+# climb's stage 3 took 938 iterations to a solution with 1 thread and, with 2, failed after 363 and
+# reached another local minimum (1.05 rad away) by the next strategy. Set before numpy or casadi
+# load, which pytest's own plugins do not import.
+limit_threads()
 
 __all__ = ["climb_check", "check_scenario"]
 

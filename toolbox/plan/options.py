@@ -50,10 +50,12 @@ class PlannerOptions(StanceWeights):
     collision: bool = opt(True, "collision", "keep collision primitives out of obstacles", (bool,))
     self_collision: bool = opt(True, "self_collision", "keep limbs apart", (bool,))
     phases: dict = opt({}, "phases", "stage index -> phase (1: legs support, 2: arms support) overrides", (dict,))
-    attempts: list = opt(["warm_small_mu", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free", "margin_free", "collision_free"],
+    attempts: list = opt(["warm_small_mu", "friction_free", "warm", "adaptive_mu", "demonstrator_base", "lookahead_free",
+                          "margin_free", "collision_free"],
                          "attempts",
                          "initialisation strategies tried in order until a solve succeeds: warm_small_mu (from the "
-                         "posture before, Ipopt's barrier starting at warm_mu_init), warm (from the posture "
+                         "posture before, Ipopt's barrier starting at warm_mu_init), friction_free (the same start "
+                         "solved without the friction margin first, then with it from there), warm (from the posture "
                          "before), adaptive_mu (the same start with Ipopt's adaptive barrier strategy), demonstrator_base "
                          "(base placed as the demonstrator's; later strategies start from there), lookahead_free (the stance without its look-ahead knot first), margin_free (a solve without the stability margin first), collision_free (a "
                          "solve without collision terms first)",
@@ -75,15 +77,13 @@ class PlannerOptions(StanceWeights):
                                "share of every torque limit the planner leaves unused (postures and motion knots "
                                "plan |tau| <= (1 - torque_margin) tau_max), for the controller's corrections", _NUM,
                                minimum=0.0)
-    friction_margin: float = opt(0.0, "friction_margin",
+    friction_margin: float = opt(0.1, "friction_margin",
                                  "share of every surface's friction coefficient the planner leaves unused: the "
                                  "forces of postures and motion knots are planned inside the cone of "
                                  "(1 - friction_margin) mu, for slips the plan does not model (the statics check "
-                                 "judges them against both). Off by default, measured on the default climb only: at "
-                                 "0.1 it plans (229 s) and executes (16.5 / 1.2 mm) every required robustness case "
-                                 "in PyBullet and MuJoCo (2026-12-23, with the rolling-sole gains; before them its "
-                                 "2 ms latency case fell in PyBullet in stage5->stage6/shift); the scaled climb "
-                                 "and the other shipped scenarios are not measured with it", _NUM, minimum=0.0)
+                                 "judges them against both); 0 turns it off. 0.1 measured on every shipped climbing "
+                                 "scenario (docs/sweeps.md): each plans and executes, the scaled and low-friction "
+                                 "climbs through two motion adaptations", _NUM, minimum=0.0)
     adaptation: bool = opt(True, "adaptation.enabled",
                            "when a stage's postures cannot be planned, try the adaptation rules of "
                            "toolbox.plan.adapt in order (step_up: the knee the stage makes replaced by that leg's "

@@ -139,9 +139,12 @@ class Planner:
                               min_load=statics and o.min_load > 0)
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
-               group_weights: dict | None = None, priority: dict | None = None) -> StageInputs:
-        """The stage's inputs from the options and the chain's state."""
+               group_weights: dict | None = None, priority: dict | None = None,
+               friction_margin: float | None = None) -> StageInputs:
+        """The stage's inputs from the options and the chain's state (``friction_margin``: instead
+        of the options', for a pre-solve)."""
         o = self.options
+        friction_margin = o.friction_margin if friction_margin is None else friction_margin
         for c in contacts:
             frame = self.robot.contact_site(c.site).frame
             n = self.surfaces[c.surface].normal
@@ -154,7 +157,7 @@ class Planner:
                            dict(held_from), group_weights or {"legs": 1.0, "arms": 1.0},
                            weights or soft_weights(self.robot, [c.site for c in contacts], o.soft_weight_low),
                            o.margin, priority, o.stability_margin, o.torque_margin, o.lift_clearance,
-                           min_load=o.min_load * self.robot.weight, friction_margin=o.friction_margin)
+                           min_load=o.min_load * self.robot.weight, friction_margin=friction_margin)
 
     def parameters(self, built, contacts, held_from: dict, q_ref, **kw) -> np.ndarray:
         return built.bind(self.inputs(contacts, held_from, q_ref, **kw))
@@ -303,8 +306,8 @@ class Planner:
         built = self.builder.get(self.near_rows(base, q_start))
         kw = {"tracking": request.tracking, "group_weights": group_weights, "priority": priority}
 
-        def parameters_of(other):
-            return self.parameters(other, contacts, held_state, q_ref, **kw)
+        def parameters_of(other, **changed):
+            return self.parameters(other, contacts, held_state, q_ref, **kw, **changed)
 
         p = parameters_of(built)
         ctx = AttemptContext(self, built, p, np.asarray(q_start, float).copy(), request.hint, name, parameters_of)

@@ -5,6 +5,7 @@
 | name | start point |
 | --- | --- |
 | ``warm_small_mu`` | the posture before, solved with Ipopt's barrier parameter starting at ``planner.warm_mu_init`` (1e-3) instead of Ipopt's 0.1: a warm start is close to a solution, and the first barrier problems at 0.1 pull it towards the centre of the 900-odd collision rows, where the default climb's stage 3 spends 540 iterations (recorded in the posture's ``problem.solver_options``); skipped for other solvers |
+| ``friction_free`` | the posture before, the same stage solved with every friction cone at the surface's whole mu first (``planner.friction_margin`` 0; Ipopt's barrier from ``warm_mu_init``), then with the margin from there (a continuation in the margin); skipped when the margin is off. With the margin at 0.1 the default climb's stage 3, whose kneeling forces lean on friction, fails from the posture before with ``warm_small_mu`` (183 it) and took 938 iterations with ``warm`` to a solution that a second BLAS thread's rounding turned into a failure (363 it) and another local minimum 1.05 rad away; this way it takes 142 iterations to the same solution (within 1e-9 rad) with 1 or 2 threads |
 | ``warm`` | the posture before (the chain's warm start) |
 | ``demonstrator_base`` | the posture before with the floating base placed as the demonstrator's (scaled pelvis position, trunk pitch); needs a stage hint, skipped otherwise |
 | ``collision_free`` | the same stage solved without (self-)collision terms first, then the full problem from there (a homotopy around obstacles the direct path runs into); skipped for a stage without collision terms |
@@ -23,8 +24,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["AttemptContext", "Start", "Skip", "STRATEGIES", "register_strategy", "warm", "warm_small_mu", "demonstrator_base",
-           "collision_free", "margin_free", "lookahead_free",
-           "adaptive_mu"]
+           "collision_free", "margin_free", "friction_free", "lookahead_free", "adaptive_mu"]
 
 
 @dataclass
@@ -38,7 +38,7 @@ class AttemptContext:
     q: np.ndarray
     hint: dict | None
     name: str
-    inputs_for: Callable = None  # structure -> parameters of the same stage with another structure
+    inputs_for: Callable = None  # (structure, **input changes) -> parameters of the same stage, e.g. friction_margin=0
 
 
 @dataclass
@@ -127,6 +127,23 @@ def margin_free(ctx: AttemptContext):
                  f"pre-solve without the stability margin: {pre.iterations} it")
 
 
+def friction_free(ctx: AttemptContext):
+    margin = float(ctx.planner.options.friction_margin)
+    if margin <= 0.0:
+        return Skip("the friction margin is off")
+    from toolbox.solve.registry import solve_stage
+
+    ipopt = ctx.planner.options.solver.startswith("ipopt")
+    extra = {"ipopt.mu_init": float(ctx.planner.options.warm_mu_init)} if ipopt else None
+    pre = solve_stage(ctx.built, ctx.inputs_for(ctx.built, friction_margin=0.0), ctx.planner.initial_guess(ctx.built, ctx.q),
+                      ctx.planner.options.solver, name=ctx.name, jit=ctx.planner.options.jit, extra=extra)
+    if not pre.success:
+        return Skip(f"the pre-solve without the friction margin failed ({pre.status}, {pre.iterations} it)",
+                    pre.time_s, pre.iterations)
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
+                 f"pre-solve without the friction margin: {pre.iterations} it", solver_options=extra)
+
+
 def adaptive_mu(ctx: AttemptContext):
     if not ctx.planner.options.solver.startswith("ipopt"):
         return Skip("the solver is not Ipopt")
@@ -159,3 +176,4 @@ register_strategy("collision_free", collision_free)
 register_strategy("margin_free", margin_free)
 register_strategy("lookahead_free", lookahead_free)
 register_strategy("adaptive_mu", adaptive_mu)
+register_strategy("friction_free", friction_free)
