@@ -59,7 +59,7 @@ def test_step_up_replaces_the_knee_made_and_its_later_uses(robot):
     # no knee made in stage 0: no rule applies; every rule is tried once per stage
     tried = set()
     assert adapt_stages(robot, stages, 0, "why", tried) is None
-    assert tried == {"arrive_unloaded", "via_stance", "step_up", "elbows_up"}
+    assert tried == {"arrive_unloaded", "via_stance", "step_up", "elbows_up", "limb_order", "move_target"}
     assert adapt_stages(robot, stages, 1, "why", tried) is None  # already tried
 
 
@@ -102,6 +102,111 @@ def test_arrive_unloaded_applies_to_a_failed_arrival_only(robot):
     tried = set()
     assert adapt_stages(robot, stages, 1, "why", tried, segment="stage0->stage1/swing:l_knee")[1].rule == "arrive_unloaded"
     assert adapt_stages(robot, stages, 1, "why", set())[1].rule == "step_up"
+
+
+def test_limb_order_moves_the_failed_arrival_last(robot):
+    """For a failed arrival in a stage that makes two or more contacts, the rule reorders the
+    stage's arrivals (the failed limb last, or first when it was last) and the motion's segments
+    follow the new order; the contacts and the made sites stay; not for a stance failure, a
+    single arrival, a limb the stage does not make, or twice."""
+    from toolbox.motion.segments import pair_segments
+    from toolbox.plan.adapt import adapt_stages, limb_order
+
+    feet = (_c("l_foot", "floor"), _c("r_foot", "floor"))
+    stages = [StageSpec(0, feet),
+              StageSpec(1, feet + (_c("l_hand", "table", [0.4, 0.2, 0.3]), _c("r_hand", "table", [0.4, -0.2, 0.3])),
+                        made=("l_hand", "r_hand"))]
+    assert limb_order(robot, stages, 1, "stance failed") is None
+    assert limb_order(robot, stages, 1, "why", "stage0->stage1/swing:l_foot") is None  # not made here
+    assert limb_order(robot, stages[:1] + [StageSpec(1, feet + stages[1].contacts[2:3], made=("l_hand",))], 1, "why",
+                      "stage0->stage1/swing:l_hand") is None  # one arrival: no other order
+    out, a = limb_order(robot, stages, 1, "motion: hand", "stage0->stage1/swing:l_hand")
+    assert a.rule == "limb_order" and a.replaced == {} and "l_hand -> r_hand now r_hand -> l_hand" in a.detail
+    assert [c.site for c in out[1].contacts] == ["l_foot", "r_foot", "r_hand", "l_hand"]
+    assert sorted(map(str, out[1].contacts)) == sorted(map(str, stages[1].contacts)) and out[1].made == stages[1].made
+    assert out[1].meta["adapted_from"]["order"] == ["r_hand", "l_hand"]
+    names = [sg.name for sg in pair_segments(robot, "stage0", out[0].contacts, "stage1", out[1].contacts)]
+    assert names == ["stage0->stage1/swing:r_hand", "stage0->stage1/place:r_hand",
+                     "stage0->stage1/swing:l_hand", "stage0->stage1/place:l_hand"]
+    assert limb_order(robot, out, 1, "why", "stage0->stage1/swing:r_hand") is None  # applied there already
+    first, _ = limb_order(robot, stages, 1, "why", "stage0->stage1/place:r_hand")  # the last one fails: first
+    assert [c.site for c in first[1].contacts][2:] == ["r_hand", "l_hand"]
+    tried = {"arrive_unloaded", "via_stance"}
+    assert adapt_stages(robot, stages, 1, "why", tried, segment="stage0->stage1/swing:l_hand")[1].rule == "limb_order"
+
+
+def test_move_target_moves_the_reference_along_its_surface(robot):
+    """For a failed arrival with a reference, the rule moves that reference 5 cm along its
+    surface towards the stage before's contacts, keeps it 3 cm inside the surface's edges, and
+    moves it in the later stages that still hold the contact there (not once it is made again);
+    judged here from the surface geometry (height above the plane, tangent coordinates)."""
+    from toolbox.plan.adapt import TARGET_INSET_M, TARGET_SHIFT_M, adapt_stages, move_target
+    from toolbox.scene.environment import Box, Environment
+
+    env = Environment(boxes=[Box("table", [0.55, 0.0, 0.15], [0.4, 0.8, 0.3])])  # top at 0.3 m, front edge x = 0.35
+    feet = (_c("l_foot", "floor", [0.1, 0.1, 0.0]), _c("r_foot", "floor", [0.1, -0.1, 0.0]))
+    knee = _c("l_knee", "table", [0.5, 0.1, 0.3])
+    stages = [StageSpec(0, feet),
+              StageSpec(1, (knee, feet[1]), made=("l_knee",)),
+              StageSpec(2, (_c("l_knee", "table", [0.52, 0.1, 0.3]), _c("r_knee", "table", [0.5, -0.1, 0.3])),
+                        made=("r_knee",)),
+              StageSpec(3, (_c("l_knee", "table", [0.6, 0.1, 0.3]),), made=("l_knee",))]
+    segment = "stage0->stage1/swing:l_knee"
+    assert move_target(robot, stages, 1, "why", segment) is None  # no environment
+    assert move_target(robot, stages, 1, "stance failed", environment=env) is None
+    assert move_target(robot, stages, 1, "why", "stage0->stage1/swing:r_foot", environment=env) is None
+    unset = stages[:1] + [StageSpec(1, (_c("l_knee", "table"), feet[1]), made=("l_knee",))]
+    assert move_target(robot, unset, 1, "why", segment, environment=env) is None  # the planner chooses the place
+    out, a = move_target(robot, stages, 1, "motion: knee", segment, environment=env)
+    assert a.rule == "move_target" and a.replaced == {} and a.detail.startswith("l_knee target moved")
+    top = env.surface("table")
+    new = out[1].contact("l_knee").reference
+    u, v, h = top.local(new)
+    assert abs(h) < 1e-12  # on the table's plane
+    assert np.linalg.norm(new - knee.reference) == pytest.approx(TARGET_SHIFT_M, abs=1e-9)
+    centre = np.mean([c.reference for c in feet], axis=0)
+    assert np.linalg.norm((new - centre)[:2]) < np.linalg.norm((knee.reference - centre)[:2]) - 0.049
+    assert out[1].meta["adapted_from"]["moved"] == {"site": "l_knee", "from": [0.5, 0.1, 0.3], "to": new.tolist()}
+    # held in stage 2: moved by the same shift; made again in stage 3: as demonstrated
+    assert np.allclose(out[2].contact("l_knee").reference - [0.52, 0.1, 0.3], new - knee.reference)
+    assert out[2].contact("r_knee") == stages[2].contact("r_knee") and out[3] is stages[3]
+    assert move_target(robot, out, 1, "why", segment, environment=env) is None  # applied there already
+    # near the edge: kept TARGET_INSET_M inside it
+    edge = stages[:1] + [StageSpec(1, (_c("l_knee", "table", [0.37, 0.1, 0.3]), feet[1]), made=("l_knee",))]
+    clipped = move_target(robot, edge, 1, "why", segment, environment=env)[0][1].contact("l_knee").reference
+    assert top.local(clipped)[0] == pytest.approx(-(top.half_extent[0] - TARGET_INSET_M))
+    assert clipped[0] == pytest.approx(0.35 + TARGET_INSET_M)
+    tried = {"arrive_unloaded", "via_stance", "step_up", "elbows_up", "limb_order"}
+    assert adapt_stages(robot, stages, 1, "why", tried, segment=segment, environment=env)[1].rule == "move_target"
+
+
+def test_a_moved_target_moves_the_planned_place(robot, tmp_path):
+    """The stance planned again after move_target puts the knee where the moved reference is
+    rather than where the old one was (the references are the stance's tracking targets), and
+    the adapted stances pass the independent statics check."""
+    from toolbox.app.scenario import load_scenario
+    from toolbox.check.statics import check_plan_statics
+    from toolbox.io.plan_json import plan_to_dict
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import plan_stages
+    from toolbox.plan.adapt import move_target
+
+    (tmp_path / "knee_on_box.yaml").write_text(SCENARIO)
+    sc = load_scenario(tmp_path / "knee_on_box.yaml")
+    kin = SymbolicKinematics(robot.model)
+    options = dataclasses.replace(sc.options, adaptation=False, transitions=False)
+    moved = move_target(robot, list(sc.stages), 1, "why", "stand->knee_up/swing:l_knee", environment=sc.environment)[0]
+    plans = {}
+    for name, stages in (("demonstrated", list(sc.stages)), ("moved", moved)):
+        plan = plan_stages(robot, kin, sc.environment, stages, options)
+        assert plan.success, (name, plan.failure)
+        plans[name] = json.loads(json.dumps(plan_to_dict(plan, tmp_path)))
+    placed = {k: np.mean([p["position"] for p in next(c for c in d["postures"][-1]["contacts"] if c["site"] == "l_knee")["points"]], axis=0)
+              for k, d in plans.items()}
+    old, new = np.array([0.27, 0.08, 0.10]), moved[1].contact("l_knee").reference
+    assert 0.03 < np.linalg.norm(new - old) <= 0.05 and new[0] >= 0.20 + 0.03 - 1e-9  # towards the feet, 3 cm inside the edge
+    assert np.linalg.norm(placed["moved"] - new) < np.linalg.norm(placed["moved"] - old) - 0.02, placed
+    assert all(r["passed"] for r in check_plan_statics(plans["moved"], robot))
 
 
 def test_via_stance_inserts_the_swing_s_own_stance(robot):
@@ -357,11 +462,11 @@ def test_a_rule_that_does_not_apply_uses_no_attempt(robot, monkeypatch):
     from toolbox.plan.options import PlannerOptions
     from toolbox.plan.planner import Planner
 
-    def never(robot, stages, k, why, segment=None):
+    def never(robot, stages, k, why, segment=None, environment=None):
         return None
 
     def tag(name):
-        def rule(robot, stages, k, why, segment=None):
+        def rule(robot, stages, k, why, segment=None, environment=None):
             out = list(stages)
             out[k] = dataclasses.replace(stages[k], meta={**stages[k].meta, name: True})
             return out, Adaptation(name, k, {}, why)

@@ -84,13 +84,13 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture, deadlin
             break
         why = f"motion: {motion['motion_plan']['failure']}"
         alternative = adapt_stages(scenario.robot, stages, k, why, tried.setdefault(k, set()), segment=failed["name"],
-                                   phases=options.phases)
+                                   phases=options.phases, environment=scenario.environment)
         if alternative is None:
             break
         stages, adaptation = alternative
         entry = {**adaptation.to_dict(), "failed_segment": failed["name"], "failed_status": failed["status"]}
         history.append(entry)
-        replaced = describe_replaced(adaptation.replaced)
+        replaced = adaptation.detail or describe_replaced(adaptation.replaced)
         if adaptation.rule == "via_stance":
             entry["inserted"] = stages[k].name
             replaced = f"{stages[k].name} inserted before it, {replaced}"

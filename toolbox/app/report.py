@@ -236,7 +236,7 @@ def format_run(plan, result: dict, statics: list | None = None) -> str:
         lines.append(f"{p.name:18s} {p.kind:10s} {'yes' if s.success else 'NO':8s} {s.iterations:5d} "
                      f"{1e3 * s.time_s:8.1f} {s.stability_cost:13.4f} {used[:17]:17s} {sv:7s} {pb:8s} {ds:>15s}")
     for a in getattr(plan, "adaptations", []):
-        swaps = describe_replaced(a["replaced"])
+        swaps = a.get("detail") or describe_replaced(a["replaced"])
         outcome = f"; {a['outcome']}" if "outcome" in a else ""
         kept = "" if a.get("kept", True) else " (not kept)"
         lines.append(f"adapted{kept}: stage {a['stage']} {a['rule']} ({swaps}) after {a['why']}{outcome}")

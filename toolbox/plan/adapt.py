@@ -41,6 +41,18 @@ Rules (in order):
     The failed stage holds an elbow on the surface its hand holds: the elbow is lifted in this
     stage (the hand alone holds that arm's place), which lets the trunk rise over the arms; later
     stages put it down again as demonstrated.
+``limb_order``
+    Only for a failed motion segment whose limb arrives at a contact the stage makes, in a stage
+    that makes two or more: the limbs move in another order (the failed one last, or first when it
+    was last already). The contacts do not change; the stage's contact list is reordered, which
+    is the order its arrivals are planned in (toolbox.motion.segments).
+``move_target``
+    Only for a failed motion segment whose limb arrives at a contact the stage makes with a
+    reference: that reference is moved :data:`TARGET_SHIFT_M` (5 cm) along its surface towards
+    the contacts of the stage before (a shorter reach from where the robot holds itself), kept
+    :data:`TARGET_INSET_M` inside the surface's edges, in this stage and in the later ones that
+    still hold the contact there. The references are the stance's tracking targets, so the
+    planned place moves with them.
 
 When a rule changes which contacts the stage before breaks (``elbows_up`` lifts elbows that
 stance held), that stance is planned again too (its look-ahead knot unloads what now breaks).
@@ -53,10 +65,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from toolbox.scene.contacts import ContactSpec, StageSpec, limb_moves
 
 __all__ = ["Adaptation", "RULES", "adapt_stages", "arrive_unloaded", "via_stance", "blocking_holds", "step_up",
-           "elbows_up", "describe_replaced"]
+           "elbows_up", "limb_order", "move_target", "describe_replaced", "TARGET_SHIFT_M", "TARGET_INSET_M"]
+
+#: how far move_target moves a failed arrival's reference along its surface [m]
+TARGET_SHIFT_M = 0.05
+#: how far inside its surface's edges move_target keeps the moved reference [m]
+TARGET_INSET_M = 0.03
 
 
 @dataclass(frozen=True)
@@ -69,9 +88,11 @@ class Adaptation:
     stage: int
     replaced: dict
     why: str
+    detail: str = ""  # what a rule that replaces no contact changed, for a person (printed by climb run)
 
     def to_dict(self) -> dict:
-        return {"rule": self.rule, "stage": int(self.stage), "replaced": dict(self.replaced), "why": self.why}
+        out = {"rule": self.rule, "stage": int(self.stage), "replaced": dict(self.replaced), "why": self.why}
+        return {**out, "detail": self.detail} if self.detail else out
 
 
 def _foot_of(robot, knee_site: str) -> str | None:
@@ -110,7 +131,8 @@ def _segment_site(segment: str | None) -> str | None:
     return site if kind in ("swing", "place") and site else None
 
 
-def arrive_unloaded(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+def arrive_unloaded(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None,
+                    environment=None):
     """Stage ``k``'s stance with its look-ahead knot unloading the site that the failed motion
     ``segment`` brings into the stage (see the module docstring), or None: no motion segment, the
     segment brings no contact stage ``k`` makes, or the rule was applied there already."""
@@ -146,7 +168,8 @@ def blocking_holds(why: str, moving: str | None = None) -> list[str]:
     return out
 
 
-def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None,
+               environment=None):
     """The stages with an intermediate stance inserted before stage ``k`` (see the module
     docstring), or None: no motion segment, stage ``k`` is the first, the failed segment's limb
     leaves no contact and no held contact blocks it (nothing to lift: the intermediate stance
@@ -189,7 +212,8 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
     return [replace(st, index=j, name=st.name or f"stage{st.index}") for j, st in enumerate(out)], adaptation
 
 
-def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None,
+            environment=None):
     """The knees that stage ``k`` makes replaced by their leg's foot (see the module docstring), or
     None when the stage makes no knee contact, or the foot is already in contact in that stage."""
     stage = stages[k]
@@ -221,7 +245,8 @@ def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | Non
     return out, adaptation
 
 
-def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None):
+def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None,
+              environment=None):
     """The elbows of stage ``k`` whose hand also holds the table lifted (the stage without them), or
     None when the stage has no elbow with its hand in contact."""
     stage = stages[k]
@@ -239,18 +264,91 @@ def elbows_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | N
     return out, adaptation
 
 
-#: The rules in the order they are tried: name -> function(robot, stages, k, why, segment) ->
-#: (stages, Adaptation) | None.
-RULES = {"arrive_unloaded": arrive_unloaded, "via_stance": via_stance, "step_up": step_up, "elbows_up": elbows_up}
+def limb_order(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None, environment=None):
+    """Stage ``k`` with its arrivals in another order (see the module docstring), or None: no
+    motion segment, the failed limb arrives at no contact the stage makes, the stage makes fewer
+    than two, or the rule was applied there already."""
+    site = _segment_site(segment)
+    if site is None or k == 0:
+        return None
+    a, b = stages[k - 1], stages[k]
+    a_keys = {_key(c) for c in a.contacts}
+    slots = [j for j, c in enumerate(b.contacts) if _key(c) not in a_keys]  # the arrivals, in planning order
+    order = [b.contacts[j].site for j in slots]
+    if len(order) < 2 or site not in order or b.meta.get("limb_order"):
+        return None
+    rest = [s for s in order if s != site]
+    new = rest + [site] if order[-1] != site else [site] + rest
+    by_site = {b.contacts[j].site: b.contacts[j] for j in slots}
+    contacts = list(b.contacts)
+    for j, s in zip(slots, new):
+        contacts[j] = by_site[s]
+    adaptation = Adaptation("limb_order", k, {}, why, detail=f"arrivals {' -> '.join(order)} now {' -> '.join(new)}")
+    out = list(stages)
+    out[k] = replace(b, contacts=tuple(contacts), meta={**b.meta, "limb_order": new,
+                                                        "adapted_from": _record(b, adaptation, order=new)})
+    return out, adaptation
+
+
+def move_target(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None, environment=None):
+    """Stage ``k`` with the failed arrival's reference moved along its surface (see the module
+    docstring), or None: no motion segment or environment, the failed limb arrives at no contact
+    the stage makes, that contact has no reference (the planner chooses it), the stage before has
+    no reference to move towards, the move stays under 1 mm inside the edges, or the rule was
+    applied there already."""
+    site = _segment_site(segment)
+    if site is None or environment is None or k == 0 or site not in stages[k].made or stages[k].meta.get("moved_target"):
+        return None
+    stage = stages[k]
+    c = stage.contact(site)
+    towards = [x.reference for x in stages[k - 1].contacts if x.reference is not None]
+    if c.reference is None or not towards:
+        return None
+    s = environment.surface(c.surface)
+    old = np.asarray(c.reference, float)
+    d = np.mean(towards, axis=0) - old
+    d = d - (d @ s.normal) * s.normal  # along the surface
+    if np.linalg.norm(d) < 1e-6:
+        return None
+    u, v, h = s.local(old + min(TARGET_SHIFT_M, float(np.linalg.norm(d))) * d / np.linalg.norm(d))
+    lim = np.maximum(np.asarray(s.half_extent, float) - TARGET_INSET_M, 0.0)
+    u, v = float(np.clip(u, -lim[0], lim[0])), float(np.clip(v, -lim[1], lim[1]))
+    new = s.point + u * s.t1 + v * s.t2 + h * s.normal
+    shift = new - old
+    if np.linalg.norm(shift) < 1e-3:
+        return None
+    adaptation = Adaptation("move_target", k, {}, why,
+                            detail=f"{site} target moved {100 * np.linalg.norm(shift):.1f} cm to {np.round(new, 3).tolist()}")
+    extra = {"site": site, "from": old.tolist(), "to": new.tolist()}
+    out = list(stages)
+    for j in range(k, len(stages)):  # this stage and the later ones that still hold the contact there
+        st = stages[j]
+        held = next((x for x in st.contacts if _key(x) == _key(c)), None)
+        if held is None or (j > k and site in st.made):
+            break
+        contacts = tuple(x if x is not held or x.reference is None else replace(x, reference=np.asarray(x.reference, float) + shift)
+                         for x in st.contacts)
+        meta = {**st.meta, "adapted_from": _record(st, adaptation, moved=extra)}
+        if j == k:
+            meta["moved_target"] = site
+        out[j] = replace(st, contacts=contacts, meta=meta)
+    return out, adaptation
+
+
+#: The rules in the order they are tried: name -> function(robot, stages, k, why, segment,
+#: environment=None) -> (stages, Adaptation) | None.
+RULES = {"arrive_unloaded": arrive_unloaded, "via_stance": via_stance, "step_up": step_up, "elbows_up": elbows_up,
+         "limb_order": limb_order, "move_target": move_target}
 
 
 def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set,
-                 segment: str | None = None, phases: dict | None = None) -> tuple | None:
+                 segment: str | None = None, phases: dict | None = None, environment=None) -> tuple | None:
     """The first rule of :data:`RULES` not in ``tried`` that applies to stage ``k``: (new stages,
     Adaptation), ``tried`` updated; None when no rule is left. ``segment``: the name of the failed
     motion segment (None: a stance failed); ``phases``: planner.phases (set: no via_stance, which
-    renumbers the stages). A failed segment whose worst constraints show a held contact that must
-    leave its place (:func:`blocking_holds`) tries via_stance first."""
+    renumbers the stages); ``environment``: the surfaces (move_target needs them). A failed
+    segment whose worst constraints show a held contact that must leave its place
+    (:func:`blocking_holds`) tries via_stance first."""
     names = list(RULES)
     if segment is not None and blocking_holds(why, _segment_site(segment)):
         names.insert(0, names.pop(names.index("via_stance")))  # a held contact is in the swing's way
@@ -261,7 +359,7 @@ def adapt_stages(robot, stages: list[StageSpec], k: int, why: str, tried: set,
         tried.add(name)
         if name == "via_stance" and phases:
             continue
-        out = rule(robot, stages, k, why, segment)
+        out = rule(robot, stages, k, why, segment, environment=environment)
         if out is not None:
             return out
     return None
