@@ -91,21 +91,30 @@ def demonstrator_base(ctx: AttemptContext):
     return Start(ctx.planner.initial_guess(ctx.built, q), note="base from the demonstration")
 
 
+def _pre_solved(ctx: AttemptContext, relaxed, p, without: str, noted: str | None = None, extra: dict | None = None,
+                unload: bool = True):
+    """The Start of a continuation: the ``relaxed`` stage (parameters ``p``) solved from the chain's
+    start, and the full stage started from that solution (its look-ahead knot too, when
+    ``unload``); a Skip saying what failed when the pre-solve does. ``without`` names what the
+    pre-solve leaves out (``noted``: as the Start's note says it), ``extra`` its solver options
+    (kept for the full solve)."""
+    from toolbox.solve.registry import solve_stage
+
+    pre = solve_stage(relaxed, p, ctx.planner.initial_guess(relaxed, ctx.q), ctx.planner.options.solver, name=ctx.name,
+                      jit=ctx.planner.options.jit, extra=extra)
+    if not pre.success:
+        return Skip(f"the pre-solve without {without} failed ({pre.status}, {pre.iterations} it)", pre.time_s,
+                    pre.iterations)
+    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload if unload else None), pre.time_s,
+                 pre.iterations, f"pre-solve without {noted or without}: {pre.iterations} it", solver_options=extra)
+
+
 def collision_free(ctx: AttemptContext):
     st = ctx.built.structure
     if not (st.collision or st.self_collision):
         return Skip("the stage has no collision terms")
-    from toolbox.solve.registry import solve_stage
-
     relaxed = ctx.planner.builder.get(st.relaxed())
-    pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name,
-                      jit=ctx.planner.options.jit)
-    if not pre.success:
-        return Skip(f"the pre-solve without collision terms failed ({pre.status}, {pre.iterations} it)", pre.time_s,
-                    pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
-                 f"pre-solve without collisions: {pre.iterations} it")
+    return _pre_solved(ctx, relaxed, ctx.inputs_for(relaxed), "collision terms", noted="collisions")
 
 
 def margin_free(ctx: AttemptContext):
@@ -114,34 +123,16 @@ def margin_free(ctx: AttemptContext):
         return Skip("the stage has no stability-margin terms")
     from dataclasses import replace
 
-    from toolbox.solve.registry import solve_stage
-
     relaxed = ctx.planner.builder.get(replace(st, cop_margin=False))
-    pre = solve_stage(relaxed, ctx.inputs_for(relaxed), ctx.planner.initial_guess(relaxed, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name,
-                      jit=ctx.planner.options.jit)
-    if not pre.success:
-        return Skip(f"the pre-solve without the stability margin failed ({pre.status}, {pre.iterations} it)",
-                    pre.time_s, pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
-                 f"pre-solve without the stability margin: {pre.iterations} it")
+    return _pre_solved(ctx, relaxed, ctx.inputs_for(relaxed), "the stability margin")
 
 
 def friction_free(ctx: AttemptContext):
-    margin = float(ctx.planner.options.friction_margin)
-    if margin <= 0.0:
+    if float(ctx.planner.options.friction_margin) <= 0.0:
         return Skip("the friction margin is off")
-    from toolbox.solve.registry import solve_stage
-
     ipopt = ctx.planner.options.solver.startswith("ipopt")
     extra = {"ipopt.mu_init": float(ctx.planner.options.warm_mu_init)} if ipopt else None
-    pre = solve_stage(ctx.built, ctx.inputs_for(ctx.built, friction_margin=0.0), ctx.planner.initial_guess(ctx.built, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name, jit=ctx.planner.options.jit, extra=extra)
-    if not pre.success:
-        return Skip(f"the pre-solve without the friction margin failed ({pre.status}, {pre.iterations} it)",
-                    pre.time_s, pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces, pre.unload), pre.time_s, pre.iterations,
-                 f"pre-solve without the friction margin: {pre.iterations} it", solver_options=extra)
+    return _pre_solved(ctx, ctx.built, ctx.inputs_for(ctx.built, friction_margin=0.0), "the friction margin", extra=extra)
 
 
 def adaptive_mu(ctx: AttemptContext):
@@ -157,16 +148,8 @@ def lookahead_free(ctx: AttemptContext):
         return Skip("the stance has no look-ahead knot")
     from dataclasses import replace
 
-    from toolbox.solve.registry import solve_stage
-
     alone = ctx.planner.builder.get(replace(st, unload=()))
-    pre = solve_stage(alone, ctx.inputs_for(alone), ctx.planner.initial_guess(alone, ctx.q),
-                      ctx.planner.options.solver, name=ctx.name, jit=ctx.planner.options.jit)
-    if not pre.success:
-        return Skip(f"the pre-solve without the look-ahead knot failed ({pre.status}, {pre.iterations} it)",
-                    pre.time_s, pre.iterations)
-    return Start(ctx.planner.initial_guess(ctx.built, pre.q, pre.forces), pre.time_s, pre.iterations,
-                 f"pre-solve without the look-ahead knot: {pre.iterations} it")
+    return _pre_solved(ctx, alone, ctx.inputs_for(alone), "the look-ahead knot", unload=False)
 
 
 register_strategy("warm", warm)
