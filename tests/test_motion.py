@@ -358,6 +358,47 @@ def test_a_coarse_problem_found_infeasible_fails_its_segment_at_once(shifted, mo
     assert len([n for name, n in calls if name == failed.spec.name]) > 1  # the fine solves were tried
 
 
+def test_a_segment_stuck_inside_a_box_is_solved_again_with_the_push_out_rows(shifted, monkeypatch):
+    """motion.push_out 'recover': a swing whose coarse problem Ipopt reports locally infeasible with
+    a box row among the worst-violated (a link stuck inside the table, where the plain row has no
+    gradient: tests/test_terms.py) is solved again with the push-out rows, and the rest of the
+    segment keeps them; plan.json records it. With 'off' the same segment fails at once. The first
+    failure is made on purpose here; docs/motion.md has the real one (the 0.20 m table)."""
+    import toolbox.motion.planner as mp
+
+    real_rows, real_solve, calls, structures = mp._solve_with_rows, mp.SegmentProblem.solve, [], []
+
+    def stuck_in_the_table(ctx, job, spec, *args, **kwargs):
+        result = real_rows(ctx, job, spec, *args, **kwargs)
+        calls.append((spec.name, job.n, ctx.settings.push_out))
+        if spec.kind == "swing" and job.n == ctx.settings.coarse_knots and ctx.settings.push_out != "always":
+            result.success, result.status = False, "Infeasible_Problem_Detected"
+            result.worst = [("collision.table@k2[RFoot.corner2]", 6.25e-4)]
+        return result
+
+    def recording(self, *args, **kwargs):
+        structures.append((self.spec.name, self.structure.push_out))
+        return real_solve(self, *args, **kwargs)
+
+    monkeypatch.setattr(mp, "_solve_with_rows", stuck_in_the_table)
+    monkeypatch.setattr(mp.SegmentProblem, "solve", recording)
+    _, motion = _replanned(shifted, coarse_knots=4)
+    assert motion.success, motion.failure
+    swing = next(s for s in motion.segments if s.spec.kind == "swing")
+    assert swing.meta["push_out"] == {"coarse": True, "solved": True, "after": "Infeasible_Problem_Detected; "
+                                      "worst: collision.table@k2[RFoot.corner2] (6.25e-04)"}
+    mine = [c for c in calls if c[0] == swing.spec.name]
+    assert mine[:2] == [(swing.spec.name, 4, "recover"), (swing.spec.name, 4, "always")]
+    assert all(push == "always" for _, _, push in mine[1:]), mine  # the fine solves keep the push-out rows
+    assert any(name == swing.spec.name and pushed for name, pushed in structures)
+    assert not any(pushed for name, pushed in structures if name != swing.spec.name)  # only where it failed
+    assert motion.record()["segments"][motion.segments.index(swing)]["push_out"]["solved"] is True
+    calls.clear()
+    _, motion = _replanned(shifted, coarse_knots=4, push_out="off")
+    assert not motion.success and "collision.table@k2" in motion.failure
+    assert [n for name, n, _ in calls if name == swing.spec.name] == [4]
+
+
 def test_a_fine_solve_found_infeasible_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
     """A fine solve Ipopt finds locally infeasible (step limits too tight for the knot count, the
     usual cause) is solved again with 1.5x the knots at once: the adaptive-barrier retry, which

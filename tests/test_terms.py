@@ -375,3 +375,41 @@ def test_lookahead_and_lifted_terms_against_their_references(robot, setup):
             np.testing.assert_allclose(got, np.asarray(want, float), rtol=1e-9, atol=1e-10, err_msg=term.name + suffix)
             names.add(type(term).__name__ + suffix)
     assert {"Lifted", "Coincident" + UNLOAD, "FrictionCone" + UNLOAD, "StaticEquilibrium" + UNLOAD} <= names
+
+
+def test_box_push_out_row_pushes_out_from_deep_inside_and_is_never_looser():
+    """A point deep inside a box: the plain row's gradient is ~0 there (the stationary point of the
+    violation where Ipopt reports a segment locally infeasible, docs/motion.md), the push-out row's
+    points to the nearest face with a slope of about twice the depth. Outside, the push-out row is
+    never larger than the plain one and within 2e-5 m^2 of it beyond 5 mm from the box."""
+    geo = C.CollisionGeometry([], [], 300.0, 0.005, 0.0)
+    box = ENV.box("table")
+    c = ca.SX.sym("c", 3)
+
+    class Knot:
+        def param(self, spec):
+            return ca.DM(box.center) if spec.name.endswith("center") else ca.DM(box.size / 2)
+
+    rows = {}
+    for push in (False, True):
+        term = C.BoxCollision(geo, "table", set(), push_out=push)
+        g = term._distance_sq(Knot(), c) - 0.005 ** 2
+        rows[push] = ca.Function("g", [c], [g, ca.gradient(g, c)])
+    front = box.center[0] - box.size[0] / 2
+    inside = np.array([front + 0.03, 0.0, box.center[2]])  # 3 cm behind the front face
+    assert abs(box.signed_distance(inside) + 0.03) < 1e-9
+    g0, d0 = (np.array(v).ravel() for v in rows[False](inside))
+    g1, d1 = (np.array(v).ravel() for v in rows[True](inside))
+    assert np.linalg.norm(d0) < 1e-6
+    assert d1[0] < -0.05 and abs(d1[1]) < 1e-6 and abs(d1[2]) < 1e-3  # towards the front face (-x)
+    assert g1 < g0 - 8e-4
+    rng = np.random.default_rng(3)
+    n = 0
+    for _ in range(400):
+        p = box.center + rng.uniform(-1, 1, 3) * (box.size / 2 + 0.1)
+        g0, g1 = float(rows[False](p)[0]), float(rows[True](p)[0])
+        assert g1 <= g0 + 1e-15
+        if box.signed_distance(p) > 0.005:
+            assert g0 - g1 < 2e-5, (p, g0, g1)
+            n += 1
+    assert n > 100

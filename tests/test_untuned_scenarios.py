@@ -1,8 +1,9 @@
 """Shipped scenarios written as a new user would, with every planner and motion setting at its
 default (issue "Any scenario climbs with the defaults"): a hands-and-knees climb written as explicit
-stages (no demonstration) and the default climb at a low friction coefficient. Each plans its
-postures and motion, passes the independent Pinocchio statics check at every posture and motion
-knot, and executes in PyBullet."""
+stages (no demonstration), the default climb at a low friction coefficient and on a 0.20 m table
+(whose right-knee swing needs motion.push_out). Each plans its postures and motion, passes the
+independent Pinocchio statics check at every posture and motion knot, holds its postures in
+PyBullet and executes there."""
 from __future__ import annotations
 
 import pytest
@@ -10,7 +11,7 @@ import yaml
 
 from conftest import REPO, plan_quietly
 
-UNTUNED = ("hands_and_knees", "table_climb_low_friction")
+UNTUNED = ("hands_and_knees", "table_climb_low_friction", "table_climb_low")
 
 
 def test_the_untuned_scenarios_set_no_planner_or_motion_key():
@@ -44,6 +45,16 @@ def test_every_posture_and_knot_is_statically_stable(untuned):
     assert len(knots) == sum(len(s["knots"]["q"]) for s in data["motion_plan"]["segments"])
     bad = [(r["name"], r["failures"]) for r in knots if not r["passed"]]
     assert not bad, bad[:3]
+
+
+@pytest.mark.slow
+def test_every_posture_holds_in_pybullet(untuned):
+    from toolbox.sim.pybullet_check import CheckSettings, check_plan
+
+    scenario, data = untuned
+    result = check_plan({**data, "motion": None}, scenario.robot, CheckSettings(replay=False))
+    held = [(r["name"], r.get("reasons")) for r in result["postures"] if not r["passed"]]
+    assert result["passed"] and not held, held
 
 
 @pytest.mark.slow

@@ -65,6 +65,7 @@ class PlannedMotion:
                 "max_violation": r.max_violation, "worst_constraints": [[k, float(v)] for k, v in r.worst],
                 "collision_rows": r.meta.get("collision_rows"), "rounds": r.rounds,
                 "swing_clearance": r.meta.get("swing_clearance"), "min_load": r.meta.get("min_load"),
+                "push_out": r.meta.get("push_out"),
                 "contacts": [[c.site, c.surface] for c in r.spec.contacts],
                 "knots": {"t": [float(x) for x in times], "q": r.q.tolist(),
                           "forces": [{"site": site, "frame": frame, "force": v.tolist()}
@@ -437,14 +438,12 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
     started = time.perf_counter()
     deadline = started + settings.max_segment_s if settings.max_segment_s > 0 else float("inf")
     deadline = min(deadline, ctx.deadline)
-    coarse_note, clearance = None, None
+    coarse_note, clearance, push_note = None, None, None
     if spec.kind in _COARSE_KINDS and settings.coarse_knots and n > _COARSE_MIN[spec.kind] * settings.coarse_knots:
-        free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
-        qc, fc = _resample(qs, fs, settings.coarse_knots)
-        coarse = _solve_with_rows(replace(ctx, settings=free), replace(job, n=settings.coarse_knots, qs=qc, fs=fc),
-                                  spec, budget=settings.max_iterations, deadline=deadline)
+        ctx, coarse, push_note = _coarse_solve(ctx, job, spec, optional, deadline)
+        settings = ctx.settings
         total_it, total_t, total_build = coarse.iterations, coarse.time_s, coarse.build_s
-        coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": coarse.iterations}
+        coarse_note = {"knots": coarse.knots, "success": coarse.success, "iterations": total_it}
         if not coarse.success and settings.coarse_fail_fast and coarse.status.startswith(_LOCALLY_INFEASIBLE):
             # the coarse problem is (nearly) a relaxation of the fine one: its knots' rows are a
             # subset and it has no step limits; Ipopt found it locally infeasible from the guess
@@ -453,6 +452,8 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
                              "the fine solves skipped (motion.coarse_fail_fast)")
             coarse.success = False
             coarse.meta["coarse"] = {**coarse_note, "fail_fast": True}
+            if push_note is not None:
+                coarse.meta["push_out"] = push_note
             return coarse, None
         if coarse.success:
             # the coarse path's duration under the real speed limits sets the knot count; its
@@ -471,7 +472,9 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
                 approach = int(np.clip(round(t_c[-1 - m_c] / t_c[-1] * (n - 1)), 1, n - 2))
                 clearance = (lift, max(approach, lift))
     rounds = 1 if optional else settings.max_rounds
-    for rnd in range(rounds):
+    rnd = -1
+    while rnd + 1 < rounds:
+        rnd += 1
         left = settings.max_iterations - total_it
         if coarse_note is not None and (left <= 0 or time.perf_counter() >= deadline):
             break  # the coarse solve spent the segment's budget (without one, a solve always runs: a
@@ -485,7 +488,16 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
         result.iterations, result.time_s, result.build_s = total_it, total_t, total_build
         if coarse_note is not None:
             result.meta["coarse"] = {**coarse_note, "clearance_knots": list(clearance) if clearance else None}
+        if push_note is not None:
+            result.meta["push_out"] = push_note
         if not result.success:
+            if (push_note is None and _push_out_helps(ctx, result, optional) and total_it < settings.max_iterations
+                    and time.perf_counter() < deadline):
+                # the same round again, with the push-out rows (it does not count as a round)
+                push_note = {"coarse": False, "after": _failure_text(result), "round": rnd + 1}
+                ctx, settings = _pushed(ctx)
+                rnd -= 1
+                continue
             if (n >= settings.max_knots or rnd == rounds - 1 or total_it >= settings.max_iterations
                     or time.perf_counter() >= deadline):
                 break
@@ -521,6 +533,50 @@ def _solve_segment(ctx: _Context, job: _SegmentJob, spec, optional: bool = False
         result.status = (f"{result.status}; time budget spent (motion.max_segment_s = {settings.max_segment_s:g} s, "
                          f"used {spent:.0f} s)")
     return result, dt
+
+
+def _coarse_solve(ctx: _Context, job: _SegmentJob, spec, optional: bool, deadline: float):
+    """A segment's coarse problem (``settings.coarse_knots`` knots, no step limits); solved again
+    with the push-out rows when it failed with a link stuck inside a box (motion.push_out), and
+    then the rest of the segment keeps them (the fine guess, resampled between coarse knots, may
+    cut into the box again). Returns (the context for the rest of the segment, the coarse result
+    with the iterations and times of both solves, the push-out note or None)."""
+    settings = ctx.settings
+    free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
+    qc, fc = _resample(job.qs, job.fs, settings.coarse_knots)
+    coarse_job = replace(job, n=settings.coarse_knots, qs=qc, fs=fc)
+    coarse = _solve_with_rows(replace(ctx, settings=free), coarse_job, spec, budget=settings.max_iterations,
+                              deadline=deadline)
+    if not (_push_out_helps(ctx, coarse, optional) and coarse.iterations < settings.max_iterations
+            and time.perf_counter() < deadline):
+        return ctx, coarse, None
+    pushed = _solve_with_rows(replace(ctx, settings=replace(free, push_out="always")), coarse_job, spec,
+                              budget=settings.max_iterations - coarse.iterations, deadline=deadline)
+    note = {"coarse": True, "after": _failure_text(coarse), "solved": pushed.success}
+    pushed.iterations += coarse.iterations
+    pushed.time_s += coarse.time_s
+    pushed.build_s += coarse.build_s
+    return _pushed(ctx)[0], pushed, note
+
+
+def _push_out_helps(ctx: _Context, result, optional: bool) -> bool:
+    """Whether a failed solve gets the push-out rows (motion.push_out 'recover'): it is not an
+    optional one, they are not on yet, and a box's collision row is among its worst-violated."""
+    if optional or result.success or ctx.settings.push_out != "recover":
+        return False
+    boxes = tuple(f"collision.{b.name}@" for b in ctx.env.boxes)
+    return any(label.startswith(boxes) for label, _ in result.worst)
+
+
+def _pushed(ctx: _Context):
+    """(the context with the push-out rows on, its settings)."""
+    pushed = replace(ctx, settings=replace(ctx.settings, push_out="always"))
+    return pushed, pushed.settings
+
+
+def _failure_text(result) -> str:
+    worst = ", ".join(f"{k} ({v:.2e})" for k, v in result.worst[:3])
+    return f"{result.status}; worst: {worst or 'none'}"
 
 
 def _rescale_clearance(clearance, n_old: int, n_new: int):

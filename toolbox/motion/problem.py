@@ -80,7 +80,8 @@ class _Segment:
         self.torque_limits, self.targets = torque_limits, targets
         self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
-                                        options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0)
+                                        options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
+                                        push_out=settings.push_out == "always")
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)

@@ -61,6 +61,14 @@ class MotionSettings(SegmentWeights):
                                "swings, the other shin hangs against the table edge, and at 0.005 the default climb's "
                                "right-knee swing in stage3->stage4 needed 0.3 mm more and Ipopt reported it infeasible",
                                _NUM, minimum=0.0)
+    push_out: str = opt("recover", "push_out",
+                        "box collision rows that push a link found inside a box out (the squared depth to the box's "
+                        "nearest face subtracted; never looser than the plain row): recover (default) turns them on "
+                        "for the rest of a segment whose solve (coarse or fine) failed with a box row among the "
+                        "worst-violated; a link deep inside a box is a stationary point of the plain row's violation, "
+                        "where Ipopt stops (the default climb on a 0.20 m table: the right foot inside the table's "
+                        "front face in stage3->stage4/swing:r_knee); always | off", (str,),
+                        ("recover", "always", "off"))
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,

@@ -431,6 +431,12 @@ def _softplus(x, beta):
     return (ca.fmax(bx, 0) + ca.log1p(ca.exp(-ca.fabs(bx)))) / beta
 
 
+def _smooth_max(a, beta):
+    """log(sum exp(beta a_i)) / beta, shifted by the largest a_i so that it never overflows."""
+    top = ca.mmax(a)
+    return top + ca.log(ca.sum1(ca.exp(beta * (a - top)))) / beta
+
+
 @dataclass
 class CollisionGeometry:
     """The robot's collision primitives and how the collision terms treat them: ``beta`` the
@@ -558,9 +564,10 @@ class BoxCollision(_ObstacleCollision):
     label = "collision.<box>"
 
     def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None,
-                 swing_links=frozenset()):
+                 swing_links=frozenset(), push_out: bool = False):
         self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
         self.swing_links = frozenset(swing_links)
+        self.push_out = bool(push_out)
         self.name = f"collision.{box}"
         self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
         self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
@@ -574,9 +581,19 @@ class BoxCollision(_ObstacleCollision):
 
     def _distance_sq(self, knot, c):
         a = ca.sqrt((c - knot.param(self.center)) ** 2 + 1e-8) - knot.param(self.half)
-        return ca.sumsqr(_softplus(a, self.geo.beta))
+        d_sq = ca.sumsqr(_softplus(a, self.geo.beta))
+        if self.push_out:
+            d_sq = d_sq - _softplus(-_smooth_max(a, self.geo.beta), self.geo.beta) ** 2
+        return d_sq
 
     def constraint(self, knot):
+        """d^2 - r^2 >= 0 per sphere and corner, d the smoothed distance to the box. A point deep
+        inside has d ~ 0 with a vanishing gradient (its three softplus terms are ~ exp(beta a)), a
+        stationary point of the violation where Ipopt stops, locally infeasible. With ``push_out``
+        the row subtracts the squared (smoothed) depth to the nearest face, which is ~0 outside and
+        has a gradient towards that face inside; the row is then never larger, so a point it
+        accepts the plain row accepts too (the motion planner turns it on for a segment found
+        locally infeasible with a link inside a box, ``motion.push_out``)."""
         return self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
                           lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
 

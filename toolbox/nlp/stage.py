@@ -94,6 +94,7 @@ class StageStructure:
     lifted: tuple[tuple[str, str], ...] = ()  # (site, surface) broken since the stance before: kept clear
     pads: bool = False  # a point contact on a collision sphere (a knee) touches with the sphere's lowest point
     min_load: bool = False  # the least-normal-load term on every loaded contact (planner.min_load)
+    push_out: bool = False  # box rows with the depth term that pushes a link found inside out (BoxCollision)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -120,10 +121,10 @@ class StageStructure:
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
                        rows, tuple(str(u) for u in d.get("unload", ())),
                        tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)),
-                       bool(d.get("min_load", False)))
+                       bool(d.get("min_load", False)), bool(d.get("push_out", False)))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted, pads, min_load; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
@@ -259,7 +260,8 @@ def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links:
         terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     if st.collision:
         terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor"), swing_links))
-        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links) for b in st.boxes]
+        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links, st.push_out)
+                  for b in st.boxes]
     if st.self_collision:
         terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
     return terms
