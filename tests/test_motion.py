@@ -386,7 +386,7 @@ def test_a_segment_stuck_inside_a_box_is_solved_again_with_the_push_out_rows(shi
     assert motion.success, motion.failure
     swing = next(s for s in motion.segments if s.spec.kind == "swing")
     assert swing.meta["push_out"] == {"coarse": True, "solved": True, "after": "Infeasible_Problem_Detected; "
-                                      "worst: collision.table@k2[RFoot.corner2] (6.25e-04)"}
+                                      "worst: collision.table@k2[RFoot.corner2] (6.25e-04 m^2)"}
     mine = [c for c in calls if c[0] == swing.spec.name]
     assert mine[:2] == [(swing.spec.name, 4, "recover"), (swing.spec.name, 4, "always")]
     assert all(push == "always" for _, _, push in mine[1:]), mine  # the fine solves keep the push-out rows
@@ -395,7 +395,7 @@ def test_a_segment_stuck_inside_a_box_is_solved_again_with_the_push_out_rows(shi
     assert motion.record()["segments"][motion.segments.index(swing)]["push_out"]["solved"] is True
     calls.clear()
     _, motion = _replanned(shifted, coarse_knots=4, push_out="off")
-    assert not motion.success and "collision.table@k2" in motion.failure
+    assert not motion.success and "collision.table@k2[RFoot.corner2] (6.25e-04 m^2)" in motion.failure
     assert [n for name, n, _ in calls if name == swing.spec.name] == [4]
 
 

@@ -413,3 +413,13 @@ def test_box_push_out_row_pushes_out_from_deep_inside_and_is_never_looser():
             assert g0 - g1 < 2e-5, (p, g0, g1)
             n += 1
     assert n > 100
+
+
+def test_worst_rows_of_squared_distances_carry_their_unit():
+    """Box and self-collision rows are d^2 - r^2: their violations are printed in m^2; the floor's
+    row (a height) and the others in their own units, unmarked."""
+    text = C.worst_text([("collision.table@k8[RFoot.corner2]", 6.25e-4), ("self_collision@k1[a#0~b#0]", 1e-4),
+                         ("collision.floor@k2[LFoot.corner0]", 2e-3), ("static_equilibrium@k3[2]", 0.5)])
+    assert text == ("collision.table@k8[RFoot.corner2] (6.25e-04 m^2), self_collision@k1[a#0~b#0] (1.00e-04 m^2), "
+                    "collision.floor@k2[LFoot.corner0] (2.00e-03), static_equilibrium@k3[2] (5.00e-01)")
+    assert C.worst_text([("collision.table[x]", 1.0)] * 5, 3).count("m^2") == 3

@@ -17,6 +17,7 @@ from toolbox.scene.contacts import ContactSpec
 from toolbox.errors import ToolboxError
 from toolbox.motion.problem import SOLVE_MAX_ITER, SegmentProblem, SegmentResult, _line, clearance_knot
 from toolbox.motion.settings import MotionSettings
+from toolbox.nlp.constraints import worst_text
 from toolbox.motion.segments import pair_segments
 
 __all__ = ["PlannedMotion", "plan_motion", "knot_times", "stance_states", "motion_builder", "motion_workers"]
@@ -372,7 +373,7 @@ def _plan_pair(ctx: _Context, i: int) -> tuple[list, str]:
         if not result.success:
             out.append((result, None))
             return out, (f"segment '{spec.name}' failed: solver status {result.status}; worst-violated "
-                         f"constraints: {', '.join(f'{k} ({v:.2e})' for k, v in result.worst) or 'none'}")
+                         f"constraints: {worst_text(result.worst) or 'none'}")
         out.append((result, dt))
         if dt.max() > settings.max_knot_dt + 1e-9:
             return out, (f"segment '{spec.name}': knot spacing {dt.max():.3f} s > {settings.max_knot_dt} s "
@@ -575,8 +576,7 @@ def _pushed(ctx: _Context):
 
 
 def _failure_text(result) -> str:
-    worst = ", ".join(f"{k} ({v:.2e})" for k, v in result.worst[:3])
-    return f"{result.status}; worst: {worst or 'none'}"
+    return f"{result.status}; worst: {worst_text(result.worst, 3) or 'none'}"
 
 
 def _rescale_clearance(clearance, n_old: int, n_new: int):

@@ -17,9 +17,22 @@ from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
 __all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone", "MinLoad",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
-           "SelfCollision", "Priority", "surface_specs", "bind_surface"]
+           "SelfCollision", "Priority", "surface_specs", "bind_surface", "worst_text"]
 
 _SURFACE = {"surface_point": 3, "normal": 3, "t1": 3, "t2": 3, "half_extent": 2, "mu": 1, "margin": 1}
+
+
+def worst_text(worst, limit: int | None = None) -> str:
+    """'name (violation), ...' of a solve's worst-violated rows. A box's and the self-collision
+    rows are squared distances (d^2 - r^2 >= 0): their violations get their unit, m^2, so that
+    6.25e-4 (a corner with 2.5 cm of clearance at distance 0, e.g. stuck inside the box) is not
+    read as 0.6 mm; every other row is in the unit of its own quantity (m, N, N m, rad)."""
+    def unit(label: str) -> str:
+        squared = label.startswith("self_collision") or (label.startswith("collision.")
+                                                        and not label.startswith("collision.floor"))
+        return " m^2" if squared else ""
+    rows = list(worst)[:limit] if limit else list(worst)
+    return ", ".join(f"{k} ({v:.2e}{unit(k)})" for k, v in rows)
 
 
 def surface_specs(site: str) -> dict[str, ParameterSpec]:

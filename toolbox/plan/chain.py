@@ -23,6 +23,7 @@ import numpy as np
 from toolbox.scene.contacts import ContactSpec, StageSpec
 from toolbox.scene.environment import Environment
 from toolbox.errors import ToolboxError
+from toolbox.nlp.constraints import worst_text
 from toolbox.plan.options import PlannerOptions
 from toolbox.plan.paper import paper_stance
 from toolbox.plan.planner import Planner, SolveRequest
@@ -255,7 +256,7 @@ def _breaks(a: StageSpec, b: StageSpec) -> set:
 
 
 def _worst_text(post: Posture) -> str:
-    return ", ".join(f"{n} ({v:.2e})" for n, v in post.solution.worst) or "none above tolerance"
+    return worst_text(post.solution.worst) or "none above tolerance"
 
 
 def _failure_text(post: Posture) -> str:
