@@ -1,12 +1,13 @@
 """Library entry points behind the CLI: plan a scenario and write its outputs."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from toolbox.errors import ToolboxError
 from toolbox.options import options_to_dict
 
-__all__ = ["plan_scenario", "plan_scenario_motion", "run_scenario", "run_timings", "format_summary",
+__all__ = ["plan_scenario", "plan_scenario_motion", "plan_and_check", "run_scenario", "run_timings", "format_summary",
            "execute_as_scenario_says"]
 
 
@@ -227,7 +228,8 @@ def run_timings(clock: dict, plan) -> dict:
     (``checks_s``, with the execution when there is no video), the filmed execution
     (``execution_video_s``), the other simulators' executions and the robustness cases
     (``robustness_s``, 0 when off), convergence record
-    and figures (``figures_s``), ``total_s``."""
+    and figures (``figures_s``), ``total_s``; after a fall recovery (plan_and_check) the phases
+    sum both attempts, ``motion_s`` being the second plan's."""
     first = clock.get("plan_and_motion_s", 0.0)
     motion_s = float((getattr(plan, "motion_plan", None) or {}).get("plan_s", 0.0))
     out = {"plan_s": first - motion_s, "motion_s": motion_s}
@@ -237,31 +239,52 @@ def run_timings(clock: dict, plan) -> dict:
     return out
 
 
-def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
-                 check_progress=None):
-    """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
-    import json
-    import time
+def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict | None = None, film: bool = False,
+                   check_progress=None, lap=None):
+    """plan_scenario, then the PyBullet check of DIR/plan.json and the execution of its motion
+    (filmed into DIR/figures/climb.mp4 when ``film``). When that execution falls and the
+    scenario's ``execution.fall_min_load`` is above its ``planner.min_load``, the first attempt
+    (plan.json, plan.mcap, check.json, the film) is moved to DIR/fell/ and the scenario is planned,
+    checked and executed again with ``planner.min_load`` at that share; the result's
+    ``fall_recovery`` (also in check.json) says what fell, where, and whether the second plan
+    executed. ``lap(name)``: called after the plan (``plan_and_motion_s``), the check (``checks_s``)
+    and the film (``execution_video_s``) of each attempt. Returns (scenario, plan, paths, check
+    result, check.json's path)."""
+    overrides = dict(overrides or {})
+    lap = lap or (lambda name: None)
+    scenario, plan, paths, result, check_path = _plan_check_once(scenario_path, out_dir, progress, overrides, film,
+                                                                 check_progress, lap)
+    share = float(scenario.config["execution"]["fall_min_load"])
+    fell = (result.get("execution") or {}).get("fallen")
+    if not fell or share <= scenario.options.min_load:
+        return scenario, plan, paths, result, check_path
+    first = _fall_record(result["execution"], paths)
+    out = paths["plan.json"].parent
+    (out / "fell").mkdir(exist_ok=True)
+    for name in ("plan.json", "plan.mcap", "check.json", "climb.mp4"):
+        if name in paths and Path(paths[name]).exists():
+            Path(paths[name]).replace(out / "fell" / Path(paths[name]).name)
+    print(f"execution fell at t = {first['fell_at_s']:.2f} s in {first['segment']}: planning again with "
+          f"planner.min_load {share:g} (execution.fall_min_load; the first attempt is in {out / 'fell'})", flush=True)
+    scenario, plan, paths, result, check_path = _plan_check_once(
+        scenario_path, out, progress, {**overrides, "planner.min_load": share}, film, check_progress, lap)
+    ex = result.get("execution") or {}
+    result["fall_recovery"] = {"first": first, "replanned_with": {"planner.min_load": share},
+                               "executed": bool(ex.get("executed")), "kept_in": "fell/"}
+    check = json.loads(Path(check_path).read_text())
+    check["fall_recovery"] = result["fall_recovery"]
+    Path(check_path).write_text(json.dumps(check, indent=1))
+    return scenario, plan, paths, result, check_path
 
-    from toolbox.app.report import check_plan_file, convergence_history, execute_plan_file, make_figures
-    from toolbox.check.statics import check_plan_statics
-    from toolbox.io.plan_json import read_plan_json
+
+def _plan_check_once(scenario_path, out_dir, progress, overrides: dict, film: bool, check_progress, lap):
+    from toolbox.app.report import check_plan_file, execute_plan_file
     from toolbox.sim.pybullet_check import CheckSettings
-
-    clock = {"start": time.perf_counter()}
-
-    def lap(name):
-        now = time.perf_counter()
-        clock[name] = now - clock.pop("last", clock["start"])
-        clock["last"] = now
 
     scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
     lap("plan_and_motion_s")
-    out = paths["plan.json"].parent
-    data = read_plan_json(paths["plan.json"])
-    statics = check_plan_statics(data, scenario.robot)
-    film = figures and data.get("motion") is not None
-    # with a motion and figures, the execution runs once, filmed (DIR/figures/climb.mp4)
+    film = film and read_json(paths["plan.json"]).get("motion") is not None
+    # with a motion and a film, the execution runs once, filmed (DIR/figures/climb.mp4)
     result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
     lap("checks_s")
     if film:
@@ -270,6 +293,43 @@ def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overr
         paths["climb.mp4"] = written[-1]
         lap("execution_video_s")
     paths["check.json"] = check_path
+    return scenario, plan, paths, result, check_path
+
+
+def _fall_record(execution: dict, paths: dict) -> dict:
+    """What fell: the time, the segment it fell in, the worst base deviation, the reasons."""
+    t = float(execution.get("fell_at_s") or 0.0)
+    segment = next((sg["name"] for sg in execution.get("segments", []) if sg["t0"] <= t <= sg["t1"]), "the motion")
+    return {"fell_at_s": t, "segment": segment, "max_base_deviation_m": execution.get("max_base_deviation_m"),
+            "reasons": list(execution.get("reasons", []))}
+
+
+def read_json(path) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def run_scenario(scenario_path, out_dir=None, progress=None, figures=True, overrides: dict | None = None,
+                 check_progress=None):
+    """plan + PyBullet check + convergence record + figures. Returns a dict of results and paths."""
+    import time
+
+    from toolbox.app.report import convergence_history, make_figures
+    from toolbox.check.statics import check_plan_statics
+    from toolbox.io.plan_json import read_plan_json
+
+    clock = {"start": time.perf_counter()}
+
+    def lap(name):  # summed over a fall recovery's two attempts
+        now = time.perf_counter()
+        clock[name] = clock.get(name, 0.0) + now - clock.pop("last", clock["start"])
+        clock["last"] = now
+
+    scenario, plan, paths, result, check_path = plan_and_check(scenario_path, out_dir, progress, overrides,
+                                                               film=figures, check_progress=check_progress, lap=lap)
+    out = paths["plan.json"].parent
+    data = read_plan_json(paths["plan.json"])
+    statics = check_plan_statics(data, scenario.robot)
+    lap("checks_s")
     if execute_as_scenario_says(scenario, result, paths["plan.json"], figures):
         lap("robustness_s")
     if plan.postures and plan.success and scenario.options.mode == "nlp":

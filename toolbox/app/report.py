@@ -252,6 +252,13 @@ def format_run(plan, result: dict, statics: list | None = None) -> str:
                      f"{mp['plan_s']:.1f} s" + (f"; {mp['failure']}" if mp["failure"] else ""))
     if result.get("dynamics"):
         lines.append(format_dynamics(result["dynamics"]))
+    fall = result.get("fall_recovery")
+    if fall:
+        first = fall["first"]
+        lines.append(f"recovery: the first plan fell at t = {first['fell_at_s']:.2f} s in {first['segment']} "
+                     f"(kept in {fall['kept_in']}); planned again with planner.min_load "
+                     f"{fall['replanned_with']['planner.min_load']:g} (execution.fall_min_load): "
+                     f"{'executed' if fall['executed'] else 'NOT executed either'}")
     if result.get("execution"):
         lines.append(format_execution(result["execution"]).splitlines()[-1])
     lines += _replay_line(result)

@@ -81,6 +81,13 @@ SCHEMA: dict[str, Any] = {
                                                      "rate, 1 / execution time step)"),
         "stabiliser_latency_s": ((int, float), -1.0, "how late the stabiliser sees the robot (base pose, joints, "
                                                      "contacts) [s], whole control steps; < 0: as the joint loop"),
+        "fall_min_load": ((int, float), 0.03, "climb run and climb sweep: a plan whose PyBullet execution falls is "
+                                              "planned again with planner.min_load at this share of the weight on "
+                                              "every held contact (when the scenario's own is lower), checked and "
+                                              "executed again; the first attempt is kept in DIR/fell/ (0: off). "
+                                              "On the default climb at 0.34 m the plan that fell held the right-knee "
+                                              "swing on two points, the palms at 0 N; with 0.03 it executes "
+                                              "(docs/sweeps.md)"),
     },
     "outputs": {
         "directory": ((str,), "out", "output folder (relative to the scenario)"),
@@ -319,6 +326,10 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
                             f"{ex['simulators']!r}", lines.get("execution.simulators"))
     from toolbox.sim.execute import ExecuteSettings
 
+    share = ex["fall_min_load"]
+    if not 0.0 <= share <= 0.2:  # planner.min_load's own range
+        raise ScenarioError(path, "execution.fall_min_load", f"expected a share of the weight in [0, 0.2] (0: off), "
+                            f"got {share!r}", lines.get("execution.fall_min_load"))
     keys = STABILISER_KEYS
     try:  # the stabiliser's settings, judged by the execution's own rules before anything is planned
         ExecuteSettings(**{k: float(ex[k]) for k in keys})

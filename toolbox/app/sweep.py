@@ -79,8 +79,7 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
     import warnings
 
     from toolbox.io.plan_json import read_plan_json
-    from toolbox.app.report import check_plan_file
-    from toolbox.app.pipeline import plan_scenario
+    from toolbox.app.pipeline import plan_and_check, plan_scenario
 
     pdir = Path(out_dir) / "points" / point_id(params)
     pdir.mkdir(parents=True, exist_ok=True)
@@ -91,7 +90,11 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             # the sweep's workers are the parallelism: each point plans its motion in one process
-            scenario, plan, paths = plan_scenario(scenario_path, pdir, overrides={"motion.workers": 1, **params})
+            overrides = {"motion.workers": 1, **params}
+            if pybullet:  # planned, checked and executed, and planned again if that execution falls
+                scenario, plan, paths, check, _ = plan_and_check(scenario_path, pdir, overrides=overrides)
+            else:
+                scenario, plan, paths = plan_scenario(scenario_path, pdir, overrides=overrides)
         rec["status"] = plan.status
         rec["failure"] = plan.failure
         rec["stages_ok"] = [bool(p.solution.success) for p in plan.postures if p.kind == "stance"]
@@ -102,7 +105,6 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
                               + ("" if a.get("kept", True) else " not kept") for a in getattr(plan, "adaptations", [])]
         rec["stages"] = len(scenario.stages)
         if pybullet and plan.postures:
-            check, _ = check_plan_file(paths["plan.json"])
             rec["check_passed"] = bool(check["passed"])
             rec["postures_passed"] = int(sum(r["passed"] for r in check["postures"]))
             rec["holds_passed"] = all(r["passed"] for r in check["postures"])
@@ -113,6 +115,10 @@ def run_point(scenario_path: str, params: dict, out_dir: str, pybullet: bool = T
                 rec["executed"] = bool(ex["executed"])
                 rec["max_base_deviation_mm"] = 1e3 * float(ex["max_base_deviation_m"])
                 rec["final_base_error_mm"] = 1e3 * float(ex["final_base_error_m"])
+            if "fall_recovery" in check:  # the first plan fell; this is the second (planner.min_load)
+                first = check["fall_recovery"]["first"]
+                rec["adaptations"].append(f"fall_min_load after a fall at {first['fell_at_s']:.2f} s in "
+                                          f"{first['segment']}")
         mp = getattr(plan, "motion_plan", None)
         if mp is not None:
             rec["motion_segments_planned"] = int(sum(bool(s["success"]) for s in mp["segments"]))
