@@ -283,7 +283,7 @@ def _plan_check_once(scenario_path, out_dir, progress, overrides: dict, film: bo
 
     scenario, plan, paths = plan_scenario(scenario_path, out_dir, progress, overrides)
     lap("plan_and_motion_s")
-    film = film and read_json(paths["plan.json"]).get("motion") is not None
+    film = film and _read_json(paths["plan.json"]).get("motion") is not None
     # with a motion and a film, the execution runs once, filmed (DIR/figures/climb.mp4)
     result, check_path = check_plan_file(paths["plan.json"], CheckSettings(execute=not film), progress=check_progress)
     lap("checks_s")
@@ -304,7 +304,7 @@ def _fall_record(execution: dict, paths: dict) -> dict:
             "reasons": list(execution.get("reasons", []))}
 
 
-def read_json(path) -> dict:
+def _read_json(path) -> dict:
     return json.loads(Path(path).read_text())
 
 
