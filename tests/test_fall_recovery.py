@@ -55,8 +55,13 @@ def test_a_fall_is_planned_again_with_a_least_load_and_both_attempts_are_kept(tm
     rec = json.loads(check_path.read_text())["fall_recovery"]
     assert rec == result["fall_recovery"]
     assert rec["executed"] is True and rec["replanned_with"] == {"planner.min_load": 0.03}
+    # the second plan gets what the first attempt left of planner.max_plan_s (840 s)
+    assert 0 < rec["max_plan_s"] < 840 and data["planner"]["max_plan_s"] == pytest.approx(rec["max_plan_s"])
     assert rec["first"]["segment"] == first["execution"]["segments"][0]["name"]
     assert rec["first"]["fell_at_s"] == pytest.approx(first["execution"]["fell_at_s"])
+    from toolbox.app.report import format_run
+
+    assert "planned again with planner.min_load 0.03 (execution.fall_min_load): executed" in format_run(plan, result)
 
 
 def test_no_recovery_when_it_is_off_and_a_bad_share_names_the_key(tmp_path, monkeypatch):
@@ -71,3 +76,18 @@ def test_no_recovery_when_it_is_off_and_a_bad_share_names_the_key(tmp_path, monk
     for bad in (0.5, -0.1):
         with pytest.raises(ToolboxError, match=r"execution.fall_min_load: expected a share of the weight in \[0, 0.2\]"):
             load_scenario(SCENARIO, {"execution.fall_min_load": bad})
+
+
+def test_no_second_plan_without_the_time_for_it(tmp_path, monkeypatch):
+    """A fall with less than a minute of planner.max_plan_s left: no second plan, the first attempt
+    stays in DIR, and check.json says why."""
+    from toolbox.app.pipeline import RECOVERY_MIN_S, plan_and_check
+    from toolbox.app.report import format_run
+
+    calls = _falling_once(monkeypatch)
+    _, plan, paths, result, check_path = plan_and_check(SCENARIO, tmp_path, overrides={"planner.max_plan_s": 61})
+    assert "recovery: none; the plan fell at t = " in format_run(plan, result)
+    assert len(calls) == 1 and not (tmp_path / "fell").exists() and paths["plan.json"].exists()
+    rec = json.loads(check_path.read_text())["fall_recovery"]
+    assert rec["executed"] is False and f"less than {RECOVERY_MIN_S:g} s" in rec["skipped"]
+    assert "planner.max_plan_s (61 s)" in rec["skipped"]

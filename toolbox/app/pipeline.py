@@ -247,11 +247,17 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
     (plan.json, plan.mcap, check.json, the film) is moved to DIR/fell/ and the scenario is planned,
     checked and executed again with ``planner.min_load`` at that share; the result's
     ``fall_recovery`` (also in check.json) says what fell, where, and whether the second plan
-    executed. ``lap(name)``: called after the plan (``plan_and_motion_s``), the check (``checks_s``)
-    and the film (``execution_video_s``) of each attempt. Returns (scenario, plan, paths, check
-    result, check.json's path)."""
+    executed. The second plan gets what the first attempt left of ``planner.max_plan_s``, so that
+    a run that cannot climb still ends within about that budget; with less than
+    RECOVERY_MIN_S left there is no second plan (``fall_recovery.skipped`` says so).
+    ``lap(name)``: called after the plan (``plan_and_motion_s``), the check (``checks_s``) and
+    the film (``execution_video_s``) of each attempt. Returns (scenario, plan, paths, check result,
+    check.json's path)."""
+    import time
+
     overrides = dict(overrides or {})
     lap = lap or (lambda name: None)
+    started = time.perf_counter()
     scenario, plan, paths, result, check_path = _plan_check_once(scenario_path, out_dir, progress, overrides, film,
                                                                  check_progress, lap)
     share = float(scenario.config["execution"]["fall_min_load"])
@@ -259,6 +265,16 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
     if not fell or share <= scenario.options.min_load:
         return scenario, plan, paths, result, check_path
     first = _fall_record(result["execution"], paths)
+    budget = scenario.options.max_plan_s
+    left = budget - (time.perf_counter() - started)
+    if budget > 0 and left < RECOVERY_MIN_S:
+        result["fall_recovery"] = {"first": first, "executed": False,
+                                   "skipped": f"{max(left, 0.0):.0f} s of planner.max_plan_s ({budget:g} s) left after "
+                                              f"the first attempt, less than {RECOVERY_MIN_S:g} s"}
+        _add_to_check(check_path, result["fall_recovery"])
+        return scenario, plan, paths, result, check_path
+    if budget > 0:
+        overrides["planner.max_plan_s"] = left
     out = paths["plan.json"].parent
     (out / "fell").mkdir(exist_ok=True)
     for name in ("plan.json", "plan.mcap", "check.json", "climb.mp4"):
@@ -271,10 +287,20 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
     ex = result.get("execution") or {}
     result["fall_recovery"] = {"first": first, "replanned_with": {"planner.min_load": share},
                                "executed": bool(ex.get("executed")), "kept_in": "fell/"}
-    check = json.loads(Path(check_path).read_text())
-    check["fall_recovery"] = result["fall_recovery"]
-    Path(check_path).write_text(json.dumps(check, indent=1))
+    if budget > 0:
+        result["fall_recovery"]["max_plan_s"] = left
+    _add_to_check(check_path, result["fall_recovery"])
     return scenario, plan, paths, result, check_path
+
+
+#: the least of planner.max_plan_s a fall recovery's second plan needs [s]
+RECOVERY_MIN_S = 60.0
+
+
+def _add_to_check(check_path, record: dict) -> None:
+    check = json.loads(Path(check_path).read_text())
+    check["fall_recovery"] = record
+    Path(check_path).write_text(json.dumps(check, indent=1))
 
 
 def _plan_check_once(scenario_path, out_dir, progress, overrides: dict, film: bool, check_progress, lap):

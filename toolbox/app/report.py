@@ -253,7 +253,11 @@ def format_run(plan, result: dict, statics: list | None = None) -> str:
     if result.get("dynamics"):
         lines.append(format_dynamics(result["dynamics"]))
     fall = result.get("fall_recovery")
-    if fall:
+    if fall and fall.get("skipped"):
+        first = fall["first"]
+        lines.append(f"recovery: none; the plan fell at t = {first['fell_at_s']:.2f} s in {first['segment']}, and "
+                     f"{fall['skipped']}")
+    elif fall:
         first = fall["first"]
         lines.append(f"recovery: the first plan fell at t = {first['fell_at_s']:.2f} s in {first['segment']} "
                      f"(kept in {fall['kept_in']}); planned again with planner.min_load "
