@@ -41,6 +41,10 @@ def test_a_fall_is_planned_again_with_a_least_load_and_both_attempts_are_kept(tm
     scenario, plan, paths, result, check_path = plan_and_check(SCENARIO, tmp_path)
     assert len(calls) == 2
     first = json.loads((tmp_path / "fell" / "check.json").read_text())
+    from toolbox.model.robot import plan_with_robot
+
+    kept, robot = plan_with_robot(tmp_path / "fell" / "plan.json")  # it still loads where it was moved
+    assert robot.name == scenario.robot.name and kept["postures"]
     assert first["execution"]["fallen"] is True
     assert json.loads((tmp_path / "fell" / "plan.json").read_text())["planner"]["min_load"] == 0.0
     data = read_plan_json(paths["plan.json"])

@@ -276,10 +276,7 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
     if budget > 0:
         overrides["planner.max_plan_s"] = left
     out = paths["plan.json"].parent
-    (out / "fell").mkdir(exist_ok=True)
-    for name in ("plan.json", "plan.mcap", "check.json", "climb.mp4"):
-        if name in paths and Path(paths[name]).exists():
-            Path(paths[name]).replace(out / "fell" / Path(paths[name]).name)
+    _set_aside(paths, out / "fell")
     print(f"execution fell at t = {first['fell_at_s']:.2f} s in {first['segment']}: planning again with "
           f"planner.min_load {share:g} (execution.fall_min_load; the first attempt is in {out / 'fell'})", flush=True)
     scenario, plan, paths, result, check_path = _plan_check_once(
@@ -291,6 +288,29 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
         result["fall_recovery"]["max_plan_s"] = left
     _add_to_check(check_path, result["fall_recovery"])
     return scenario, plan, paths, result, check_path
+
+
+def _set_aside(paths: dict, folder: Path) -> None:
+    """Move the first attempt's plan.json, plan.mcap, check.json and film into ``folder``; the moved
+    plan.json's robot paths (relative to its folder) are rewritten so that it still loads
+    (``climb check``, ``climb execute``, ``climb plot`` on DIR/fell/)."""
+    import os
+
+    folder.mkdir(exist_ok=True)
+    for name in ("plan.json", "plan.mcap", "check.json", "climb.mp4"):
+        if name not in paths or not Path(paths[name]).exists():
+            continue
+        src = Path(paths[name])
+        if name == "plan.json":
+            plan = _read_json(src)
+            for key in ("urdf", "config"):
+                if plan.get("robot", {}).get(key):
+                    target = (src.parent / plan["robot"][key]).resolve()
+                    plan["robot"][key] = os.path.relpath(target, folder.resolve())
+            (folder / src.name).write_text(json.dumps(plan, indent=1))
+            src.unlink()
+        else:
+            src.replace(folder / src.name)
 
 
 #: the least of planner.max_plan_s a fall recovery's second plan needs [s]
