@@ -264,7 +264,7 @@ def plan_and_check(scenario_path, out_dir=None, progress=None, overrides: dict |
     fell = (result.get("execution") or {}).get("fallen")
     if not fell or share <= scenario.options.min_load:
         return scenario, plan, paths, result, check_path
-    first = _fall_record(result["execution"], paths)
+    first = _fall_record(result["execution"])
     budget = scenario.options.max_plan_s
     left = budget - (time.perf_counter() - started)
     if budget > 0 and left < RECOVERY_MIN_S:
@@ -342,7 +342,7 @@ def _plan_check_once(scenario_path, out_dir, progress, overrides: dict, film: bo
     return scenario, plan, paths, result, check_path
 
 
-def _fall_record(execution: dict, paths: dict) -> dict:
+def _fall_record(execution: dict) -> dict:
     """What fell: the time, the segment it fell in, the worst base deviation, the reasons."""
     t = float(execution.get("fell_at_s") or 0.0)
     segment = next((sg["name"] for sg in execution.get("segments", []) if sg["t0"] <= t <= sg["t1"]), "the motion")
