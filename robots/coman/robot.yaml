@@ -19,6 +19,10 @@ chains:
 # foot 0 < knee 1 < hip 2): when two sites of a chain are active together the one of higher
 # precedence gets soft weight 1, the other 0.1. support_mass is the frame whose horizontal
 # position the stability cost compares with the contact (hip over foot, shoulder over hand).
+# grip_force [N]: a palm on a box the scenario lists in environment.grasp closes around it and may
+# pull and twist, each corner carrying at most grip_force / 4 in any direction. COMAN's upstream
+# description has no hand model and no grip figure: 120 N (about 40 % of its weight) is a
+# placeholder, like its torque limits; a scenario's grasps are judged against it.
 contact_sites:
   l_foot:  {chain: left_leg,  frame: l_sole,  kind: surface, precedence: 0, support_mass: l_hip,
             points: [l_foot_upper_left_link, l_foot_upper_right_link, l_foot_lower_right_link, l_foot_lower_left_link]}
@@ -27,9 +31,9 @@ contact_sites:
   l_knee:  {chain: left_leg,  frame: l_knee,  kind: point,   precedence: 1, support_mass: l_hip}
   r_knee:  {chain: right_leg, frame: r_knee,  kind: point,   precedence: 1, support_mass: r_hip}
   l_hand:  {chain: left_arm,  frame: l_palm,  kind: surface, precedence: 0, support_mass: l_shoulder,
-            points: [l_palm_upper_left, l_palm_upper_right, l_palm_lower_right, l_palm_lower_left]}
+            points: [l_palm_upper_left, l_palm_upper_right, l_palm_lower_right, l_palm_lower_left], grip_force: 120}
   r_hand:  {chain: right_arm, frame: r_palm,  kind: surface, precedence: 0, support_mass: r_shoulder,
-            points: [r_palm_upper_left, r_palm_upper_right, r_palm_lower_right, r_palm_lower_left]}
+            points: [r_palm_upper_left, r_palm_upper_right, r_palm_lower_right, r_palm_lower_left], grip_force: 120}
   l_elbow: {chain: left_arm,  frame: l_elbow, kind: point,   precedence: 1, support_mass: l_shoulder}
   r_elbow: {chain: right_arm, frame: r_elbow, kind: point,   precedence: 1, support_mass: r_shoulder}
 

@@ -58,6 +58,9 @@ SCHEMA: dict[str, Any] = {
         "boxes": ((list, dict, type(None)), None, "several obstacles instead of the table: [{name, center, size, "
                                                   "friction?}] [m], or {scaled: {front_x, min_depth}} (the "
                                                   "demonstration's boxes scaled); replaces table"),
+        "grasp": ((list,), [], "boxes whose top a hand grasps (a rail, a rung, a ladder's hold): a palm on it may "
+                               "pull and twist, up to the site's grip_force in robot.yaml, instead of only pressing "
+                               "inside the friction cone; the executions hold it with a grip constraint"),
     },
     "planner": section_schema(PlannerOptions),  # generated from PlannerOptions (toolbox.plan.options)
     "motion": section_schema(MotionSettings),  # generated from MotionSettings (toolbox.motion.settings)
@@ -282,6 +285,7 @@ def load_scenario(path: Path | str, overrides: dict | None = None) -> Scenario:
     else:
         boxes = [Box("table", [float(t["front_x"]) + size[0] / 2, 0.0, float(env_cfg["floor_z"]) + size[2] / 2], size,
                      float(t["friction"]) if t["friction"] is not None else fr)]
+    boxes = _grasped(path, env_cfg["grasp"], boxes, lines)
     env = Environment(float(env_cfg["floor_z"]), fr, boxes)
     if demo is not None:
         stages = retarget(demo, extract_stages(demo), robot, env)
@@ -352,6 +356,21 @@ def _check_execution(path, ex: dict, lines: dict) -> None:
     if unknown:
         raise ScenarioError(path, "execution.required", f"case {unknown[0]!r} is not run; the cases run: "
                             f"{', '.join(cases)}", lines.get("execution.required"))
+
+
+def _grasped(path, names, boxes: list[Box], lines: dict) -> list[Box]:
+    """``boxes`` with ``grasp`` set on those named in ``environment.grasp`` (each must name a box)."""
+    import difflib
+    from dataclasses import replace
+
+    known = [b.name for b in boxes]
+    for i, name in enumerate(names):
+        if name not in known:
+            close = difflib.get_close_matches(str(name), known, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise ScenarioError(path, f"environment.grasp[{i}]", f"no box named {name!r}{hint}; the boxes: "
+                                f"{', '.join(known) or 'none'}", lines.get("environment.grasp"))
+    return [replace(b, grasp=True) if b.name in names else b for b in boxes]
 
 
 def _explicit_stages(path, items, robot, env) -> list[StageSpec]:

@@ -47,11 +47,18 @@ def _cone_rows(normal: np.ndarray, t1: np.ndarray, t2: np.ndarray, mu: float) ->
     return np.vstack([rows, -normal])
 
 
-def inertial_factor(J_base: np.ndarray, cones: list[np.ndarray], gravity: np.ndarray, total: np.ndarray,
+def _grip_rows(grip: float) -> tuple[np.ndarray, np.ndarray]:
+    """(A, b) with A f <= b inside the cube inscribed in the ball |f| <= ``grip`` [N] (a grasp's
+    force point: any direction)."""
+    return np.vstack([np.eye(3), -np.eye(3)]), np.full(6, grip / np.sqrt(3.0))
+
+
+def inertial_factor(J_base: np.ndarray, cones: list, gravity: np.ndarray, total: np.ndarray,
                     residual: float = 0.0) -> float:
     """The largest s in [0, FACTOR_CAP] with ``J_base^T f = gravity + s (total - gravity)`` for
     point forces f (3 per point; ``J_base``: (3 n_points, 6), the points' Jacobians' base columns)
-    each with ``cones[i] @ f_i <= 0``; 0 when no s in the range is feasible (not even gravity).
+    each with ``cones[i] @ f_i <= 0`` (a friction pyramid's rows) or, for a pair (A, b),
+    ``A @ f_i <= b`` (a grasp's bound); 0 when no s in the range is feasible (not even gravity).
     ``gravity``, ``total``: the base rows of g(q) and of M a + h."""
     from scipy.optimize import linprog
 
@@ -60,20 +67,23 @@ def inertial_factor(J_base: np.ndarray, cones: list[np.ndarray], gravity: np.nda
         return 0.0
     nx = n + 1
     a_eq = np.hstack([J_base.T, -(total - gravity)[:, None]])
-    blocks = [np.zeros((0, nx))]
+    blocks, rhs = [np.zeros((0, nx))], [np.zeros(0)]
+    w = max(float(np.linalg.norm(gravity[:3])), 1.0)
     for i, rows in enumerate(cones):
+        # a grasp's bound (A, b) in N, scaled by the weight; a cone's rows (rhs 0) as they are
+        rows, b = (rows[0], np.asarray(rows[1], float) / w) if isinstance(rows, tuple) else (rows, np.zeros(len(rows)))
         blk = np.zeros((rows.shape[0], nx))
         blk[:, 3 * i:3 * i + 3] = rows
         blocks.append(blk)
+        rhs.append(b)
     a_ub = np.vstack(blocks)
     c = np.zeros(nx)
     c[-1] = -1.0
     bounds = [(None, None)] * n + [(0.0, FACTOR_CAP)]
     # rows in N and N m; scaled by the weight so that HiGHS' tolerances mean the same for any robot
-    w = max(float(np.linalg.norm(gravity[:3])), 1.0)
     tol = np.full(6, residual)
     a_ub = np.vstack([a_ub, a_eq / w, -a_eq / w])
-    b_ub = np.concatenate([np.zeros(a_ub.shape[0] - 12), gravity / w + tol, -gravity / w + tol])
+    b_ub = np.concatenate(rhs + [gravity / w + tol, -gravity / w + tol])
     res = linprog(c, A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
     if res.status == 2:  # infeasible
         return 0.0
@@ -163,7 +173,9 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
             pin.framesForwardKinematics(model, data, q[k])
             jac, cones = [], []
             for site, s in surfaces.items():
-                rows = _cone_rows(s.normal, s.t1, s.t2, s.friction)
+                grip = robot.contact_site(site).grip_force
+                rows = (_grip_rows(grip / len(robot.contact_site(site).force_frames))
+                        if grip is not None and env.grasped(s.name) else _cone_rows(s.normal, s.t1, s.t2, s.friction))
                 for f in robot.contact_site(site).force_frames:
                     x, J = robot.contact_point(data, f)
                     if s.contains(x, tol=ON_SURFACE_M):  # on the plane and inside the surface's edges

@@ -40,6 +40,7 @@ class StaticsTolerance:
     deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
     min_load_shortfall: float = 1e-3      # (planner.min_load's load - a held contact's normal load) / (m g)
     friction_margin_excess: float = 1e-6  # |f_t| / (mu f_n) - (1 - planner.friction_margin), when the plan has one
+    grip_ratio: float = 1.0 + 1e-6        # a grasp's largest |f| per force point / (grip_force / points)
 
     def failures(self, metrics: dict) -> list[str]:
         """The metrics beyond their bound, as 'name=value > bound'."""
@@ -138,7 +139,8 @@ def environment_from_plan(plan: dict) -> Environment:
     e = plan["environment"]
     fr = float(e.get("friction", 0.5))
     return Environment(float(e.get("floor_z", 0.0)), fr,
-                       [Box(b["name"], b["center"], b["size"], float(b.get("friction", fr))) for b in e.get("boxes", [])])
+                       [Box(b["name"], b["center"], b["size"], float(b.get("friction", fr)), bool(b.get("grasp", False)))
+                        for b in e.get("boxes", [])])
 
 
 def cop_margins(robot, posture: dict, min_load: float = 0.01) -> dict[str, float]:
@@ -261,7 +263,9 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     ``ZERO_FORCE_N`` counts as none), joint limit excess [rad], worst |tau| / tau_max, deepest
     robot frame inside a box [m]; with ``held_load`` (load [N], sites): how far the least normal
     load of those sites falls short of the load, / body weight (0 without); with a
-    ``friction_margin``: how far the worst cone ratio exceeds 1 - friction_margin (0 without)."""
+    ``friction_margin``: how far the worst cone ratio exceeds 1 - friction_margin (0 without).
+    A grasp (a site with ``grip_force`` on a box marked ``grasp``) is judged by ``grip_ratio``, its
+    largest point force over grip_force / points (0 without a grasp), not by the cone or the load."""
     import pinocchio as pin
 
     model = robot.model
@@ -277,9 +281,15 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     moment = np.zeros(3)
     on_surface, outside_bounds, cone = 0.0, 0.0, 0.0
     shortfall, least_site = 0.0, ""
+    grip = 0.0
     for c in posture["contacts"]:
         s = surfaces[c["surface"]]
-        if held_load is not None and c["site"] in held_load[1]:
+        site = robot.contact_site(c["site"])
+        grasp = site.grip_force is not None and env.grasped(c["surface"])
+        if grasp:  # a hand closed around a rail: any direction, each point within its share of the grip
+            share = site.grip_force / len(c["points"])
+            grip = max([grip] + [float(np.linalg.norm(p["force"])) / share for p in c["points"]])
+        elif held_load is not None and c["site"] in held_load[1]:
             short = held_load[0] - sum(float(np.asarray(p["force"], float) @ s.normal) for p in c["points"])
             if short > shortfall:
                 shortfall, least_site = short, c["site"]
@@ -291,7 +301,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
             outside_bounds = max(outside_bounds, abs(u) - s.half_extent[0], abs(v) - s.half_extent[1])
             fn = f @ s.normal
             ft = np.linalg.norm(f - fn * s.normal)
-            if np.linalg.norm(f) > ZERO_FORCE_N:
+            if np.linalg.norm(f) > ZERO_FORCE_N and not grasp:
                 cone = max(cone, np.inf if fn <= 0 else ft / (s.friction * fn))
             force_sum += f
             moment += np.cross(x - com, f)
@@ -322,6 +332,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
         "min_load_shortfall": float(shortfall / weight), "least_loaded_site": least_site,
         "friction_margin_excess": float(max(cone - (1.0 - friction_margin), 0.0)) if friction_margin > 0 else 0.0,
+        "grip_ratio": float(grip),
     }
 
 

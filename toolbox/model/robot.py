@@ -55,7 +55,10 @@ class ContactSite:
 
     kind "surface": a flat patch (sole, palm) whose forces act at the corner ``points``;
     kind "point": one point force at ``frame`` (knee, elbow). The contact frame's z-axis is the
-    inward normal: the surface normal when the site is flat on a surface.
+    inward normal: the surface normal when the site is flat on a surface. ``grip_force`` [N]: a
+    surface site that can close around a rail (a hand): on a box marked ``grasp`` it may pull and
+    twist, each of its force points carrying at most grip_force / len(points) in any direction
+    (None: it only presses).
     """
 
     name: str
@@ -65,6 +68,7 @@ class ContactSite:
     precedence: int
     support_mass: str
     points: tuple[str, ...] = field(default_factory=tuple)
+    grip_force: float | None = None
 
     @property
     def force_frames(self) -> tuple[str, ...]:
@@ -359,8 +363,16 @@ class Robot:
             if not self._on_chain(f, chain):
                 raise RobotConfigError(self.config_path, f"{key}.frame",
                                        f"frame '{f}' is not on chain '{chain.name}' ({chain.root} -> {chain.tip})")
+        grip = spec.get("grip_force")
+        if grip is not None:
+            if isinstance(grip, bool) or not isinstance(grip, (int, float)) or not np.isfinite(grip) or grip <= 0:
+                raise RobotConfigError(self.config_path, f"{key}.grip_force", f"expected a positive force [N], got {grip!r}")
+            if spec["kind"] != "surface":
+                raise RobotConfigError(self.config_path, f"{key}.grip_force",
+                                       "only a surface site (a palm with corner points) can grasp")
+            grip = float(grip)
         return ContactSite(name, chain.name, frame, spec["kind"], int(spec["precedence"]),
-                           self._frame_key(spec["support_mass"], f"{key}.support_mass"), points)
+                           self._frame_key(spec["support_mass"], f"{key}.support_mass"), points, grip)
 
     def _torque_limits(self, spec: dict) -> dict[str, float]:
         limits = {}

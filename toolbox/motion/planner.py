@@ -598,6 +598,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     from toolbox.nlp.stage import StageStructure
     from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
+    from toolbox.scene.contacts import grasping
 
     builder, env, options, settings, limits, rows_fn = (ctx.builder, ctx.env, ctx.options, ctx.settings, ctx.limits,
                                                         ctx.rows_fn)
@@ -660,9 +661,10 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
                                           "knots": [k for k, (_, extra) in enumerate(swing) if extra > 0]}
     if options.min_load > 0:
         loaded = min_load_sites(spec, len(result.q))
+        grasps = grasping(builder.robot, env, spec.contacts)  # a grasp has no least load (Grip instead)
         result.meta["min_load"] = {"load_N": options.min_load * builder.robot.weight,
                                    "knots": {c.site: [k for k, sites in enumerate(loaded) if c.site in sites]
-                                             for c in spec.contacts}}
+                                             for c in spec.contacts if c.site not in grasps}}
     if small_mu["tries"]:
         result.meta["small_mu"] = small_mu
     return result

@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from toolbox.nlp.problem import StageProblem
+from toolbox.scene.contacts import grasping
 from toolbox.nlp.stage import StageStructure, bind_terms, knot_terms
 from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
@@ -81,7 +82,8 @@ class _Segment:
         self.structure = StageStructure(tuple((c.site, True) for c in spec.contacts), tuple(c.surface for c in spec.contacts),
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
                                         options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
-                                        push_out=settings.push_out == "always")
+                                        push_out=settings.push_out == "always",
+                                        grasps=grasping(robot, env, spec.contacts))
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)

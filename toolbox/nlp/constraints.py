@@ -15,7 +15,7 @@ import numpy as np
 from toolbox.kinematics.collision import CollisionBox, CollisionSphere
 from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone", "MinLoad",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone", "Grip", "MinLoad",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface", "worst_text"]
 
@@ -314,6 +314,44 @@ class FrictionCone(_SurfaceTerm):
             fn, f1, f2 = s.normal @ v, s.t1 @ v, s.t2 @ v
             rows += [fn, m * fn - f1, m * fn + f1, m * fn - f2, m * fn + f2]
         return np.array(rows) / nk.weight
+
+
+class Grip(ConstraintTerm):
+    """A hand that grasps its surface (a rail or rung: ``StageStructure.grasps``): each of its force
+    points carries a force of any direction, pulling included, of at most ``contact.<site>.grip``
+    [N] = (1 - friction_margin) grip_force / (number of points), the site's ``grip_force`` of
+    robot.yaml with the planner's friction margin kept as for a pressing contact:
+    grip^2 - |f_i|^2 >= 0, divided by the robot's weight squared. The friction cone, the least
+    load and the centre-of-pressure margin do not apply to a grasp."""
+
+    label = "contact.<site>.grip"
+
+    def __init__(self, site):
+        if site.grip_force is None:
+            raise ValueError(f"contact site '{site.name}' has no grip_force: it cannot grasp")
+        self.site = site
+        self.name = f"contact.{site.name}.grip"
+        self.grip = ParameterSpec(self.name, 1, doc="largest force per force point of a grasp [N]")
+
+    def parameters(self):
+        return [self.grip]
+
+    def per_point(self, inputs: StageInputs) -> float:
+        """The bound [N] on each force point's magnitude."""
+        return self.site.grip_force * (1.0 - inputs.friction_margin) / len(self.site.force_frames)
+
+    def bind(self, inputs):
+        return {self.grip.name: self.per_point(inputs)}
+
+    def constraint(self, knot):
+        g = knot.param(self.grip)
+        rows = [g ** 2 - ca.sumsqr(knot.force(self.site.name, f)) for f in self.site.force_frames]
+        return ca.vertcat(*rows) / knot.weight ** 2, 0.0, np.inf
+
+    def reference(self, nk):
+        g = self.per_point(nk.inputs)
+        return np.array([g ** 2 - float(nk.force(self.site.name, f) @ nk.force(self.site.name, f))
+                         for f in self.site.force_frames]) / nk.weight ** 2
 
 
 class MinLoad(ConstraintTerm):

@@ -32,7 +32,7 @@ from toolbox.nlp.registry import TermContext, cost_terms
 from toolbox.nlp.term import StageInputs, Term
 
 __all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltStage", "StageBuilder", "stage_terms", "constraint_terms", "stage_frames", "contact_links", "unload_terms", "UNLOAD",
-           "corner_coordinates", "bind_terms", "knot_terms"]
+           "corner_coordinates", "bind_terms", "knot_terms", "force_terms"]
 
 
 RowsKey = tuple  # (("floor", spheres, corners), (<box>, spheres, corners), ..., ("self", pairs)), sorted
@@ -95,12 +95,14 @@ class StageStructure:
     pads: bool = False  # a point contact on a collision sphere (a knee) touches with the sphere's lowest point
     min_load: bool = False  # the least-normal-load term on every loaded contact (planner.min_load)
     push_out: bool = False  # box rows with the depth term that pushes a link found inside out (BoxCollision)
+    grasps: tuple[str, ...] = ()  # sites that grasp their surface (Grip instead of friction, load and CoP terms)
 
     def to_dict(self) -> dict:
         d = asdict(self)
         d["contacts"] = [[s, bool(h)] for s, h in self.contacts]
         d["surfaces"], d["boxes"] = list(self.surfaces), list(self.boxes)
         d["unload"] = list(self.unload)
+        d["grasps"] = list(self.grasps)
         d["lifted"] = [list(x) for x in self.lifted]
         d["rows"] = None if self.rows is None else {
             item[0]: ([list(p) for p in item[1]] if item[0] == "self"
@@ -121,15 +123,17 @@ class StageStructure:
                        bool(d["self_collision"]), bool(d["collision"]), bool(d["statics"]), bool(d.get("cop_margin", False)),
                        rows, tuple(str(u) for u in d.get("unload", ())),
                        tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)),
-                       bool(d.get("min_load", False)), bool(d.get("push_out", False)))
+                       bool(d.get("min_load", False)), bool(d.get("push_out", False)),
+                       tuple(str(g) for g in d.get("grasps", ())))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out, grasps; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
         return StageStructure(self.contacts, self.surfaces, self.boxes, False, False, self.statics, self.cop_margin,
-                              unload=self.unload, lifted=self.lifted, pads=self.pads, min_load=self.min_load)
+                              unload=self.unload, lifted=self.lifted, pads=self.pads, min_load=self.min_load,
+                              grasps=self.grasps)
 
     def unloaded(self) -> "StageStructure":
         """The look-ahead knot's structure: the contacts that keep a load (none held to a
@@ -239,15 +243,25 @@ def constraint_terms(robot, st: StageStructure, geometry: C.CollisionGeometry,
             terms += [C.Flat(site), C.Upright(site)]
         terms.append(C.InsideSurface(site))
         if st.statics:
-            terms.append(C.FrictionCone(site))
-            if st.min_load:
-                terms.append(C.MinLoad(site))
-            if site.kind == "surface" and st.cop_margin:
-                terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
+            terms += force_terms(robot, st, site)
     links = contact_links(robot, st)
     for body, extra in (extra_contact_links or {}).items():
         links.setdefault(body, set()).update(extra)
     return terms + _body_terms(robot, st, geometry, links, rows, swing_links)
+
+
+def force_terms(robot, st: StageStructure, site) -> list[Term]:
+    """The terms on a loaded contact's forces: a grasp (``st.grasps``) bounds each force point's
+    magnitude (Grip); a pressing contact keeps its forces in the friction cone, with the least load
+    (``st.min_load``) and the centre-of-pressure margin (``st.cop_margin``, surface sites)."""
+    if site.name in st.grasps:
+        return [C.Grip(site)]
+    terms: list[Term] = [C.FrictionCone(site)]
+    if st.min_load:
+        terms.append(C.MinLoad(site))
+    if site.kind == "surface" and st.cop_margin:
+        terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
+    return terms
 
 
 def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links: dict, rows: dict,
@@ -285,11 +299,7 @@ def unload_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, ancho
         if site.kind == "surface":
             terms += [C.Flat(site), C.Upright(site)]
         if st.statics and name not in st.unload:
-            terms.append(C.FrictionCone(site))
-            if st.min_load:
-                terms.append(C.MinLoad(site))
-            if site.kind == "surface" and st.cop_margin:
-                terms.append(C.CopMargin(site, corner_coordinates(robot, site)))
+            terms += force_terms(robot, st, site)
     terms += _body_terms(robot, st, geometry, contact_links(robot, st), rows)
     return terms + cost_terms("unload", TermContext(robot))
 

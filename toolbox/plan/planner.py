@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from toolbox.scene.contacts import ContactSpec
+from toolbox.scene.contacts import ContactSpec, grasping
 from toolbox.scene.environment import Environment
 from toolbox.errors import ToolboxError, UnknownNameError
 from toolbox.nlp.stage import StageBuilder, StageStructure
@@ -136,7 +136,8 @@ class Planner:
                               tuple(b.name for b in self.env.boxes), o.self_collision, o.collision, statics,
                               statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
                               lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads,
-                              min_load=statics and o.min_load > 0)
+                              min_load=statics and o.min_load > 0,
+                              grasps=grasping(self.robot, self.env, contacts) if statics else ())
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None,

@@ -9,7 +9,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["ContactSpec", "StageSpec", "limb_moves"]
+__all__ = ["ContactSpec", "StageSpec", "limb_moves", "grasping"]
 
 
 @dataclass(frozen=True)
@@ -62,3 +62,15 @@ def limb_moves(robot, breaking, making) -> list[tuple[ContactSpec | None, Contac
         moves.append((b, m))
     moves += [(b, None) for b in breaking if b.site not in used]
     return moves
+
+
+def grasping(robot, environment, contacts) -> tuple[str, ...]:
+    """The sites among ``contacts`` (ContactSpec or (site, surface) pairs) that grasp: a site with a
+    ``grip_force`` on the top of a box the environment marks ``grasp`` (``Environment.grasped``).
+    A foot on such a box, or a hand on any other surface, presses as usual."""
+    out = []
+    for c in contacts:
+        site, surface = (c.site, c.surface) if isinstance(c, ContactSpec) else c
+        if robot.contact_site(site).grip_force is not None and environment.grasped(surface):
+            out.append(site)
+    return tuple(out)

@@ -55,12 +55,14 @@ class Surface:
 
 @dataclass(frozen=True)
 class Box:
-    """An axis-aligned box obstacle: ``center`` and ``size`` [m]."""
+    """An axis-aligned box obstacle: ``center`` and ``size`` [m]; ``grasp``: its top is a rail or
+    rung a hand closes around (a palm on it may pull as well as push: :func:`toolbox.scene.contacts.grasping`)."""
 
     name: str
     center: np.ndarray
     size: np.ndarray
     friction: float = 0.5
+    grasp: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "center", np.asarray(self.center, float).reshape(3))
@@ -91,7 +93,8 @@ class Box:
         return float(np.linalg.norm(np.maximum(d, 0.0)) + min(d.max(), 0.0))
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "center": self.center.tolist(), "size": self.size.tolist()}
+        d = {"name": self.name, "center": self.center.tolist(), "size": self.size.tolist(), "friction": self.friction}
+        return {**d, "grasp": True} if self.grasp else d
 
 
 @dataclass
@@ -116,6 +119,10 @@ class Environment:
         if name not in surfaces:
             raise SurfaceNotFoundError(name, list(surfaces), "the environment")
         return surfaces[name]
+
+    def grasped(self, surface: str) -> bool:
+        """Whether ``surface`` is the top of a box a hand grasps (``Box.grasp``)."""
+        return any(b.grasp and b.name == surface for b in self.boxes)
 
     def box(self, name: str) -> Box:
         for b in self.boxes:

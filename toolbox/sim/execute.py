@@ -41,7 +41,8 @@ JUDGED = ("max_base_deviation_m", "final_base_error_m", "final_contacts_touching
 REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, their RMS difference, touching fraction)",
                        "rms_normal_error_N (every held contact, every step)", "segments[].lost_contacts", "segments[].unplanned_contacts", "segments[].max_torque_ratio",
                        "segments[].saturated_fraction", "segments[].saturated_joints",
-                       "segments[].max_base_deviation_m (judged through the overall worst)", "trace")
+                       "segments[].max_base_deviation_m (judged through the overall worst)", "trace",
+                       "grasps (when and where each hand closed around a box, and its largest constraint force)")
 
 
 @dataclass
@@ -143,6 +144,43 @@ def _segment_surfaces(plan: dict, seg: dict) -> dict[str, str]:
         for c in by_name.get(seg.get(key), {}).get("contacts", []):
             out[c["site"]] = surface_body(c["surface"])
     return out
+
+
+class _Grips:
+    """The grasps of an execution: a site with a ``grip_force`` held on a box the plan's environment
+    marks ``grasp`` is closed around it (:meth:`World.grip`) from the first step of a segment that
+    holds it to the last, and opened when a segment lets it go (a swing of that hand)."""
+
+    def __init__(self, robot, plan: dict, segments: list[dict], links: dict[str, str]):
+        boxes = {b["name"] for b in plan["environment"].get("boxes", []) if b.get("grasp")}
+        self.robot, self.links = robot, links
+        self.wanted = []
+        for seg in segments:
+            surfaces = _segment_surfaces(plan, seg)
+            self.wanted.append({s: surfaces[s] for s in seg["contacts"]
+                                if robot.contact_site(s).grip_force is not None and surfaces.get(s) in boxes})
+        self.any = any(self.wanted)
+        self.active: dict[str, tuple[str, int, dict]] = {}
+        self.log: list[dict] = []
+
+    def update(self, world, segment: int, s: float) -> None:
+        wanted = self.wanted[segment]
+        for site, (box, c, rec) in list(self.active.items()):
+            if wanted.get(site) != box:
+                world.release(c)
+                rec["to_s"] = s
+                del self.active[site]
+        for site, box in wanted.items():
+            if site not in self.active:
+                rec = {"site": site, "box": box, "from_s": s, "to_s": None, "max_force_N": 0.0,
+                       "grip_force_N": self.robot.contact_site(site).grip_force}
+                self.log.append(rec)
+                self.active[site] = (box, world.grip(self.links[site], box, rec["grip_force_N"]), rec)
+
+    def measure(self, world) -> None:
+        """The largest force each closed grasp's constraint carried so far (PyBullet's reaction)."""
+        for _, c, rec in self.active.values():
+            rec["max_force_N"] = max(rec["max_force_N"], world.grip_force(c))
 
 
 class _SegmentStats:
@@ -407,6 +445,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     final_window = max(1, int(round(settings.final_window_s / dt)))
     final_touch = {s: 0 for s in last["contacts"]}
     fallen, fell_at, max_dev = False, None, 0.0
+    grips = _Grips(robot, plan, m.segments + [hold_seg], links)
     wall = _time.perf_counter()
     with _world_class(settings.simulator)(robot, _perturbed_environment(plan["environment"], settings.friction_scale),
                                           dt, settings.solver_iterations) as world:
@@ -421,6 +460,8 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
                 on_frame(world, s)
             if step == n_total:
                 break
+            if grips.any:
+                grips.update(world, m.segment_at(s) if s < m.duration else len(m.segments), s)
             joints_now = world.joint_state()
             qj, vj = sensor.measure(*joints_now)
             kp, kd = (settings.gain_scale * g for g in m.gains(s, settings.gain_blend_s))
@@ -452,6 +493,8 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             if push is not None:
                 world.push_base(push)
             world.step()
+            if grips.active:
+                grips.measure(world)
         base_end = world.base()[0]
     final_error = float(np.linalg.norm(base_end - m.q[-1, :3]))
     final_contacts = {s: (c / final_window >= 0.5) and not fallen for s, c in final_touch.items()}
@@ -476,4 +519,4 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             "duration_s": m.duration, "simulated_s": step * dt, "wall_s": _time.perf_counter() - wall,
             "segments": segments, "judged": list(JUDGED), "reported_not_judged": list(REPORTED_NOT_JUDGED),
             "settings": asdict(settings), "perturbed": settings.perturbed,
-            "trace": trace.data}
+            "trace": trace.data, "grasps": grips.log}

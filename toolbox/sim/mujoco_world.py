@@ -151,6 +151,12 @@ class MujocoWorld:
         self.mj.mj_step(self.model, self.data)
         self._force[:] = 0.0
 
+    def grip(self, link: str, box: str, max_force: float) -> int:
+        """Not modelled in MuJoCo yet: a plan whose hands grasp (``environment.grasp``) executes in
+        PyBullet only; this says so instead of letting the hand slide off."""
+        raise ToolboxError(f"the MuJoCo execution has no grasp model: the plan closes '{link}' around box '{box}' "
+                           f"(environment.grasp); execute it with the pybullet simulator")
+
     def scale_masses(self, scale: float) -> None:
         if scale != 1.0:
             self.model.body_mass[1:] *= scale

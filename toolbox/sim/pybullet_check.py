@@ -78,6 +78,10 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     world.reset()
     world.set_state(q)
     world.torque_control()
+    grasp_boxes = {b["name"] for b in world.environment.get("boxes", []) if b.get("grasp")}
+    grasps = {c["site"]: world.grip(collision_link(robot, c["frame"]), c["surface"], robot.contact_site(c["site"]).grip_force)
+              for c in post["contacts"] if c["surface"] in grasp_boxes and robot.contact_site(c["site"]).grip_force is not None}
+    grip_force = {site: 0.0 for site in grasps}
     steps = int(round(settings.duration_s / settings.time_step))
     window = int(round(settings.window_s / settings.time_step))
     frames = [p["frame"] for c in post["contacts"] for p in c["points"]]
@@ -100,6 +104,8 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
                 forces[key] = forces.get(key, 0.0) + f / window
         world.apply_torques(np.clip(tau, -limits, limits))
         world.step()
+        for site, c in grasps.items():
+            grip_force[site] = max(grip_force[site], world.grip_force(c))
     q_end = world.q()
     pin.framesForwardKinematics(model, data, q_end)
     drift = float(np.linalg.norm(world.base()[0] - p0))
@@ -110,10 +116,12 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
         link, body = collision_link(robot, c["frame"]), surface_body(c["surface"])
         planned = float(sum(np.dot(p["force"], c["normal"]) for p in c["points"]))
         realised = float(forces.get((link, body), 0.0))
-        judged = planned >= settings.loaded_share * weight
+        # a grasp's load goes through its grip constraint as well as the touch: not judged by the touch
+        judged = planned >= settings.loaded_share * weight and c["site"] not in grasps
         ok = (not judged) or realised >= settings.min_force_share * planned
         contacts.append({"site": c["site"], "contact": f"{link}@{body}", "planned_normal_N": planned,
-                         "realised_normal_N": realised, "judged": judged, "ok": ok})
+                         "realised_normal_N": realised, "judged": judged, "ok": ok,
+                         **({"grip_max_force_N": grip_force[c["site"]]} if c["site"] in grasps else {})})
         if not ok:
             weak.append(c["site"])
     planned_pairs = {(collision_link(robot, c["frame"]), surface_body(c["surface"])) for c in post["contacts"]}

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from toolbox.errors import ToolboxError
 from toolbox.kinematics.floating_base import from_pybullet_base, to_pybullet_base
 
 __all__ = ["World", "contact_totals", "collision_link", "surface_body", "simulation_urdf"]
@@ -204,6 +205,33 @@ class World:
         pos = self.base()[0]
         self.pb.applyExternalForce(self.body, -1, [float(x) for x in force], [float(x) for x in pos],
                                    self.pb.WORLD_FRAME, physicsClientId=self.cid)
+
+    def grip(self, link: str, box: str, max_force: float) -> int:
+        """Close a hand around a box (a grasp): a fixed constraint from robot link ``link`` to box
+        ``box`` at their placement now (no jump), which carries at most ``max_force`` [N] (Bullet's
+        ``maxForce`` on the constraint); returns its id for :meth:`release`."""
+        pb, cid = self.pb, self.cid
+        if box not in self.boxes:
+            raise ToolboxError(f"grip: no box '{box}' in the simulated environment; boxes: {', '.join(self.boxes)}")
+        idx = self.link_index[link]
+        if idx == -1:
+            pos, orn = pb.getBasePositionAndOrientation(self.body, physicsClientId=cid)
+        else:
+            pos, orn = pb.getLinkState(self.body, idx, computeForwardKinematics=True, physicsClientId=cid)[:2]
+        bpos, born = pb.getBasePositionAndOrientation(self.boxes[box], physicsClientId=cid)
+        rel_pos, rel_orn = pb.multiplyTransforms(*pb.invertTransform(bpos, born), pos, orn)
+        c = pb.createConstraint(self.body, idx, self.boxes[box], -1, pb.JOINT_FIXED, [0, 0, 0], [0, 0, 0], rel_pos,
+                                childFrameOrientation=rel_orn, physicsClientId=cid)
+        pb.changeConstraint(c, maxForce=float(max_force), physicsClientId=cid)
+        return c
+
+    def grip_force(self, constraint: int) -> float:
+        """The force [N] a grasp's constraint applied in the last step."""
+        return float(np.linalg.norm(self.pb.getConstraintState(constraint, physicsClientId=self.cid)[:3]))
+
+    def release(self, constraint: int) -> None:
+        """Open a grasp made by :meth:`grip`."""
+        self.pb.removeConstraint(constraint, physicsClientId=self.cid)
 
     def total_mass(self) -> float:
         pb, cid = self.pb, self.cid
