@@ -14,6 +14,7 @@ environment:
   friction: 0.8
   boxes:
     scaled: {front_x: 0.25, min_depth: {step1: 0.26, step2: 0.26, step3: 0.26}}
+  grasp: [r_hold1, r_hold2, l_hold1, l_hold2]   # the climber holds on to the ladder: the hands grasp
 planner:
   solver: ipopt
   transitions: true

@@ -238,7 +238,7 @@ def _min_depth(inferred: InferredDemo, robot) -> tuple[dict[str, float], float]:
 
 
 def _scenario_text(name: str, recording: str, inferred: InferredDemo, rel: dict, min_depth: dict, scale: float,
-                   front_x: float) -> str:
+                   front_x: float, grips: bool = False) -> str:
     import textwrap
 
     boxes = ", ".join(f"{b.box.name} {b.box.top_z:.2f} m" for b in inferred.boxes) or "none (a bare floor)"
@@ -248,13 +248,17 @@ def _scenario_text(name: str, recording: str, inferred: InferredDemo, rel: dict,
     if min_depth:
         text += (f" Treads shorter than the robot's sole plus {TREAD_MARGIN:g} m before and behind are deepened "
                  f"to {max(min_depth.values()):g} m.")
-    head = ["# " + line for line in textwrap.wrap(text, 96)]
     env: dict = {"floor_z": 0.0}
     if inferred.boxes:
         scaled: dict = {"front_x": front_x}
         if min_depth:
             scaled["min_depth"] = dict(min_depth)
         env["boxes"] = {"scaled": scaled}
+    holds = [b.box.name for b in inferred.boxes if b.kind == "hold"]
+    if holds and grips:  # where only the hands rest: a rail or rung the climber holds on to
+        env["grasp"] = holds
+        text += f" The hand holds ({', '.join(holds)}) are grasped (environment.grasp: the robot's grip_force)."
+    head = ["# " + line for line in textwrap.wrap(text, 96)]
     cfg = {"name": name, "robot": rel["robot"], "demonstration": {"file": rel["file"], "meta": rel["meta"]},
            "environment": env, "planner": {"solver": "ipopt", "transitions": True},
            "outputs": {"directory": rel["out"]}}
@@ -283,7 +287,8 @@ def write_scenario(recording: Path | str, out: Path | str, meta: Path | str | No
     min_depth, scale = _min_depth(inferred, robot_obj)
     rel = {"robot": _rel(robot_obj.config_path.parent, out.parent), "file": _rel(recording, out.parent),
            "meta": _rel(side_path, out.parent), "out": f"out/{out.stem}"}
-    text = _scenario_text(out.stem, recording.name, inferred, rel, min_depth, scale, front_x)
+    grips = any(site.grip_force is not None for site in robot_obj.contact_sites.values())
+    text = _scenario_text(out.stem, recording.name, inferred, rel, min_depth, scale, front_x, grips)
     out.parent.mkdir(parents=True, exist_ok=True)
     side_path.parent.mkdir(parents=True, exist_ok=True)
     side_path.write_text(_side_text(recording, inferred))
