@@ -104,7 +104,7 @@ def test_cmu_written_scenario_validates_with_the_hand_written_stages(ladder_scen
     assert cfg["environment"]["boxes"]["scaled"]["min_depth"] == {"step1": 0.26, "step2": 0.26, "step3": 0.26}
     assert cfg["demonstration"] == {"file": "../ladder.bvh", "meta": "ladder.demo.yaml"}
     # the hand holds (only wrists rest there) are grasped, as in the hand-written scenario
-    assert cfg["environment"]["grasp"] == ["r_hold1", "r_hold2", "l_hold1", "l_hold2"]
+    assert sorted(cfg["environment"]["grasp"]) == ["l_hold1", "l_hold2", "r_hold1", "r_hold2"]
     hand_cfg = yaml.safe_load((REPO / "scenarios" / "step_ladder_cmu.yaml").read_text())
     assert sorted(cfg["environment"]["grasp"]) == sorted(hand_cfg["environment"]["grasp"])
     capsys.readouterr()
