@@ -3,7 +3,9 @@
 # from the rests), scaled by COMAN's leg length (s = 0.591: steps 0.16, 0.31, 0.45 m high). The
 # treads are deepened to 0.26 m: scaled, they are 0.083 m deep, shorter than COMAN's 0.2 m sole,
 # and the first stance with a foot on a step is infeasible (measured: stage1
-# Infeasible_Problem_Detected with the plain scaled ladder).
+# Infeasible_Problem_Detected with the plain scaled ladder). The hands grasp the holds (the
+# climber hangs on one hand while a foot moves): with palms that only press, stance stage5's
+# look-ahead knot did not solve (main 953a5b7: Maximum_Iterations_Exceeded).
 name: step_ladder_cmu
 robot: ../robots/coman
 demonstration:
