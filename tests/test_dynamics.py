@@ -6,7 +6,7 @@ import copy
 import numpy as np
 import pytest
 
-from toolbox.check.dynamics import FACTOR_CAP, _cone_rows, check_motion_dynamics, inertial_factor
+from toolbox.check.dynamics import FACTOR_CAP, _cone_rows, _grip_rows, check_motion_dynamics, inertial_factor
 from toolbox.io.motion_block import read_motion
 
 WEIGHT = 300.0  # [N]
@@ -35,6 +35,21 @@ def test_a_sole_pushed_forwards_tips_when_the_centre_of_pressure_reaches_its_edg
     jac, cones = _sole(a=0.1, b=0.05, h=0.5)
     push = GRAVITY + np.array([20.0, 0, 0, 0, 0, 0])
     assert inertial_factor(jac, cones, GRAVITY, push) == pytest.approx(0.1 * WEIGHT / (0.5 * 20.0), rel=1e-6)
+
+
+def test_a_grasp_carries_any_direction_up_to_its_grip():
+    """A body held at its centre of mass by one grasped point (J^T f = [f; 0]), pushed sideways by
+    F s: the point's force (F s, 0, m g) must stay in the cube inscribed in the grip's ball, so
+    s = (grip / sqrt 3) / F, and nothing when m g alone is beyond it; a pull down (a load no top
+    surface can carry) within it too."""
+    jac = np.hstack([np.eye(3), np.zeros((3, 3))])
+    push = GRAVITY + np.array([50.0, 0, 0, 0, 0, 0])
+    assert inertial_factor(jac, [_grip_rows(600.0)], GRAVITY, push) == pytest.approx(600.0 / np.sqrt(3) / 50.0, rel=1e-6)
+    assert inertial_factor(jac, [_grip_rows(400.0)], GRAVITY, push) == 0.0  # 231 N < 300 N: not even gravity
+    down = -GRAVITY  # the body pushed up: the point must pull it down
+    assert inertial_factor(jac, [_grip_rows(600.0)], down, down) == FACTOR_CAP
+    ex, ey, ez = np.eye(3)
+    assert inertial_factor(jac, [_cone_rows(ez, ex, ey, MU)], down, down) == 0.0
 
 
 def test_an_off_centre_sole_tips_backwards_sooner_than_forwards():

@@ -71,7 +71,7 @@ def inertial_factor(J_base: np.ndarray, cones: list, gravity: np.ndarray, total:
     w = max(float(np.linalg.norm(gravity[:3])), 1.0)
     for i, rows in enumerate(cones):
         # a grasp's bound (A, b) in N, scaled by the weight; a cone's rows (rhs 0) as they are
-        rows, b = (rows[0], np.asarray(rows[1], float) / w) if isinstance(rows, tuple) else (rows, np.zeros(len(rows)))
+        rows, b = (rows[0] / w, np.asarray(rows[1], float) / w) if isinstance(rows, tuple) else (rows, np.zeros(len(rows)))
         blk = np.zeros((rows.shape[0], nx))
         blk[:, 3 * i:3 * i + 3] = rows
         blocks.append(blk)
@@ -184,13 +184,20 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
                     else:
                         off.setdefault(f"{site}:{f}", float(t[k]))
             J_base = np.vstack(jac) if jac else np.zeros((0, 6))
-            factor = inertial_factor(J_base, cones, gravity, total, RESIDUAL)
+            try:
+                factor = inertial_factor(J_base, cones, gravity, total, RESIDUAL)
+            except ToolboxError as exc:  # the LP did not end: this segment fails, the others are still judged
+                error = f"{where} at t = {t[k]:.3f} s: {exc}"
+                worst, t_worst = 0.0, float(t[k])
+                break
             if factor < worst:
                 worst, t_worst = factor, float(t[k])
+        else:
+            error = None
         out.append({"name": seg["name"], "kind": seg["kind"], "min_inertial_factor": worst, "t_worst_s": t_worst,
                     "max_momentum_rate_ratio": lin, "max_angular_momentum_rate_m": ang,
                     "off_surface": [{"point": p, "first_s": ts} for p, ts in off.items()],
-                    "passed": bool(worst >= required)})
+                    **({"error": error} if error else {}), "passed": bool(worst >= required) and not error})
     return {"judged": True, "required_factor": required, "factor_cap": FACTOR_CAP, "accel_window_s": window_s,
             "feed_forward_accel_window_s": planned_window,
             "passed": all(s["passed"] for s in out), "segments": out}
