@@ -415,3 +415,23 @@ def test_a_schedules_rolling_sole_must_be_a_contact_of_its_segment(shift_weight_
     bad["motion"]["controller"]["schedule"][0]["rolling"] = ["l_hand"]
     with pytest.raises(ToolboxError, match=r"schedule\[0\]\.rolling: expected a list of segment .*got \['l_hand'\]"):
         read_motion(bad, robot)
+
+
+def test_executed_through_names_the_last_stance_tracked():
+    """The last stance whose incoming segments all stayed within the deviation limit: not a stance
+    entered only part-way (stage2->stage3 has three segments, the third deviates), None when the
+    first deviates, the last stance when everything tracks."""
+    from toolbox.sim.execute import executed_through
+
+    def seg(name, dev, reached=True):
+        return {"name": name, "kind": "swing", "reached": reached, "max_base_deviation_m": dev}
+    segs = [seg("stage0->stage1/swing:r_foot", 0.01), seg("stage0->stage1/place:r_foot", 0.01),
+            seg("stage1->stage2/swing:l_hand", 0.02), seg("stage2->stage3/shift", 0.01),
+            seg("stage2->stage3/swing:l_foot", 0.03), seg("stage2->stage3/place:l_foot", 0.2),
+            seg("stage3->stage4/shift", 0.3, reached=False)]
+    assert executed_through(segs, 0.05) == "stage2"
+    assert executed_through(segs, 0.5) == "stage3"  # the unreached segment stops it after stage3
+    assert executed_through(segs[:1] + segs[1:2], 0.05) == "stage1"
+    assert executed_through([seg("stage0->stage1/swing:r_foot", 0.1)] + segs[1:], 0.05) is None
+    assert executed_through(segs + [{"name": "final hold", "kind": "hold", "reached": True,
+                                     "max_base_deviation_m": 0.9}], 0.5) == "stage3"

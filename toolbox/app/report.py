@@ -328,4 +328,6 @@ def format_execution(ex: dict) -> str:
     verdict = "EXECUTED" if ex["executed"] else "NOT executed (" + "; ".join(ex["reasons"]) + ")"
     lines.append(f"execution: {verdict}; worst base deviation {1e3 * ex['max_base_deviation_m']:.1f} mm, "
                  f"final base error {1e3 * ex['final_base_error_m']:.1f} mm")
+    if not ex["executed"] and "executed_through" in ex:
+        lines[-1] += f"; tracked the plan through {ex['executed_through'] or 'none of its stances'}"
     return "\n".join(lines)

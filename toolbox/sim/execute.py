@@ -42,7 +42,8 @@ REPORTED_NOT_JUDGED = ("segments[].contacts (realised vs planned normal force, t
                        "rms_normal_error_N (every held contact, every step)", "segments[].lost_contacts", "segments[].unplanned_contacts", "segments[].max_torque_ratio",
                        "segments[].saturated_fraction", "segments[].saturated_joints",
                        "segments[].max_base_deviation_m (judged through the overall worst)", "trace",
-                       "grasps (when and where each hand closed around a box, and its largest constraint force)")
+                       "grasps (when and where each hand closed around a box, and its largest constraint force)",
+                       "executed_through (how far the execution tracked the plan)")
 
 
 @dataclass
@@ -144,6 +145,24 @@ def _segment_surfaces(plan: dict, seg: dict) -> dict[str, str]:
         for c in by_name.get(seg.get(key), {}).get("contacts", []):
             out[c["site"]] = surface_body(c["surface"])
     return out
+
+
+def executed_through(segments: list[dict], max_deviation: float) -> str | None:
+    """The last posture the execution reached while tracking the plan: the one a motion segment
+    ("<from>-><to>/...") ends in, when it and every segment before it were reached with a base
+    deviation within ``max_deviation`` [m] and the next segment starts from that posture (a
+    stance's last segment, not one inside a transition); None when the first segment already
+    deviates."""
+    last = None
+    moving = [s for s in segments if s["kind"] != "hold"]
+    for i, seg in enumerate(moving):
+        if not seg["reached"] or seg["max_base_deviation_m"] > max_deviation:
+            break
+        head = seg["name"].split("/")[0]
+        nxt = moving[i + 1]["name"].split("/")[0] if i + 1 < len(moving) else None
+        if "->" in head and nxt != head:
+            last = head.split("->")[1]
+    return last
 
 
 class _Grips:
@@ -509,6 +528,7 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     if off:
         reasons.append("final contacts not touching: " + ", ".join(off))
     segments = [st.result(settings) for st in stats] + [hold.result(settings)]
+    through = executed_through(segments, settings.max_base_deviation_m)
     # every held contact's realised vs planned normal force, over every step it is held
     sq = sum(sum(st.f_sq_error.values()) for st in stats + [hold])
     n_held = sum(st.steps * len(st.contacts) for st in stats + [hold])
@@ -519,4 +539,4 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             "duration_s": m.duration, "simulated_s": step * dt, "wall_s": _time.perf_counter() - wall,
             "segments": segments, "judged": list(JUDGED), "reported_not_judged": list(REPORTED_NOT_JUDGED),
             "settings": asdict(settings), "perturbed": settings.perturbed,
-            "trace": trace.data, "grasps": grips.log}
+            "trace": trace.data, "grasps": grips.log, "executed_through": through}
