@@ -208,8 +208,12 @@ class World:
 
     def grip(self, link: str, box: str, max_force: float) -> int:
         """Close a hand around a box (a grasp): a fixed constraint from robot link ``link`` to box
-        ``box`` at their placement now (no jump), which carries at most ``max_force`` [N] (Bullet's
-        ``maxForce`` on the constraint); returns its id for :meth:`release`."""
+        ``box`` at their placement now (no jump), Bullet's ``maxForce`` = ``max_force``; returns its
+        id for :meth:`release`. Bullet caps each of the constraint's six rows: the force along each
+        world axis at ``max_force`` [N] (so at most sqrt(3) max_force diagonally: the simulated grip
+        can carry whatever the planned one may, |f| <= grip_force), the moment about each axis at
+        ``max_force`` [N m] (in effect unbounded: what the hand can twist is bounded by the wrist's
+        torque limits, which the controller clips to)."""
         pb, cid = self.pb, self.cid
         if box not in self.boxes:
             raise ToolboxError(f"grip: no box '{box}' in the simulated environment; boxes: {', '.join(self.boxes)}")

@@ -1,0 +1,71 @@
+"""The real CMU step-ladder climb (scenarios/step_ladder_cmu.yaml) with the planner's and the motion's
+defaults, its hands grasping the holds (``environment.grasp``): every stance and motion segment
+plans, the postures hold in PyBullet, and the execution tracks the plan at least through stage3
+(the right foot on step 1, the left foot on step 2: the second step). What stops it after stage3 is
+in docs/demonstrations.md; this keeps the steps that execute from regressing (slow tier)."""
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from conftest import REPO, plan_quietly
+
+#: the stances the execution must track (docs/demonstrations.md: measured through stage3)
+TRACKED_AT_LEAST = 3
+
+
+def _stage(name: str) -> int:
+    """The stage number a posture or segment name starts with ("stage3", "stage2->stage3/...")."""
+    return int(re.match(r"stage(\d+)", name).group(1))
+
+
+@pytest.fixture(scope="module")
+def ladder(tmp_path_factory):
+    from toolbox.io.plan_json import read_plan_json
+
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "step_ladder_cmu.yaml", tmp_path_factory.mktemp("ladder"))
+    assert plan.success and plan.motion_plan["success"], plan.failure
+    return scenario, read_plan_json(paths["plan.json"])
+
+
+@pytest.mark.slow
+def test_the_ladder_plans_every_stance_and_segment_with_its_hands_grasping(ladder):
+    scenario, data = ladder
+    stances = [p for p in data["postures"] if p["kind"] == "stance"]
+    assert len(stances) == 8 and all(p["solver"]["success"] for p in data["postures"])
+    grasped = {b["name"] for b in data["environment"]["boxes"] if b.get("grasp")}
+    assert grasped == {"r_hold1", "r_hold2", "l_hold1", "l_hold2"}
+    # every stance with a hand on a hold plans it as a grasp (the Grip term, no friction cone)
+    for p in stances:
+        hands = {c["site"] for c in p["contacts"] if c["surface"] in grasped}
+        assert set(p["problem"]["structure"]["grasps"]) == hands, p["name"]
+
+
+@pytest.mark.slow
+def test_statics_hold_at_every_posture_and_at_the_knots_into_the_second_step(ladder):
+    from toolbox.check.statics import check_motion_statics, check_plan_statics
+
+    scenario, data = ladder
+    bad = [(r["name"], r["failures"]) for r in check_plan_statics(data, scenario.robot) if not r["passed"]]
+    assert not bad, bad
+    early = [r for r in check_motion_statics(data, scenario.robot)
+             if _stage(r["name"]) < TRACKED_AT_LEAST]
+    assert early and not [(r["name"], r["failures"]) for r in early if not r["passed"]]
+    assert max(r["metrics"]["grip_ratio"] for r in early) > 0.0  # the grasps carry load
+
+
+@pytest.mark.slow
+def test_the_postures_hold_and_the_execution_tracks_through_the_second_step(ladder):
+    from toolbox.sim.pybullet_check import CheckSettings, check_plan
+
+    scenario, data = ladder
+    result = check_plan(data, scenario.robot, CheckSettings(replay=False))
+    held = [(r["name"], r.get("reasons")) for r in result["postures"] if not r["passed"]]
+    assert not held, held
+    ex = result["execution"]
+    through = ex["executed_through"]
+    assert ex["executed"] or (through is not None and _stage(through) >= TRACKED_AT_LEAST), \
+        (through, ex["reasons"])
+    # Bullet caps the grip constraint's force per axis at grip_force (World.grip): at most sqrt(3) x
+    assert ex["grasps"] and all(g["max_force_N"] <= 3 ** 0.5 * g["grip_force_N"] + 1e-6 for g in ex["grasps"])
