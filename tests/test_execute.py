@@ -435,3 +435,15 @@ def test_executed_through_names_the_last_stance_tracked():
     assert executed_through([seg("stage0->stage1/swing:r_foot", 0.1)] + segs[1:], 0.05) is None
     assert executed_through(segs + [{"name": "final hold", "kind": "hold", "reached": True,
                                      "max_base_deviation_m": 0.9}], 0.5) == "stage3"
+
+
+def test_the_execution_report_says_how_far_a_failed_climb_tracked():
+    from toolbox.app.report import format_execution
+
+    seg = {"name": "stage0->stage1/swing:r_foot", "kind": "swing", "reached": True, "max_base_deviation_m": 0.2,
+           "max_torque_ratio": 0.9, "saturated_fraction": 0.0, "lost_contacts": [], "unplanned_contacts": []}
+    ex = {"segments": [seg], "executed": False, "reasons": ["base deviation 0.200 m > 0.05 m"],
+          "max_base_deviation_m": 0.2, "final_base_error_m": 0.1, "executed_through": "stage3"}
+    assert format_execution(ex).splitlines()[-1].endswith("; tracked the plan through stage3")
+    assert format_execution({**ex, "executed_through": None}).endswith("tracked the plan through none of its stances")
+    assert "tracked" not in format_execution({**ex, "executed": True, "reasons": []})
