@@ -447,3 +447,20 @@ def test_the_execution_report_says_how_far_a_failed_climb_tracked():
     assert format_execution(ex).splitlines()[-1].endswith("; tracked the plan through stage3")
     assert format_execution({**ex, "executed_through": None}).endswith("tracked the plan through none of its stances")
     assert "tracked" not in format_execution({**ex, "executed": True, "reasons": []})
+
+
+def test_a_hand_held_on_a_grasp_box_is_closed_around_it(plan, robot):
+    """A stance with both palms on the table, the table marked grasp: PyBullet closes each hand for
+    the whole hold (execution.grasps) and the stance still executes; MuJoCo, which has no grasp
+    model, refuses before it runs, naming the hands."""
+    post = next(p for p in plan["postures"] if p["kind"] == "stance"
+                and {"l_hand", "r_hand"} <= {c["site"] for c in p["contacts"] if c["surface"] == "table"})
+    env = dict(plan["environment"], boxes=[dict(b, grasp=True) for b in plan["environment"]["boxes"]])
+    grasped = dict(plan, environment=env, motion=stance_motion(plan, robot, post["name"]))
+    ex = execute_motion(grasped, robot, SHORT)
+    assert ex["executed"], ex["reasons"]
+    assert sorted((g["site"], g["box"], g["from_s"], g["to_s"]) for g in ex["grasps"]) == [
+        ("l_hand", "table", 0.0, None), ("r_hand", "table", 0.0, None)]
+    assert all(0.0 < g["max_force_N"] <= 3 ** 0.5 * g["grip_force_N"] + 1e-6 for g in ex["grasps"])
+    with pytest.raises(ToolboxError, match=r"mujoco execution has no grasp model.*l_hand on table"):
+        execute_motion(grasped, robot, dataclasses.replace(SHORT, simulator="mujoco"))

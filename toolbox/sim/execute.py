@@ -23,6 +23,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from toolbox.errors import ToolboxError
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
 
@@ -465,6 +466,10 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     final_touch = {s: 0 for s in last["contacts"]}
     fallen, fell_at, max_dev = False, None, 0.0
     grips = _Grips(robot, plan, m.segments + [hold_seg], links)
+    if grips.any and settings.simulator != "pybullet":  # before anything runs, not at the first grasp
+        held = sorted({f"{site} on {box}" for w in grips.wanted for site, box in w.items()})
+        raise ToolboxError(f"the {settings.simulator} execution has no grasp model, and this plan grasps "
+                           f"({', '.join(held)}; environment.grasp): execute it with the pybullet simulator")
     wall = _time.perf_counter()
     with _world_class(settings.simulator)(robot, _perturbed_environment(plan["environment"], settings.friction_scale),
                                           dt, settings.solver_iterations) as world:
