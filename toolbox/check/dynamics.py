@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from toolbox.errors import ToolboxError
+from toolbox.scene.contacts import is_grasp
 
 __all__ = ["FACTOR_CAP", "REQUIRED_FACTOR", "ON_SURFACE_M", "inertial_factor", "check_motion_dynamics"]
 
@@ -173,9 +174,8 @@ def check_motion_dynamics(plan: dict, robot, motion, required: float = REQUIRED_
             pin.framesForwardKinematics(model, data, q[k])
             jac, cones = [], []
             for site, s in surfaces.items():
-                grip = robot.contact_site(site).grip_force
-                rows = (_grip_rows(grip / len(robot.contact_site(site).force_frames))
-                        if grip is not None and env.grasped(s.name) else _cone_rows(s.normal, s.t1, s.t2, s.friction))
+                rows = (_grip_rows(robot.contact_site(site).grip_force / len(robot.contact_site(site).force_frames))
+                        if is_grasp(robot, env, site, s.name) else _cone_rows(s.normal, s.t1, s.t2, s.friction))
                 for f in robot.contact_site(site).force_frames:
                     x, J = robot.contact_point(data, f)
                     if s.contains(x, tol=ON_SURFACE_M):  # on the plane and inside the surface's edges

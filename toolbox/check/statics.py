@@ -9,6 +9,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from toolbox.scene.contacts import is_grasp
 from toolbox.scene.environment import Box, Environment
 from toolbox.errors import ToolboxError
 from toolbox.kinematics.floating_base import posture_q
@@ -285,7 +286,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
     for c in posture["contacts"]:
         s = surfaces[c["surface"]]
         site = robot.contact_site(c["site"])
-        grasp = site.grip_force is not None and env.grasped(c["surface"])
+        grasp = is_grasp(robot, env, c["site"], c["surface"])
         if grasp:  # a hand closed around a rail: any direction, each point within its share of the grip
             share = site.grip_force / len(c["points"])
             grip = max([grip] + [float(np.linalg.norm(p["force"])) / share for p in c["points"]])

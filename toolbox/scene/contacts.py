@@ -9,7 +9,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["ContactSpec", "StageSpec", "limb_moves", "grasping"]
+__all__ = ["ContactSpec", "StageSpec", "limb_moves", "grasping", "is_grasp"]
 
 
 @dataclass(frozen=True)
@@ -64,13 +64,14 @@ def limb_moves(robot, breaking, making) -> list[tuple[ContactSpec | None, Contac
     return moves
 
 
+def is_grasp(robot, environment, site: str, surface: str) -> bool:
+    """The one rule of a grasp: contact site ``site`` has a ``grip_force`` and ``surface`` is the top
+    of a box the environment marks ``grasp`` (``Environment.grasped``). A foot on such a box, or a
+    hand on any other surface (a grasp box's side included), presses as usual."""
+    return robot.contact_site(site).grip_force is not None and environment.grasped(surface)
+
+
 def grasping(robot, environment, contacts) -> tuple[str, ...]:
-    """The sites among ``contacts`` (ContactSpec or (site, surface) pairs) that grasp: a site with a
-    ``grip_force`` on the top of a box the environment marks ``grasp`` (``Environment.grasped``).
-    A foot on such a box, or a hand on any other surface, presses as usual."""
-    out = []
-    for c in contacts:
-        site, surface = (c.site, c.surface) if isinstance(c, ContactSpec) else c
-        if robot.contact_site(site).grip_force is not None and environment.grasped(surface):
-            out.append(site)
-    return tuple(out)
+    """The sites among ``contacts`` (ContactSpec or (site, surface) pairs) that grasp (:func:`is_grasp`)."""
+    pairs = [(c.site, c.surface) if isinstance(c, ContactSpec) else c for c in contacts]
+    return tuple(site for site, surface in pairs if is_grasp(robot, environment, site, surface))

@@ -24,6 +24,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from toolbox.errors import ToolboxError
+from toolbox.scene.contacts import is_grasp
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
 
@@ -136,15 +137,15 @@ def _site_links(robot) -> dict[str, str]:
     return {name: collision_link(robot, site.frame) for name, site in robot.contact_sites.items()}
 
 
-def _segment_surfaces(plan: dict, seg: dict) -> dict[str, str]:
-    """{site: body} from the postures a segment goes from / to (when they are in the plan): a held
-    contact's surface in the "from" posture, the placed site's in the "to" posture (a sole placed
-    from the floor onto the table)."""
+def _segment_surfaces(plan: dict, seg: dict, body: bool = True) -> dict[str, str]:
+    """{site: body} (``body`` false: {site: surface}) from the postures a segment goes from / to
+    (when they are in the plan): a held contact's surface in the "from" posture, the placed site's
+    in the "to" posture (a sole placed from the floor onto the table)."""
     by_name = {p["name"]: p for p in plan.get("postures", [])}
     out: dict[str, str] = {}
     for key in ("to", "from") if seg.get("kind") != "place" else ("from", "to"):
         for c in by_name.get(seg.get(key), {}).get("contacts", []):
-            out[c["site"]] = surface_body(c["surface"])
+            out[c["site"]] = surface_body(c["surface"]) if body else c["surface"]
     return out
 
 
@@ -172,13 +173,15 @@ class _Grips:
     holds it to the last, and opened when a segment lets it go (a swing of that hand)."""
 
     def __init__(self, robot, plan: dict, segments: list[dict], links: dict[str, str]):
-        boxes = {b["name"] for b in plan["environment"].get("boxes", []) if b.get("grasp")}
+        from toolbox.check.statics import environment_from_plan
+
+        env = environment_from_plan(plan)
         self.robot, self.links = robot, links
-        self.wanted = []
+        self.wanted = []  # per segment: {site: box}, a grasp's surface being its box's top (named as the box)
         for seg in segments:
-            surfaces = _segment_surfaces(plan, seg)
+            surfaces = _segment_surfaces(plan, seg, body=False)
             self.wanted.append({s: surfaces[s] for s in seg["contacts"]
-                                if robot.contact_site(s).grip_force is not None and surfaces.get(s) in boxes})
+                                if s in surfaces and is_grasp(robot, env, s, surfaces[s])})
         self.any = any(self.wanted)
         self.active: dict[str, tuple[str, int, dict]] = {}
         self.log: list[dict] = []

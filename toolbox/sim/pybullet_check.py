@@ -27,7 +27,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from toolbox.kinematics.floating_base import posture_q
-from toolbox.check.statics import posture_feedforward
+from toolbox.check.statics import environment_from_plan, posture_feedforward
+from toolbox.scene.contacts import is_grasp
 from toolbox.io.controller import default_gains, gain_arrays
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
@@ -78,9 +79,9 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
     world.reset()
     world.set_state(q)
     world.torque_control()
-    grasp_boxes = {b["name"] for b in world.environment.get("boxes", []) if b.get("grasp")}
+    env = environment_from_plan({"environment": world.environment})
     grasps = {c["site"]: world.grip(collision_link(robot, c["frame"]), c["surface"], robot.contact_site(c["site"]).grip_force)
-              for c in post["contacts"] if c["surface"] in grasp_boxes and robot.contact_site(c["site"]).grip_force is not None}
+              for c in post["contacts"] if is_grasp(robot, env, c["site"], c["surface"])}
     grip_force = {site: 0.0 for site in grasps}
     steps = int(round(settings.duration_s / settings.time_step))
     window = int(round(settings.window_s / settings.time_step))
