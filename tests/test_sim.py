@@ -189,3 +189,25 @@ def test_simulated_robot_matches_pinocchio(robot, rng):
                 mass, com = mass + m, com + m * np.asarray(x)
             assert mass == pytest.approx(robot.total_mass, rel=1e-9)
             assert np.allclose(com / mass, pin.centerOfMass(model, data, q), atol=1e-6)
+
+
+def test_the_side_view_window_holds_a_robot_high_up(robot):
+    """The snapshots' window grows with the climb (a ladder's top stance) and keeps the default
+    climb's -0.3..0.9 m when that holds everything."""
+    import pinocchio as pin
+
+    from toolbox.plots.plan import _side_window
+    from toolbox.scene.environment import Box, Environment
+
+    env = Environment(0.0, 0.5, [Box("table", [0.45, 0.0, 0.11], [0.4, 0.8, 0.22])])
+    (x0, x1), (z0, z1) = _side_window(robot, env, [robot.q_home])
+    assert (x0, x1, z0) == (-0.3, 0.9, -0.05) and 1.0 <= z1 < 1.1  # standing: the head 0.93 m up, + 0.1
+    high = robot.q_home.copy()
+    high[:2] += [0.8, 0.0]
+    high[2] += 0.7
+    (x0, x1), (z0, z1) = _side_window(robot, env, [robot.q_home, high])
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, high)
+    top = max(f.translation[2] for f in data.oMf)
+    front = max(f.translation[0] for f in data.oMf)
+    assert z1 >= top + 0.1 - 1e-9 and x1 >= front + 0.1 - 1e-9 and (x0, z0) == (-0.3, -0.05)

@@ -40,6 +40,7 @@ def plot_snapshots(plan, robot, path_stem, formats=("png", "pdf")):
     plt = _plt()
     env = environment_from_plan(plan)
     stances = _stances(plan)
+    (x0, x1), (z0, z1) = _side_window(robot, env, [posture_q(robot.model, p) for p in stances])
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(1, len(stances), figsize=(1.9 * len(stances), 2.6), sharey=True, squeeze=False)
         for ax, post in zip(axes[0], stances):
@@ -48,12 +49,31 @@ def plot_snapshots(plan, robot, path_stem, formats=("png", "pdf")):
             draw_environment(ax, env, "side")
             draw_robot(ax, robot, q, "side", forces=forces, force_scale=0.002)
             ax.set_aspect("equal")
-            ax.set_xlim(-0.3, 0.9)
-            ax.set_ylim(env.floor_z - 0.05, env.floor_z + 1.0)
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(z0, z1)
             ax.set_title(f"{post['name']}\nstability {post['stability_cost']:.3f} m", fontsize=7)
             ax.set_xlabel("x [m]")
         axes[0][0].set_ylabel("z [m]")
-        return _finish(plt, fig, "COMAN at every contact stage (forces: red, 2 mm per N)", path_stem, formats)
+        return _finish(plt, fig, f"{robot.name.upper()} at every contact stage (forces: red, 2 mm per N)", path_stem, formats)
+
+
+def _side_window(robot, env, qs, pad: float = 0.1) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(x, z) limits [m] of a side view that holds every frame of the robot at the configurations
+    ``qs`` and the boxes, ``pad`` around them, from the floor up (at least the default climb's
+    window, -0.3..0.9 m by 1.05 m, so its figures keep their scale)."""
+    import pinocchio as pin
+
+    data = robot.model.createData()
+    pts = []
+    for q in qs:
+        pin.framesForwardKinematics(robot.model, data, q)
+        pts += [f.translation for f in data.oMf]
+    for b in env.boxes:
+        pts += [b.lower, b.upper]
+    pts = np.array(pts)
+    x0, x1 = min(-0.3, pts[:, 0].min() - pad), max(0.9, pts[:, 0].max() + pad)
+    z1 = max(env.floor_z + 1.0, pts[:, 2].max() + pad)
+    return (float(x0), float(x1)), (env.floor_z - 0.05, float(z1))
 
 
 def plot_com_support(plan, path_stem, formats=("png", "pdf")):
