@@ -275,6 +275,37 @@ def test_via_stance_releases_a_held_contact_that_blocks_the_swing(robot):
     assert adapt_stages(robot, stages, 2, "no holds named", set(), segment=seg)[1].rule == "arrive_unloaded"
 
 
+def test_via_stance_is_made_again_when_its_own_segment_names_other_blocking_contacts(robot):
+    """The intermediate stance's released contacts come from one failed iterate's worst
+    constraints. When the segment from it into stage k fails for the same limb naming other held
+    contacts, the stance is made again releasing those instead (the first ones held again, stage k
+    putting back only the new ones), recorded as remade; at most once, and not when the same
+    contacts are named again or none the stance holds."""
+    from toolbox.plan.adapt import via_stance
+
+    arms = (_c("l_hand", "table"), _c("r_hand", "table"), _c("r_elbow", "table"))
+    stages = [StageSpec(0, (_c("l_foot", "floor"), _c("r_foot", "floor"))),
+              StageSpec(1, (_c("l_foot", "floor"), _c("r_foot", "floor")) + arms, made=("l_hand", "r_hand", "r_elbow")),
+              StageSpec(2, (_c("r_foot", "floor"), _c("l_knee", "table", [0.4, 0.1, 0.3])) + arms, made=("l_knee",))]
+    first = "worst-violated constraints: contact.r_elbow.on_surface@k33[0] (2.57e-02)"
+    out, _ = via_stance(robot, stages, 2, first, "stage1->stage2/swing:l_knee")
+    assert [c.site for c in out[2].contacts] == ["r_foot", "l_hand", "r_hand"] and out[3].made == ("l_knee", "r_elbow")
+    again = ("worst-violated constraints: contact.l_hand.held@k40[1] (3.2e-03), contact.l_knee.held@k2[0] (5e-02), "
+             "contact.r_elbow.on_surface@k3[0] (4.0e-04)")
+    out2, a2 = via_stance(robot, out, 3, again, "stage2_via->stage2/swing:l_knee")
+    assert a2.rule == "via_stance" and a2.stage == 2 and a2.replaced == {"l_foot": None, "l_hand": None}
+    via = out2[2]
+    assert [st.name for st in out2] == ["stage0", "stage1", "stage2_via", "stage2"]
+    assert [c.site for c in via.contacts] == ["r_foot", "r_hand", "r_elbow"]
+    assert via.meta["adapted_from"]["released"] == ["l_hand"]
+    assert via.meta["adapted_from"]["remade"] == {"released_before": ["r_elbow"], "blocking": ["l_hand"]}
+    assert out2[3].made == ("l_knee", "l_hand") and out2[3].contacts == stages[2].contacts
+    assert via_stance(robot, out2, 3, first, "stage2_via->stage2/swing:l_knee") is None  # once
+    assert via_stance(robot, out, 3, first, "stage2_via->stage2/swing:l_knee") is None  # the same contacts
+    assert via_stance(robot, out, 3, "worst-violated constraints: contact.l_foot.held@k1[0] (1e-2)",
+                      "stage2_via->stage2/swing:l_knee") is None  # none the stance holds
+
+
 def test_a_stance_marked_arrive_unloaded_unloads_the_arriving_contact(robot, tmp_path):
     """plan_stages with the knee_on_box stages, the knee stance marked by arrive_unloaded: its
     look-ahead knot has the knee on the box with no load, the independent statics check

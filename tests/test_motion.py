@@ -250,7 +250,7 @@ def test_a_segment_that_spends_its_time_budget_fails_and_says_so(shifted):
     stops the running solve at the deadline, no new one starts after it): with 0.05 s the first
     segment stops after far fewer iterations than it needs (Ipopt: User_Requested_Stop), fails,
     and the failure names the budget."""
-    assert shifted[0].motion.max_segment_s == 180.0  # the default, far above this segment's solve
+    assert shifted[0].motion.max_segment_s == 600.0  # the default guard, far above this segment's solve
     full, motion = _replanned(shifted, max_segment_s=0.05)
     assert not motion.success
     first = motion.segments[0]
@@ -422,6 +422,33 @@ def test_a_fine_solve_found_infeasible_gets_more_knots_not_the_adaptive_barrier(
     at_n = [adaptive for seg, k, adaptive in calls if seg == name and k == n]
     assert at_n == [False], calls  # no adaptive-barrier retry at that knot count
     assert [k for seg, k, _ in calls if seg == name and k > n], calls  # more knots instead
+    assert next(s for s in motion.segments if s.spec.name == name).success
+
+
+def test_a_stalled_solve_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
+    """A solve the stall watch stopped (motion.stall_window) is not tried again from the same guess
+    with the adaptive barrier (in the shipped climbs' traces that retry rescued none of 5 stalls):
+    the next round, with more knots, follows at once."""
+    import toolbox.motion.planner as mp
+    from toolbox.motion.problem import STALLED
+
+    real, calls, marked = mp.SegmentProblem.solve, [], []
+
+    def first_fine_stalled(self, *args, **kwargs):
+        result = real(self, *args, **kwargs)
+        calls.append((self.spec.name, self.n, self.adaptive_mu))
+        if self.spec.kind == "swing" and self.n > 4 and not marked:
+            marked.append((self.spec.name, self.n))
+            result.success = False
+            result.status = f"{STALLED}: constraint violation 7.3e-04 at its best after 300 iterations"
+        return result
+
+    monkeypatch.setattr(mp.SegmentProblem, "solve", first_fine_stalled)
+    _, motion = _replanned(shifted, coarse_knots=4)
+    assert marked, "no fine swing solve ran"
+    name, n = marked[0]
+    assert [adaptive for seg, k, adaptive in calls if seg == name and k == n] == [False], calls
+    assert [k for seg, k, _ in calls if seg == name and k > n], calls
     assert next(s for s in motion.segments if s.spec.name == name).success
 
 

@@ -92,9 +92,9 @@ def _plan_motion_adapting(scenario, kin, planner, plan, out, on_posture, deadlin
         entry = {**adaptation.to_dict(), "failed_segment": failed["name"], "failed_status": failed["status"]}
         history.append(entry)
         replaced = adaptation.detail or describe_replaced(adaptation.replaced)
-        if adaptation.rule == "via_stance":
-            entry["inserted"] = stages[k].name
-            replaced = f"{stages[k].name} inserted before it, {replaced}"
+        if adaptation.rule == "via_stance":  # the stance inserted (or made again) at adaptation.stage
+            entry["inserted"] = stages[adaptation.stage].name
+            replaced = f"{stages[adaptation.stage].name} inserted before it, {replaced}"
         print(f"  motion failed at {failed['name']}: stage {k} adapted by {adaptation.rule} ({replaced})",
               file=sys.stderr, flush=True)
         candidate = plan_stages(scenario.robot, kin, scenario.environment, stages, options, on_posture,

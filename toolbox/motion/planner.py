@@ -15,7 +15,7 @@ import numpy as np
 
 from toolbox.scene.contacts import ContactSpec
 from toolbox.errors import ToolboxError
-from toolbox.motion.problem import SOLVE_MAX_ITER, SegmentProblem, SegmentResult, _line, clearance_knot
+from toolbox.motion.problem import SOLVE_MAX_ITER, STALLED, SegmentProblem, SegmentResult, _line, clearance_knot
 from toolbox.motion.settings import MotionSettings
 from toolbox.nlp.constraints import worst_text
 from toolbox.motion.segments import pair_segments
@@ -592,9 +592,9 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
     most SOLVE_MAX_ITER; no further solve starts after ``deadline``, a time.perf_counter() value).
-    ``retry``: a failed solve is tried once more with Ipopt's adaptive barrier, unless Ipopt found
-    it locally infeasible and ``retry_infeasible`` is false (the fine solves: more knots serve them
-    better). Iterations and times are summed over the solves."""
+    ``retry``: a failed solve is tried once more with Ipopt's adaptive barrier, unless it stalled
+    (motion.stall_window) or Ipopt found it locally infeasible and ``retry_infeasible`` is false
+    (the fine solves: more knots serve them better). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
     from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
     from toolbox.nlp.rows import CollisionRows
@@ -636,8 +636,11 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if (retry and not result.success and not adaptive and budget - it > 0 and time.perf_counter() < deadline
                 and getattr(problem, "solver_name", "ipopt") == "ipopt"
-                and (retry_infeasible or not result.status.startswith(_LOCALLY_INFEASIBLE))):
-            adaptive = True  # once: the same guess with Ipopt's adaptive barrier update
+                and (retry_infeasible or not result.status.startswith(_LOCALLY_INFEASIBLE))
+                and not result.status.startswith(STALLED)):
+            # once: the same guess with Ipopt's adaptive barrier update (not after a stall: in the
+            # shipped climbs' traces no retry after one solved, 0 of 5, docs/motion.md)
+            adaptive = True
             problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
             problem.adaptive_mu = True
             result = problem.solve(qs, fs, q0, f0, q_end, lift_point, f_end, max_iter=min(SOLVE_MAX_ITER, budget - it),

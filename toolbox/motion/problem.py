@@ -58,8 +58,11 @@ class SegmentResult:
 
 SOLVERS = ("ipopt", "fatrop")
 SOLVE_MAX_ITER = 1500  # iteration limit of one segment solve (motion.max_iterations bounds all of a segment's)
-STALL_LEVEL = 1e-3  # motion.stall_window stops a solve only while its best constraint violation is above this
+STALL_LEVEL = 2e-4  # motion.stall_window stops a solve only while its best constraint violation is above this
+# (converging solves in the shipped climbs' traces sat at most at 2.5e-5 for 300 iterations; the scaled climb's
+# unsolvable knee swing at 7.3e-4 for 1400, docs/motion.md)
 STALL_GAIN = 10.0  # ... and has not fallen this many times over the window
+STALLED = "Stalled"  # the first word of a stalled solve's status
 FATROP_BOUND_RELAX = 1e-8  # relative widening of the fixed variables' bounds for fatrop
 
 
@@ -425,7 +428,7 @@ class SegmentProblem(_Segment):
             status = "Solve_Succeeded" if stats.get("success") else f"fatrop return flag {status}"
         elif watch is not None and watch.stalled is not None:
             k, best, before = watch.stalled
-            status = (f"Stalled: constraint violation {best:.1e} at its best after {k} iterations, {before:.1e} "
+            status = (f"{STALLED}: constraint violation {best:.1e} at its best after {k} iterations, {before:.1e} "
                       f"{watch.window} iterations before (less than {STALL_GAIN:g}x lower; motion.stall_window)")
         return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
                              int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,

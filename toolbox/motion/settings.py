@@ -92,14 +92,16 @@ class MotionSettings(SegmentWeights):
     max_iterations: int = opt(2000, "max_iterations", "Ipopt iterations one segment may use over all its solves "
                               "(coarse path, rounds with more knots, collision-row re-solves, the adaptive-barrier "
                               "retry); a segment that spends them fails", (int,), minimum=1)
-    max_segment_s: float = opt(180.0, "max_segment_s",
-                               "wall time one segment may use over all its solves [s]: no solve starts after it "
-                               "and a running one stops at it (an Ipopt iteration callback), so a segment that "
-                               "cannot be solved fails within this plus one iteration; 0: no limit. The default climb's longest "
-                               "segment takes 33-46 s on 2 cores, the scaled climb's 69 s", _NUM, minimum=0.0)
+    max_segment_s: float = opt(600.0, "max_segment_s",
+                               "wall time one segment may use over all its solves [s], a guard behind "
+                               "max_iterations: no solve starts after it and a running one stops at it (an Ipopt "
+                               "iteration callback); 0: no limit. The iteration budget decides a segment's verdict, "
+                               "so a plan does not depend on the machine's load; this one only stops a segment whose "
+                               "iterations are pathologically slow. The scaled climb's failing right-knee swing "
+                               "spends its 2000 iterations in about 6 minutes on 2 cores", _NUM, minimum=0.0)
     stall_window: int = opt(300, "stall_window",
                             "a segment's Ipopt solve stops (status Stalled) when its largest constraint violation, at "
-                            "its best so far, is above 1e-3 and not 10x lower than this many iterations before; 0: "
+                            "its best so far, is above 2e-4 and not 10x lower than this many iterations before; 0: "
                             "off. The scaled climb's elbow swing sat at 2e-2 from iteration 50 to Ipopt's limit "
                             "(1500, 70-112 s); no solve that converged in the traced climbs was that slow to make "
                             "progress", (int,), minimum=0)

@@ -173,10 +173,20 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
     """The stages with an intermediate stance inserted before stage ``k`` (see the module
     docstring), or None: no motion segment, stage ``k`` is the first, the failed segment's limb
     leaves no contact and no held contact blocks it (nothing to lift: the intermediate stance
-    would be the stage before), or the stage follows an intermediate stance already."""
+    would be the stage before). When stage ``k`` follows its own intermediate stance already, that
+    stance is made again once (:func:`_remade_via`)."""
     site = _segment_site(segment)
-    if site is None or k == 0 or stages[k - 1].meta.get("via_of") is not None:
+    if site is None or k == 0:
         return None
+    if stages[k - 1].meta.get("via_of") is not None:
+        return _remade_via(robot, stages, k, why, site)
+    return _inserted_via(robot, stages, k, why, site)
+
+
+def _inserted_via(robot, stages: list[StageSpec], k: int, why: str, site: str, released: list | None = None,
+                  remade: dict | None = None):
+    """:func:`via_stance`'s stance before stage ``k`` for the failed move of ``site``; ``released``:
+    the held contacts to lift with it (None: those the failure text ``why`` names)."""
     a, b = stages[k - 1], stages[k]
     a_keys, b_keys = {_key(c) for c in a.contacts}, {_key(c) for c in b.contacts}
     moves = limb_moves(robot, [c for c in a.contacts if _key(c) not in b_keys],
@@ -195,21 +205,45 @@ def via_stance(robot, stages: list[StageSpec], k: int, why: str, segment: str | 
     leave = moves[i][0]
     if leave is not None:
         current = [c for c in current if _key(c) != _key(leave)]
-    released = [s for s in blocking_holds(why, site) if any(c.site == s for c in current)]
+    if released is None:
+        released = blocking_holds(why, site)
+    released = [s for s in released if any(c.site == s for c in current)]
     current = [c for c in current if c.site not in released]
     if not current or (leave is None and not released):  # nothing lifts: the stance before again
         return None
     name_b = b.name or f"stage{b.index}"
     lifted = ([leave.site] if leave is not None else []) + released
     adaptation = Adaptation("via_stance", k, {s: None for s in lifted}, why)
+    record = {**adaptation.to_dict(), "inserted": True, "released": released,
+              "contacts": [c.to_dict() for c in current]}
+    if remade is not None:
+        record["remade"] = remade
     via = StageSpec(k, tuple(current), tuple(made), f"{name_b}_via",
-                    meta={"via_of": name_b, "adapted_from": {**adaptation.to_dict(), "inserted": True,
-                                                              "released": released,
-                                                              "contacts": [c.to_dict() for c in current]}})
+                    meta={"via_of": name_b, "later_made": list(b.made), "adapted_from": record})
     back = tuple(s for s in released if s in b.sites and s not in b.made)  # put back in stage k
     later = replace(b, made=tuple(s for s in b.made if s not in made) + back)
     out = list(stages[:k]) + [via, later] + list(stages[k + 1:])
     return [replace(st, index=j, name=st.name or f"stage{st.index}") for j, st in enumerate(out)], adaptation
+
+
+def _remade_via(robot, stages: list[StageSpec], k: int, why: str, site: str):
+    """Stage ``k``'s intermediate stance made again, or None. Its released contacts came from the
+    worst-violated constraints at the iterate where one failed solve stopped; when the segment
+    from it into stage ``k`` fails for the same limb with other held contacts blocking, the stance
+    is made again releasing those instead (once: a remade stance is not remade). On the scaled
+    0.362 m table the first failure of the right knee's swing names the left elbow at one budget
+    and the right elbow and left hand at another (docs/motion.md)."""
+    via, b = stages[k - 1], stages[k]
+    if via.meta.get("via_of") != (b.name or f"stage{b.index}") or via.meta.get("adapted_from", {}).get("remade"):
+        return None
+    before = list(via.meta.get("adapted_from", {}).get("released", []))
+    blocking = [s for s in blocking_holds(why, site) if any(c.site == s for c in via.contacts)]
+    if not blocking or set(blocking) == set(before):
+        return None
+    base = list(stages[:k - 1]) + [replace(b, made=tuple(via.meta.get("later_made", b.made)))] + list(stages[k + 1:])
+    base = [replace(st, index=j) for j, st in enumerate(base)]
+    return _inserted_via(robot, base, k - 1, why, site, released=blocking,
+                         remade={"released_before": before, "blocking": blocking})
 
 
 def step_up(robot, stages: list[StageSpec], k: int, why: str, segment: str | None = None,
