@@ -98,7 +98,7 @@ class MotionSettings(SegmentWeights):
                                "iteration callback); 0: no limit. The iteration budget decides a segment's verdict, "
                                "so a plan does not depend on the machine's load; this one only stops a segment whose "
                                "iterations are pathologically slow. The scaled climb's failing right-knee swing "
-                               "spends its 2000 iterations in about 6 minutes on 2 cores", _NUM, minimum=0.0)
+                               "(two stalled solves, 697 iterations) takes 276 s on 2 cores", _NUM, minimum=0.0)
     stall_window: int = opt(300, "stall_window",
                             "a segment's Ipopt solve stops (status Stalled) when its largest constraint violation, at "
                             "its best so far, is above 2e-4 and not 10x lower than this many iterations before; 0: "
