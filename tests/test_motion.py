@@ -425,6 +425,26 @@ def test_a_fine_solve_found_infeasible_gets_more_knots_not_the_adaptive_barrier(
     assert next(s for s in motion.segments if s.spec.name == name).success
 
 
+def test_the_motion_does_not_depend_on_the_clock(shifted, monkeypatch):
+    """Segment verdicts come from iteration budgets, not wall time (CI of f4f7917: a 180 s budget
+    stopped the scaled climb's knee swing at another iterate than on a loaded machine, and the
+    plan after it differed). Without the wall-time guard (motion.max_segment_s 0) and with a clock
+    running a million times fast, as on a machine that much slower, the shift-weight motion is
+    planned with the same iterations and knots as by default: nothing else in the motion reads
+    the clock to decide."""
+    import time
+
+    real = time.perf_counter
+    start = real()
+    monkeypatch.setattr(time, "perf_counter", lambda: start + 1e6 * (real() - start))
+    scenario, plan, data, paths = shifted
+    _, motion = _replanned(shifted, max_segment_s=0.0)
+    planned = data["motion_plan"]["segments"]
+    assert motion.success and len(motion.segments) == len(planned)
+    for seg, rec in zip(motion.segments, planned):
+        assert (seg.spec.name, seg.iterations, seg.knots) == (rec["name"], rec["iterations"], rec["n_knots"])
+
+
 def test_a_stalled_solve_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
     """A solve the stall watch stopped (motion.stall_window) is not tried again from the same guess
     with the adaptive barrier (in the shipped climbs' traces that retry rescued none of 5 stalls):
