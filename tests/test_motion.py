@@ -399,23 +399,28 @@ def test_a_segment_stuck_inside_a_box_is_solved_again_with_the_push_out_rows(shi
     assert [n for name, n, _ in calls if name == swing.spec.name] == [4]
 
 
-def test_a_fine_solve_found_infeasible_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
+@pytest.mark.parametrize("status", ["Infeasible_Problem_Detected",
+                                    "Stalled: constraint violation 7.3e-04 at its best after 300 iterations"])
+def test_a_failed_fine_solve_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch, status):
     """A fine solve Ipopt finds locally infeasible (step limits too tight for the knot count, the
-    usual cause) is solved again with 1.5x the knots at once: the adaptive-barrier retry, which
-    rescued none of the traced fine failures, is skipped for it (motion.md)."""
+    usual cause), or one the stall watch stopped (motion.stall_window), is solved again with 1.5x
+    the knots at once: the adaptive-barrier retry is skipped for it (it rescued none of the traced
+    fine infeasible solves and 0 of 5 stalls, motion.md)."""
     import toolbox.motion.planner as mp
+    from toolbox.motion.problem import STALLED
 
+    assert status.startswith(("Infeasible", STALLED))
     real, calls, marked = mp.SegmentProblem.solve, [], []
 
-    def first_fine_infeasible(self, *args, **kwargs):
+    def first_fine_failed(self, *args, **kwargs):
         result = real(self, *args, **kwargs)
         calls.append((self.spec.name, self.n, self.adaptive_mu))
         if self.spec.kind == "swing" and self.n > 4 and not marked:
             marked.append((self.spec.name, self.n))
-            result.success, result.status = False, "Infeasible_Problem_Detected"
+            result.success, result.status = False, status
         return result
 
-    monkeypatch.setattr(mp.SegmentProblem, "solve", first_fine_infeasible)
+    monkeypatch.setattr(mp.SegmentProblem, "solve", first_fine_failed)
     _, motion = _replanned(shifted, coarse_knots=4)
     assert marked, "no fine swing solve ran"
     name, n = marked[0]
@@ -443,33 +448,6 @@ def test_the_motion_does_not_depend_on_the_clock(shifted, monkeypatch):
     assert motion.success and len(motion.segments) == len(planned)
     for seg, rec in zip(motion.segments, planned):
         assert (seg.spec.name, seg.iterations, seg.knots) == (rec["name"], rec["iterations"], rec["n_knots"])
-
-
-def test_a_stalled_solve_gets_more_knots_not_the_adaptive_barrier(shifted, monkeypatch):
-    """A solve the stall watch stopped (motion.stall_window) is not tried again from the same guess
-    with the adaptive barrier (in the shipped climbs' traces that retry rescued none of 5 stalls):
-    the next round, with more knots, follows at once."""
-    import toolbox.motion.planner as mp
-    from toolbox.motion.problem import STALLED
-
-    real, calls, marked = mp.SegmentProblem.solve, [], []
-
-    def first_fine_stalled(self, *args, **kwargs):
-        result = real(self, *args, **kwargs)
-        calls.append((self.spec.name, self.n, self.adaptive_mu))
-        if self.spec.kind == "swing" and self.n > 4 and not marked:
-            marked.append((self.spec.name, self.n))
-            result.success = False
-            result.status = f"{STALLED}: constraint violation 7.3e-04 at its best after 300 iterations"
-        return result
-
-    monkeypatch.setattr(mp.SegmentProblem, "solve", first_fine_stalled)
-    _, motion = _replanned(shifted, coarse_knots=4)
-    assert marked, "no fine swing solve ran"
-    name, n = marked[0]
-    assert [adaptive for seg, k, adaptive in calls if seg == name and k == n] == [False], calls
-    assert [k for seg, k, _ in calls if seg == name and k > n], calls
-    assert next(s for s in motion.segments if s.spec.name == name).success
 
 
 def test_the_plans_time_budget_stops_the_motion_and_no_adaptation_starts(tmp_path):

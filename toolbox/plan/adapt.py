@@ -29,7 +29,9 @@ Rules (in order):
     a contact the swing holds would have to leave its place (``contact.<site>.on_surface`` or
     ``.held`` violated by more than 1 mm: a right elbow that must lift 2.5 cm while the left knee
     swings), that contact is released in the intermediate stance too (lifted with the limb, put
-    back after it), and the rule is tried first. Stages keep their names (the inserted one is
+    back after it), and the rule is tried first. When the segment out of the intermediate stance
+    fails for the same limb naming other held contacts, the stance is made again once, releasing
+    those instead (recorded as ``remade``). Stages keep their names (the inserted one is
     ``<stage>_via``) and are numbered by their position. Not applied when ``planner.phases`` sets
     phases by stage index (the numbers would shift under them).
 ``step_up``
@@ -238,7 +240,7 @@ def _remade_via(robot, stages: list[StageSpec], k: int, why: str, site: str):
         return None
     before = list(via.meta.get("adapted_from", {}).get("released", []))
     blocking = [s for s in blocking_holds(why, site) if any(c.site == s for c in via.contacts)]
-    if not blocking or set(blocking) == set(before):
+    if not blocking:  # the contacts it released are not in it: named again, they block nothing new
         return None
     base = list(stages[:k - 1]) + [replace(b, made=tuple(via.meta.get("later_made", b.made)))] + list(stages[k + 1:])
     base = [replace(st, index=j) for j, st in enumerate(base)]
