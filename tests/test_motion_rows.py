@@ -63,3 +63,111 @@ def test_selection_and_violation(robot, parts):
     assert bad["floor"].spheres or bad["floor"].corners
     merged = rows.merge(sel, bad)
     assert rows.count(merged) >= rows.count(sel)
+
+
+def _thin_parts(robot, env, push_out=False):
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.constraints import thin_boxes
+    from toolbox.nlp.rows import CollisionRows
+    from toolbox.nlp.stage import StageBuilder, contact_links
+
+    builder = StageBuilder(robot, SymbolicKinematics(robot.model))
+    thin = thin_boxes(env.boxes, 0.05)
+    st = StageStructure((("l_foot", True), ("r_foot", True)), ("floor", "floor"), tuple(b.name for b in env.boxes),
+                        push_out=push_out, thin=thin)
+    return builder.get(st), CollisionRows(builder), contact_links(robot, st), dict(thin)
+
+
+def _box_params(P, env):
+    p = np.zeros(P.np)
+    for name, par in P.parameters.items():
+        for b in env.boxes:
+            if name == f"box.{b.name}.center":
+                p[par.offset:par.offset + 3] = b.center
+            elif name == f"box.{b.name}.half_size":
+                p[par.offset:par.offset + 3] = b.size / 2
+    return p
+
+
+@pytest.mark.parametrize("push_out", [False, True])
+def test_thin_box_edge_rows_are_the_nlp_rows(robot, push_out):
+    """A board 18 mm thick (thinner than motion.thin_box's 5 cm) gets edge rows: the robot boxes'
+    edge points against it and its own points inside each robot box; the numpy rows that check a
+    segment are the NLP's rows, in the same order, at random configurations; a 0.3 m box is not thin."""
+    from toolbox.nlp.constraints import thin_boxes
+
+    env = Environment(0.0, 0.5, [Box("board", [0.25, 0.0, 0.2], [0.26, 0.4, 0.018]),
+                                 Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
+    assert [b for b, _ in thin_boxes(env.boxes, 0.05)] == ["board"]
+    built, rows, links, thin = _thin_parts(robot, env, push_out)
+    P = built.problem
+    fn = P.term_function()
+    p = _box_params(P, env)
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        q = robot.random_configuration(rng, 0.5)
+        out = fn(x=P.pack({"q": q}), p=p)
+        v = rows.values(q, env, links, thin=thin)
+        for body in ("board", "table"):
+            expect = np.concatenate([x[~np.isnan(x)] for x in v[body]])
+            np.testing.assert_allclose(np.array(out[f"g:collision.{body}"]).ravel(), expect, rtol=1e-9, atol=1e-12)
+        assert len(v["board"][2]) > 0 and len(v["table"][2]) == 0
+        if not push_out:
+            continue
+        # the push-out rows are never larger than the plain ones
+        plain = rows.values(q, env, links, thin=thin)["board"]
+        assert np.all(np.array(out["g:collision.board"]).ravel()
+                      <= np.concatenate([x[~np.isnan(x)] for x in plain]) + 1e-12)
+
+
+def _foot_box(robot, q, link="LFoot"):
+    """(centre, rotation, half-sizes) of a link's collision box in the world (Pinocchio)."""
+    import pinocchio as pin
+    from toolbox.kinematics.collision import box_frame, collision_model
+
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    M = data.oMf[robot.model.getFrameId(link)]
+    bx = next(b for b in collision_model(robot)[1] if b.link == link)
+    centre, axes, half = box_frame(bx.corners)
+    return M.translation + M.rotation @ centre, M.rotation @ axes, half
+
+
+@pytest.mark.parametrize("case", ["board_through_the_foot", "board_corner_into_the_foot"])
+def test_a_board_between_the_corners_is_caught_by_the_edge_rows(robot, case):
+    """Two ways an 18 mm board meets COMAN's 4 cm foot box with every corner of the foot outside
+    it by more than the clearance (so the corner rows alone pass): slicing through the foot's
+    height (the foot's vertical edges cross it), and its corner poking 2 cm into the foot's side
+    face (the board's own points inside the foot). The edge rows are violated for that foot, and
+    with the board 10 cm away from the foot none is."""
+    from toolbox.nlp.rows import CollisionRows
+    from toolbox.nlp.constraints import thin_boxes
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.nlp.stage import StageBuilder
+
+    q = robot.q_home.copy()
+    q[2] += 0.3  # lifted: nothing touches the floor
+    centre, axes, half = _foot_box(robot, q)
+    if case == "board_through_the_foot":
+        size = np.array([0.4, 0.3, 0.018])
+        at = centre
+    else:
+        size = np.array([0.06, 0.1, 0.018])
+        at = centre + axes[:, 1] * (half[1] + 0.05 - 0.02)  # its edge 2 cm inside the foot's side face
+    rows = CollisionRows(StageBuilder(robot, SymbolicKinematics(robot.model)))
+    foot = [i for i, (b, _) in enumerate(rows.edge_point_ids) if rows.geo.boxes[b].link == "LFoot"]
+    for offset, caught in ((0.0, True), (0.10, False)):
+        env = Environment(-1.0, 0.5, [Box("board", at + np.array([0.0, 0.0, offset]), size)])
+        thin = dict(thin_boxes(env.boxes, 0.05))
+        plain = rows.values(q, env, {}, thin=None)["gap"]["board"]
+        corners = [i for i, (b, _) in enumerate(rows.corner_ids) if rows.geo.boxes[b].link == "LFoot"]
+        assert np.all(plain[1][corners] > 0.0), "the foot's corners alone keep their clearance"
+        gap = rows.values(q, env, {}, thin=thin)["gap"]["board"]
+        own = [k for k, (b, _) in enumerate(rows.edge_ids(thin["board"])) if rows.geo.boxes[b].link == "LFoot"]
+        violated = bool(np.any(gap[1][foot] < 0.0) or np.any(gap[2][own] < 0.0))
+        assert violated == caught, (case, offset)
+        if caught and case == "board_corner_into_the_foot":
+            assert np.all(gap[1][foot] > 0.0) and np.min(gap[2][own]) < -0.015  # only the board's own points see it
+        bad = rows.violated([q], env, [{}], thin=thin)["board"]
+        assert bool(bad.corners or bad.edges) == caught
+        assert bool(rows.violated([q], env, [{}])["board"].corners) is False  # without edge rows: unseen

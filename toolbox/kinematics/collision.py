@@ -6,7 +6,46 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CollisionSphere", "CollisionBox", "collision_model", "pad_sphere"]
+__all__ = ["CollisionSphere", "CollisionBox", "collision_model", "pad_sphere", "edge_counts", "edge_grid", "box_frame"]
+
+#: the spacing of the points sampled along a box's edges [m] (EDGE_STEP apart at most): with the
+#: 5 mm collision clearance, a board of any thickness crossing an edge comes within the clearance
+#: of one of them (a point at most EDGE_STEP / 2 from its mid-plane)
+EDGE_STEP = 0.01
+
+
+def edge_counts(size, step: float = EDGE_STEP) -> tuple[int, int, int]:
+    """Points sampled inside each edge of a box of extents ``size`` [m], per axis the edge runs
+    along, so that neighbours are at most ``step`` apart (the corners are the ends)."""
+    return tuple(max(int(np.ceil(float(s) / step - 1e-9)) - 1, 0) for s in size)
+
+
+def edge_grid(counts) -> np.ndarray:
+    """(M, 3) points on the 12 edges of the box [-1, 1]^3, corners excluded: ``counts[i]`` evenly
+    spaced points on each of the four edges along axis i (x edges first, then y, then z)."""
+    out = []
+    for axis, n in enumerate(counts):
+        if n <= 0:
+            continue
+        t = np.linspace(-1.0, 1.0, int(n) + 2)[1:-1]
+        others = [a for a in range(3) if a != axis]
+        for sa in (-1.0, 1.0):
+            for sb in (-1.0, 1.0):
+                pts = np.zeros((len(t), 3))
+                pts[:, axis], pts[:, others[0]], pts[:, others[1]] = t, sa, sb
+                out.append(pts)
+    return np.vstack(out) if out else np.zeros((0, 3))
+
+
+def box_frame(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(centre, axes as columns, half-sizes) of a box from its 8 corners in the order of
+    :func:`collision_model` (index 4 ix + 2 iy + iz, i = 0 for the - side)."""
+    c = np.asarray(corners, float)
+    centre = c.mean(axis=0)
+    spans = [c[4] - c[0], c[2] - c[0], c[1] - c[0]]
+    lengths = np.array([np.linalg.norm(v) for v in spans])
+    axes = np.column_stack([v / n for v, n in zip(spans, lengths)])
+    return centre, axes, lengths / 2
 
 
 @dataclass(frozen=True)
@@ -31,6 +70,13 @@ class CollisionBox:
     link: str
     corners: np.ndarray  # (8, 3) in the link frame [m]
     limb: str
+
+    def edge_points(self, step: float = EDGE_STEP) -> np.ndarray:
+        """The 8 corners, then points along the 12 edges at most ``step`` apart, in the link frame
+        [m]: what a thin box (a board thinner than an edge) is kept clear of (BoxCollision)."""
+        centre, axes, half = box_frame(self.corners)
+        grid = edge_grid(edge_counts(2 * half, step))
+        return np.vstack([np.asarray(self.corners, float), centre + (grid * half) @ axes.T])
 
 
 def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:

@@ -56,7 +56,7 @@ def _freeze_rows(rows) -> tuple | None:
         if isinstance(sel, (set, frozenset)):
             out.append((body, frozenset(sel)))
         else:
-            out.append((body, frozenset(sel.spheres), frozenset(sel.corners)))
+            out.append((body, frozenset(sel.spheres), frozenset(sel.corners), frozenset(sel.edges)))
     return tuple(out)
 
 

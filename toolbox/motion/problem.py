@@ -23,6 +23,7 @@ import numpy as np
 
 from toolbox.nlp.problem import StageProblem
 from toolbox.scene.contacts import grasping
+from toolbox.nlp.constraints import thin_boxes
 from toolbox.nlp.stage import StageStructure, bind_terms, knot_terms
 from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
@@ -86,7 +87,8 @@ class _Segment:
                                         tuple(b.name for b in env.boxes), options.self_collision, options.collision, True,
                                         options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
                                         push_out=settings.push_out == "always",
-                                        grasps=grasping(robot, env, spec.contacts))
+                                        grasps=grasping(robot, env, spec.contacts),
+                                        thin=thin_boxes(env.boxes, settings.thin_box) if options.collision else ())
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)

@@ -71,6 +71,13 @@ class MotionSettings(SegmentWeights):
                         ("recover", "always", "off"))
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
+    thin_box: float = opt(0.05, "thin_box",
+                          "an environment box thinner than this along some axis [m] (a board, a ladder's tread, a "
+                          "rail) also gets edge rows in the segment NLPs: points along the robot boxes' edges (every "
+                          "1 cm) are kept clear of it and its own corners and edge points are kept outside every robot "
+                          "box, so that neither passes through the other between corners (a box's plain rows hold "
+                          "its corners only: the CMU ladder's 18 mm tread passed through COMAN's foot box and "
+                          "ankle); 0: off. The postures keep corner rows only", _NUM, minimum=0.0)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
                            minimum=0.0)
     workers: int = opt(0, "workers", "processes planning stance pairs at once (0: one per CPU core; 1: in this "

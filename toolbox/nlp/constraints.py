@@ -7,15 +7,15 @@ Contact terms take a contact site and share that contact's surface parameters
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from toolbox.kinematics.collision import CollisionBox, CollisionSphere
+from toolbox.kinematics.collision import CollisionBox, CollisionSphere, box_frame, edge_grid
 from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "FrictionCone", "Grip", "MinLoad",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "thin_boxes", "thin_box_grid", "FrictionCone", "Grip", "MinLoad",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface", "worst_text"]
 
@@ -513,11 +513,32 @@ class CollisionGeometry:
 @dataclass
 class RowSelection:
     """Which rows a collision term keeps: sphere indices and (box index, corner index) pairs of the
-    geometry (None in a term: all rows). Used by motion segments and the planner's postures, which
-    keep the rows near contact and check every row after the solve."""
+    geometry (a thin box's: (box index, index into its edge points)), and for a thin box (robot box
+    index, index into the thin box's own edge points) pairs (None in a term: all rows). Used by motion
+    segments and the planner's postures, which keep the rows near contact and check every row after
+    the solve."""
 
     spheres: set
     corners: set
+    edges: set = field(default_factory=set)
+
+
+_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+
+
+def thin_box_grid(counts) -> np.ndarray:
+    """A thin box's own points in [-1, 1]^3 (scaled by its half-sizes about its centre): its 8
+    corners, then :func:`toolbox.kinematics.collision.edge_grid` of ``counts``."""
+    return np.vstack([_SIGNS, edge_grid(counts)])
+
+
+def thin_boxes(boxes, below: float) -> tuple[tuple[str, tuple[int, int, int]], ...]:
+    """The boxes (environment boxes: name, size [m]) thinner than ``below`` [m] along some axis,
+    with the points sampled on their edges (:func:`toolbox.kinematics.collision.edge_counts`): a
+    board, tread or rail that can pass between a robot box's corners (StageStructure.thin)."""
+    from toolbox.kinematics.collision import edge_counts
+
+    return tuple((b.name, edge_counts(b.size)) for b in boxes if below > 0 and float(np.min(b.size)) < below)
 
 
 #: the per-knot swing clearance of a moving limb's links [m] (StageInputs.swing_clearance)
@@ -546,6 +567,10 @@ class _ObstacleCollision(ConstraintTerm):
             values[SWING_CLEARANCE.name] = inputs.swing_clearance
         return values
 
+    def _box_points(self, bx: CollisionBox):
+        """The points of a robot box kept clear: its corners (a thin box: its edge points)."""
+        return bx.corners
+
     def _rows(self, knot, sphere_row, corner_row):
         geo = self.geo
         g, labels = [], []
@@ -560,12 +585,12 @@ class _ObstacleCollision(ConstraintTerm):
                 continue
             R, p = knot.rotation(bx.link), knot.position(bx.link)
             extra = self._extra(knot, bx.link)
-            for k, corner in enumerate(bx.corners):
+            for k, corner in enumerate(self._box_points(bx)):
                 if self.rows is not None and (b, k) not in self.rows.corners:
                     continue
                 g.append(corner_row(p + R @ ca.DM(corner), geo.clearance + extra))
                 labels.append(f"{bx.link}.corner{k}")
-        return ca.vertcat(*g), 0.0, np.inf, labels
+        return g, labels
 
 
 class FloorCollision(_ObstacleCollision):
@@ -589,7 +614,8 @@ class FloorCollision(_ObstacleCollision):
 
     def constraint(self, knot):
         z0 = knot.param(self.floor_z)
-        return self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c, clear: c[2] - z0 - clear)
+        g, labels = self._rows(knot, lambda c, r: c[2] - z0 - r, lambda c, clear: c[2] - z0 - clear)
+        return ca.vertcat(*g), 0.0, np.inf, labels
 
     def reference(self, nk):
         geo, z0 = self.geo, nk.inputs.environment.floor_z
@@ -615,10 +641,11 @@ class BoxCollision(_ObstacleCollision):
     label = "collision.<box>"
 
     def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None,
-                 swing_links=frozenset(), push_out: bool = False):
+                 swing_links=frozenset(), push_out: bool = False, thin: tuple[int, int, int] | None = None):
         self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
         self.swing_links = frozenset(swing_links)
         self.push_out = bool(push_out)
+        self.thin = None if thin is None else tuple(int(n) for n in thin)
         self.name = f"collision.{box}"
         self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
         self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
@@ -637,6 +664,13 @@ class BoxCollision(_ObstacleCollision):
             d_sq = d_sq - _softplus(-_smooth_max(a, self.geo.beta), self.geo.beta) ** 2
         return d_sq
 
+    def _box_points(self, bx: CollisionBox):
+        return bx.corners if self.thin is None else bx.edge_points()
+
+    def edge_points(self, knot):
+        """A thin box's own corners and edge points in the world (expressions of its parameters)."""
+        return [knot.param(self.center) + knot.param(self.half) * ca.DM(s) for s in thin_box_grid(self.thin)]
+
     def constraint(self, knot):
         """d^2 - r^2 >= 0 per sphere and corner, d the smoothed distance to the box. A point deep
         inside has d ~ 0 with a vanishing gradient (its three softplus terms are ~ exp(beta a)), a
@@ -644,9 +678,42 @@ class BoxCollision(_ObstacleCollision):
         the row subtracts the squared (smoothed) depth to the nearest face, which is ~0 outside and
         has a gradient towards that face inside; the row is then never larger, so a point it
         accepts the plain row accepts too (the motion planner turns it on for a segment found
-        locally infeasible with a link inside a box, ``motion.push_out``)."""
-        return self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
-                          lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
+        locally infeasible with a link inside a box, ``motion.push_out``).
+
+        A thin box (``thin``: a board that can pass between a robot box's corners) is kept clear of
+        points along the robot boxes' edges, and its own corners and edge points are kept outside
+        every robot box of a link not in contact with it by ``clearance`` (the smoothed distance in
+        that box's frame), so that neither box's edge passes through the other."""
+        g, labels = self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
+                               lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
+        if self.thin is not None:
+            g2, labels2 = self._edge_rows(knot)
+            g, labels = g + g2, labels + labels2
+        return ca.vertcat(*g), 0.0, np.inf, labels
+
+    def _edge_rows(self, knot):
+        geo, g, labels = self.geo, [], []
+        points = None
+        for b, bx in enumerate(geo.boxes):
+            if bx.link in self.contact_links:
+                continue
+            wanted = [j for j in range(len(thin_box_grid(self.thin)))
+                      if self.rows is None or (b, j) in self.rows.edges]
+            if not wanted:
+                continue
+            points = points if points is not None else self.edge_points(knot)
+            centre, axes, half = box_frame(bx.corners)
+            R, p = knot.rotation(bx.link), knot.position(bx.link)
+            clear = geo.clearance + self._extra(knot, bx.link)
+            for j in wanted:
+                local = ca.DM(axes.T) @ (R.T @ (points[j] - p) - ca.DM(centre))
+                a = ca.sqrt(local ** 2 + 1e-8) - ca.DM(half)
+                d_sq = ca.sumsqr(_softplus(a, geo.beta))
+                if self.push_out:
+                    d_sq = d_sq - _softplus(-_smooth_max(a, geo.beta), geo.beta) ** 2
+                g.append(d_sq - clear ** 2)
+                labels.append(f"{bx.link}<{self.box}.edge{j}")
+        return g, labels
 
     def reference(self, nk):
         """None: the smoothed box distance has no closed form independent of the expression; its sign

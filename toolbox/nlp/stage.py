@@ -35,7 +35,7 @@ __all__ = ["StageStructure", "rows_key", "rows_selection", "rows_count", "BuiltS
            "corner_coordinates", "bind_terms", "knot_terms", "force_terms"]
 
 
-RowsKey = tuple  # (("floor", spheres, corners), (<box>, spheres, corners), ..., ("self", pairs)), sorted
+RowsKey = tuple  # (("floor", spheres, corners, edges), (<box>, spheres, corners, edges), ..., ("self", pairs)), sorted
 
 
 def rows_key(selection: dict | None) -> RowsKey | None:
@@ -50,7 +50,8 @@ def rows_key(selection: dict | None) -> RowsKey | None:
             out.append(("self", tuple(sorted((int(i), int(j)) for i, j in sel))))
         else:
             out.append((body, tuple(sorted(int(i) for i in sel.spheres)),
-                        tuple(sorted((int(b), int(k)) for b, k in sel.corners))))
+                        tuple(sorted((int(b), int(k)) for b, k in sel.corners)),
+                        tuple(sorted((int(b), int(j)) for b, j in sel.edges))))
     return tuple(out)
 
 
@@ -63,7 +64,7 @@ def rows_selection(key: RowsKey | None) -> dict | None:
         if item[0] == "self":
             out["self"] = set(item[1])
         else:
-            out[item[0]] = C.RowSelection(set(item[1]), set(item[2]))
+            out[item[0]] = C.RowSelection(set(item[1]), set(item[2]), set(item[3]))
     return out
 
 
@@ -71,7 +72,7 @@ def rows_count(key: RowsKey | None) -> int | None:
     """Collision rows a selection keeps (None: all)."""
     if key is None:
         return None
-    return sum(len(item[1]) if item[0] == "self" else len(item[1]) + len(item[2]) for item in key)
+    return sum(len(item[1]) if item[0] == "self" else len(item[1]) + len(item[2]) + len(item[3]) for item in key)
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,7 @@ class StageStructure:
     min_load: bool = False  # the least-normal-load term on every loaded contact (planner.min_load)
     push_out: bool = False  # box rows with the depth term that pushes a link found inside out (BoxCollision)
     grasps: tuple[str, ...] = ()  # sites that grasp their surface (Grip instead of friction, load and CoP terms)
+    thin: tuple[tuple[str, tuple[int, int, int]], ...] = ()  # thin boxes and their edge counts (BoxCollision)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -104,9 +106,11 @@ class StageStructure:
         d["unload"] = list(self.unload)
         d["grasps"] = list(self.grasps)
         d["lifted"] = [list(x) for x in self.lifted]
+        d["thin"] = [[b, list(n)] for b, n in self.thin]
         d["rows"] = None if self.rows is None else {
             item[0]: ([list(p) for p in item[1]] if item[0] == "self"
-                      else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]]})
+                      else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]],
+                            "edges": [list(e) for e in item[3]]})
             for item in self.rows}
         return d
 
@@ -116,7 +120,8 @@ class StageStructure:
             rows = d.get("rows")
             if rows is not None:
                 sel = {body: ({tuple(p) for p in v} if body == "self"
-                              else C.RowSelection(set(v["spheres"]), {tuple(c) for c in v["corners"]}))
+                              else C.RowSelection(set(v["spheres"]), {tuple(c) for c in v["corners"]},
+                                                  {tuple(e) for e in v.get("edges", ())}))
                        for body, v in rows.items()}
                 rows = rows_key(sel)
             return cls(tuple((str(s), bool(h)) for s, h in d["contacts"]), tuple(d["surfaces"]), tuple(d["boxes"]),
@@ -124,10 +129,11 @@ class StageStructure:
                        rows, tuple(str(u) for u in d.get("unload", ())),
                        tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)),
                        bool(d.get("min_load", False)), bool(d.get("push_out", False)),
-                       tuple(str(g) for g in d.get("grasps", ())))
+                       tuple(str(g) for g in d.get("grasps", ())),
+                       tuple((str(b), tuple(int(x) for x in n)) for b, n in d.get("thin", ())))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out, grasps; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out, grasps, thin; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
@@ -274,7 +280,8 @@ def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links:
         terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     if st.collision:
         terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor"), swing_links))
-        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links, st.push_out)
+        thin = dict(st.thin)
+        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links, st.push_out, thin.get(b))
                   for b in st.boxes]
     if st.self_collision:
         terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
