@@ -39,6 +39,7 @@ class StaticsTolerance:
     joint_limit_excess_rad: float = 1e-9
     max_torque_ratio: float = 1.0 + 1e-6  # |tau| / tau_max with the plan's effective limits
     deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
+    box_overlap_m: float = 1e-3           # deepest overlap of a robot collision box with a box its link does not touch [m]
     min_load_shortfall: float = 1e-3      # (planner.min_load's load - a held contact's normal load) / (m g)
     friction_margin_excess: float = 1e-6  # |f_t| / (mu f_n) - (1 - planner.friction_margin), when the plan has one
     grip_ratio: float = 1.0 + 1e-6        # a grasp's largest |f| per force point / (grip_force / points)
@@ -324,6 +325,7 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
                 depth, worst_frame = -d, fr.name
         if env.floor_z - x[2] > depth:
             depth, worst_frame = env.floor_z - x[2], fr.name
+    overlap, overlap_pair = box_overlap(robot, data, env, posture["contacts"])
     return {
         "contact_distance_m": float(on_surface), "outside_bounds_m": float(max(outside_bounds, 0.0)),
         "force_residual": float(np.linalg.norm(force_sum) / weight),
@@ -331,10 +333,54 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "base_wrench_residual": float(np.linalg.norm(tau[:6]) / weight),
         "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
+        "box_overlap_m": overlap, "box_overlap": overlap_pair,
         "min_load_shortfall": float(shortfall / weight), "least_loaded_site": least_site,
         "friction_margin_excess": float(max(cone - (1.0 - friction_margin), 0.0)) if friction_margin > 0 else 0.0,
         "grip_ratio": float(grip),
     }
+
+
+def box_penetration(c1, A1, h1, c2, A2, h2) -> float:
+    """How far two boxes (centre, axes as columns, half-sizes) overlap [m]: the least overlap of
+    their projections over the 15 separating axes (faces of each, and the cross products of their
+    edges); negative when they are apart (then at least that far apart along that axis)."""
+    axes = [A1[:, i] for i in range(3)] + [A2[:, i] for i in range(3)]
+    axes += [np.cross(A1[:, i], A2[:, j]) for i in range(3) for j in range(3)]
+    depth = np.inf
+    for a in axes:
+        n = np.linalg.norm(a)
+        if n < 1e-9:  # parallel edges: their axis is one of the face axes already
+            continue
+        a = a / n
+        overlap = np.abs(A1.T @ a) @ h1 + np.abs(A2.T @ a) @ h2 - abs((c2 - c1) @ a)
+        depth = min(depth, float(overlap))
+    return depth
+
+
+def box_overlap(robot, data, env: Environment, contacts) -> tuple[float, str]:
+    """(the deepest overlap [m], 'link@box') of the robot's collision boxes (soles, palms) with the
+    environment's boxes, for each box whose link does not touch that box in ``contacts`` (the
+    posture's (site, surface) contacts; the link and the links it hangs from through fixed joints),
+    computed exactly by :func:`box_penetration` with ``data``'s frame placements: a board can pass
+    between a box's corners, which the frame check above does not see. At least -1 m (no boxes: -1)."""
+    from toolbox.kinematics.collision import box_frame, collision_model
+
+    touching: dict[str, set] = {}
+    for c in contacts:
+        link = robot.link_of_frame(robot.contact_site(c["site"]).frame)
+        touching.setdefault(c["surface"].split(".")[0], set()).update(robot.fixed_ancestors(link))
+    worst, pair = -np.inf, ""
+    for bx in collision_model(robot)[1]:
+        M = data.oMf[robot.frame_id(bx.link)]
+        centre, axes, half = box_frame(bx.corners)
+        c1, A1 = M.translation + M.rotation @ centre, M.rotation @ axes
+        for b in env.boxes:
+            if bx.link in touching.get(b.name, ()):
+                continue
+            d = box_penetration(c1, A1, half, b.center, np.eye(3), b.size / 2)
+            if d > worst:
+                worst, pair = d, f"{bx.link}@{b.name}"
+    return float(max(worst, -1.0)), pair  # -1: apart by 1 m or more (or no boxes)
 
 
 def motion_knot_postures(plan: dict, robot) -> list[dict]:

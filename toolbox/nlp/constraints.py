@@ -635,7 +635,9 @@ class FloorCollision(_ObstacleCollision):
 class BoxCollision(_ObstacleCollision):
     """Every collision sphere outside a box (a smoothed box distance >= radius, less
     ``contact_slack`` for links in contact with that box), every box corner of a link not in
-    contact with it outside by ``clearance`` [m]. Parameters ``box.<name>.center`` and
+    contact with it outside by ``clearance`` [m]; a thin box (a motion segment's board thinner than
+    ``motion.thin_box``) also keeps the robot boxes' edge points out, and its own corners and edge
+    points out of every robot box (``<link><<box>.edge<j>``). Parameters ``box.<name>.center`` and
     ``.half_size`` [m]."""
 
     label = "collision.<box>"
