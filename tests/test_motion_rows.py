@@ -65,17 +65,17 @@ def test_selection_and_violation(robot, parts):
     assert rows.count(merged) >= rows.count(sel)
 
 
-def _thin_parts(robot, env, push_out=False):
+def _edge_parts(robot, env, push_out=False):
     from toolbox.kinematics import SymbolicKinematics
-    from toolbox.nlp.constraints import thin_boxes
+    from toolbox.nlp.constraints import edge_boxes
     from toolbox.nlp.rows import CollisionRows
     from toolbox.nlp.stage import StageBuilder, contact_links
 
     builder = StageBuilder(robot, SymbolicKinematics(robot.model))
-    thin = thin_boxes(env.boxes, 0.05)
+    edges = edge_boxes(env.boxes)
     st = StageStructure((("l_foot", True), ("r_foot", True)), ("floor", "floor"), tuple(b.name for b in env.boxes),
-                        push_out=push_out, thin=thin)
-    return builder.get(st), CollisionRows(builder), contact_links(robot, st), dict(thin)
+                        push_out=push_out, edge_boxes=edges)
+    return builder.get(st), CollisionRows(builder), contact_links(robot, st), dict(edges)
 
 
 def _box_params(P, env):
@@ -90,16 +90,14 @@ def _box_params(P, env):
 
 
 @pytest.mark.parametrize("push_out", [False, True])
-def test_thin_box_edge_rows_are_the_nlp_rows(robot, push_out):
-    """A board 18 mm thick (thinner than motion.thin_box's 5 cm) gets edge rows: the robot boxes'
-    edge points against it and its own points inside each robot box; the numpy rows that check a
-    segment are the NLP's rows, in the same order, at random configurations; a 0.3 m box is not thin."""
-    from toolbox.nlp.constraints import thin_boxes
-
+def test_edge_rows_are_the_nlp_rows(robot, push_out):
+    """With edge rows, an 18 mm board and a 0.3 m table keep the robot boxes' edge points out and
+    their own points out of each robot box: the numpy rows that check a segment are the NLP's rows,
+    in the same order, at random configurations (with the push-out term too, never larger)."""
     env = Environment(0.0, 0.5, [Box("board", [0.25, 0.0, 0.2], [0.26, 0.4, 0.018]),
                                  Box("table", [0.6, 0.0, 0.15], [0.5, 0.8, 0.3])])
-    assert [b for b, _ in thin_boxes(env.boxes, 0.05)] == ["board"]
-    built, rows, links, thin = _thin_parts(robot, env, push_out)
+    built, rows, links, edges = _edge_parts(robot, env, push_out)
+    assert set(edges) == {"board", "table"} and edges["board"] == (25, 39, 1)  # one point every 1 cm at most
     P = built.problem
     fn = P.term_function()
     p = _box_params(P, env)
@@ -107,15 +105,15 @@ def test_thin_box_edge_rows_are_the_nlp_rows(robot, push_out):
     for _ in range(4):
         q = robot.random_configuration(rng, 0.5)
         out = fn(x=P.pack({"q": q}), p=p)
-        v = rows.values(q, env, links, thin=thin)
+        v = rows.values(q, env, links, edge_boxes=edges)
         for body in ("board", "table"):
             expect = np.concatenate([x[~np.isnan(x)] for x in v[body]])
             np.testing.assert_allclose(np.array(out[f"g:collision.{body}"]).ravel(), expect, rtol=1e-9, atol=1e-12)
-        assert len(v["board"][2]) > 0 and len(v["table"][2]) == 0
+        assert len(v["board"][2]) > 0 and len(v["table"][2]) > len(v["board"][2])
         if not push_out:
             continue
         # the push-out rows are never larger than the plain ones
-        plain = rows.values(q, env, links, thin=thin)["board"]
+        plain = rows.values(q, env, links, edge_boxes=edges)["board"]
         assert np.all(np.array(out["g:collision.board"]).ravel()
                       <= np.concatenate([x[~np.isnan(x)] for x in plain]) + 1e-12)
 
@@ -141,7 +139,7 @@ def test_a_board_between_the_corners_is_caught_by_the_edge_rows(robot, case):
     face (the board's own points inside the foot). The edge rows are violated for that foot, and
     with the board 10 cm away from the foot none is."""
     from toolbox.nlp.rows import CollisionRows
-    from toolbox.nlp.constraints import thin_boxes
+    from toolbox.nlp.constraints import edge_boxes
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.stage import StageBuilder
 
@@ -158,16 +156,22 @@ def test_a_board_between_the_corners_is_caught_by_the_edge_rows(robot, case):
     foot = [i for i, (b, _) in enumerate(rows.edge_point_ids) if rows.geo.boxes[b].link == "LFoot"]
     for offset, caught in ((0.0, True), (0.10, False)):
         env = Environment(-1.0, 0.5, [Box("board", at + np.array([0.0, 0.0, offset]), size)])
-        thin = dict(thin_boxes(env.boxes, 0.05))
-        plain = rows.values(q, env, {}, thin=None)["gap"]["board"]
+        edges = dict(edge_boxes(env.boxes))
+        plain = rows.values(q, env, {})["gap"]["board"]
         corners = [i for i, (b, _) in enumerate(rows.corner_ids) if rows.geo.boxes[b].link == "LFoot"]
         assert np.all(plain[1][corners] > 0.0), "the foot's corners alone keep their clearance"
-        gap = rows.values(q, env, {}, thin=thin)["gap"]["board"]
-        own = [k for k, (b, _) in enumerate(rows.edge_ids(thin["board"])) if rows.geo.boxes[b].link == "LFoot"]
+        gap = rows.values(q, env, {}, edge_boxes=edges)["gap"]["board"]
+        own = [k for k, (b, _) in enumerate(rows.edge_ids(edges["board"])) if rows.geo.boxes[b].link == "LFoot"]
         violated = bool(np.any(gap[1][foot] < 0.0) or np.any(gap[2][own] < 0.0))
         assert violated == caught, (case, offset)
         if caught and case == "board_corner_into_the_foot":
             assert np.all(gap[1][foot] > 0.0) and np.min(gap[2][own]) < -0.015  # only the board's own points see it
-        bad = rows.violated([q], env, [{}], thin=thin)["board"]
+        bad = rows.violated([q], env, [{}], edge_boxes=edges)["board"]
         assert bool(bad.corners or bad.edges) == caught
         assert bool(rows.violated([q], env, [{}])["board"].corners) is False  # without edge rows: unseen
+        # only the moving limb's boxes have edge rows: with the right leg moving, the left foot's are out
+        right = rows.violated([q], env, [{}], edge_boxes=edges, edge_links={"RFoot"})["board"]
+        assert not any(rows.geo.boxes[b].link == "LFoot" for b, _ in right.corners | right.edges)
+        sel = rows.select([q], env, [{}], 0.05, edge_boxes=edges, edge_links={"LFoot"}, edge_near=0.02)["board"]
+        near = {ij for ij, g in zip(rows.edge_ids(edges["board"]), gap[2]) if g < 0.02 and rows.geo.boxes[ij[0]].link == "LFoot"}
+        assert sel.edges == near

@@ -596,8 +596,8 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     (motion.stall_window) or Ipopt found it locally infeasible and ``retry_infeasible`` is false
     (the fine solves: more knots serve them better). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
-    from toolbox.motion.problem import links_per_knot, min_load_sites, swing_per_knot
-    from toolbox.nlp.constraints import thin_boxes
+    from toolbox.motion.problem import links_per_knot, min_load_sites, moving_chain_links, swing_per_knot
+    from toolbox.nlp.constraints import edge_boxes
     from toolbox.nlp.rows import CollisionRows
     from toolbox.scene.contacts import grasping
 
@@ -610,8 +610,9 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     structure_links = links_per_knot(builder.robot, st, spec, n)
     swing = swing_per_knot(builder.robot, spec, n, clearance or (clearance_knot(n), n - 1 - clearance_knot(n)),
                            settings.swing_clearance)
-    thin = dict(thin_boxes(env.boxes, settings.thin_box)) if options.collision else {}
-    rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing, thin)
+    edges = dict(edge_boxes(env.boxes)) if options.collision and settings.edge_rows else {}
+    limb = moving_chain_links(builder.robot, spec)
+    rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing, edges, limb, settings.edge_rows_near)
     it, t, build = 0, 0.0, 0.0
     adaptive = False
     small_mu = {"tries": 0, "solved": 0}
@@ -650,7 +651,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
             it, t, build = it + result.iterations, t + result.time_s, build + result.build_s
         if not result.success:
             break
-        bad = rows_fn.violated(result.q, env, structure_links, swing_per_knot=swing, thin=thin)
+        bad = rows_fn.violated(result.q, env, structure_links, swing_per_knot=swing, edge_boxes=edges, edge_links=limb)
         if CollisionRows.count(bad) == 0:
             break
         rows = CollisionRows.merge(rows, bad)

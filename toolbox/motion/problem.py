@@ -23,7 +23,7 @@ import numpy as np
 
 from toolbox.nlp.problem import StageProblem
 from toolbox.scene.contacts import grasping
-from toolbox.nlp.constraints import thin_boxes
+from toolbox.nlp.constraints import edge_boxes
 from toolbox.nlp.stage import StageStructure, bind_terms, knot_terms
 from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
@@ -88,7 +88,7 @@ class _Segment:
                                         options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
                                         push_out=settings.push_out == "always",
                                         grasps=grasping(robot, env, spec.contacts),
-                                        thin=thin_boxes(env.boxes, settings.thin_box) if options.collision else ())
+                                        edge_boxes=edge_boxes(env.boxes) if options.collision and settings.edge_rows else ())
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)
@@ -505,6 +505,17 @@ def swing_links(robot, spec: SegmentSpec) -> frozenset:
         chain = robot.chains[site.chain].links
         for lk in (chain[chain.index(link):] if link in chain else (link,)):
             out |= robot.rigid_group(lk)
+    return frozenset(out)
+
+
+def moving_chain_links(robot, spec: SegmentSpec) -> frozenset:
+    """Every link of a swing's moving limb (the chain of its moving site, with the links fixed to
+    them), whose boxes get the edge rows (motion.edge_rows); empty for a shift or a place."""
+    if spec.kind != "swing" or spec.moving is None:
+        return frozenset()
+    out: set = set()
+    for lk in robot.chains[robot.contact_site(spec.moving).chain].links:
+        out |= robot.rigid_group(lk)
     return frozenset(out)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from toolbox.kinematics.collision import CollisionBox, CollisionSphere, box_frame, edge_grid
 from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
-__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "thin_boxes", "thin_box_grid", "FrictionCone", "Grip", "MinLoad",
+__all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "edge_boxes", "box_point_grid", "FrictionCone", "Grip", "MinLoad",
            "CopMargin", "StaticEquilibrium", "TorqueLimits", "CollisionGeometry", "RowSelection", "FloorCollision", "BoxCollision",
            "SelfCollision", "Priority", "surface_specs", "bind_surface", "worst_text"]
 
@@ -513,8 +513,8 @@ class CollisionGeometry:
 @dataclass
 class RowSelection:
     """Which rows a collision term keeps: sphere indices and (box index, corner index) pairs of the
-    geometry (a thin box's: (box index, index into its edge points)), and for a thin box (robot box
-    index, index into the thin box's own edge points) pairs (None in a term: all rows). Used by motion
+    geometry (a box with edge rows: (box index, index into its edge points)), and for a box with
+    edge rows (robot box index, index into that box's own points) pairs (None in a term: all rows). Used by motion
     segments and the planner's postures, which keep the rows near contact and check every row after
     the solve."""
 
@@ -526,19 +526,18 @@ class RowSelection:
 _SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
 
 
-def thin_box_grid(counts) -> np.ndarray:
-    """A thin box's own points in [-1, 1]^3 (scaled by its half-sizes about its centre): its 8
+def box_point_grid(counts) -> np.ndarray:
+    """An environment box's own points for its edge rows, in [-1, 1]^3 (scaled by its half-sizes about its centre): its 8
     corners, then :func:`toolbox.kinematics.collision.edge_grid` of ``counts``."""
     return np.vstack([_SIGNS, edge_grid(counts)])
 
 
-def thin_boxes(boxes, below: float) -> tuple[tuple[str, tuple[int, int, int]], ...]:
-    """The boxes (environment boxes: name, size [m]) thinner than ``below`` [m] along some axis,
-    with the points sampled on their edges (:func:`toolbox.kinematics.collision.edge_counts`): a
-    board, tread or rail that can pass between a robot box's corners (StageStructure.thin)."""
+def edge_boxes(boxes) -> tuple[tuple[str, tuple[int, int, int]], ...]:
+    """(name, the points sampled on its edges: :func:`toolbox.kinematics.collision.edge_counts`)
+    of each environment box, for its edge rows (StageStructure.edge_boxes)."""
     from toolbox.kinematics.collision import edge_counts
 
-    return tuple((b.name, edge_counts(b.size)) for b in boxes if below > 0 and float(np.min(b.size)) < below)
+    return tuple((b.name, edge_counts(b.size)) for b in boxes)
 
 
 #: the per-knot swing clearance of a moving limb's links [m] (StageInputs.swing_clearance)
@@ -568,7 +567,7 @@ class _ObstacleCollision(ConstraintTerm):
         return values
 
     def _box_points(self, bx: CollisionBox):
-        """The points of a robot box kept clear: its corners (a thin box: its edge points)."""
+        """The points of a robot box kept clear: its corners (with edge rows: its edge points)."""
         return bx.corners
 
     def _rows(self, knot, sphere_row, corner_row):
@@ -635,19 +634,19 @@ class FloorCollision(_ObstacleCollision):
 class BoxCollision(_ObstacleCollision):
     """Every collision sphere outside a box (a smoothed box distance >= radius, less
     ``contact_slack`` for links in contact with that box), every box corner of a link not in
-    contact with it outside by ``clearance`` [m]; a thin box (a motion segment's board thinner than
-    ``motion.thin_box``) also keeps the robot boxes' edge points out, and its own corners and edge
-    points out of every robot box (``<link><<box>.edge<j>``). Parameters ``box.<name>.center`` and
+    contact with it outside by ``clearance`` [m]; with edge rows (a motion segment's, for its
+    moving limb: ``motion.edge_rows``) also the robot boxes' edge points, and the box's own corners
+    and edge points out of every robot box (``<link><<box>.edge<j>``). Parameters ``box.<name>.center`` and
     ``.half_size`` [m]."""
 
     label = "collision.<box>"
 
     def __init__(self, geometry: CollisionGeometry, box: str, contact_links: set[str], rows: RowSelection | None = None,
-                 swing_links=frozenset(), push_out: bool = False, thin: tuple[int, int, int] | None = None):
+                 swing_links=frozenset(), push_out: bool = False, edge_counts: tuple[int, int, int] | None = None):
         self.geo, self.box, self.contact_links, self.rows = geometry, box, set(contact_links), rows
         self.swing_links = frozenset(swing_links)
         self.push_out = bool(push_out)
-        self.thin = None if thin is None else tuple(int(n) for n in thin)
+        self.edge_counts = None if edge_counts is None else tuple(int(n) for n in edge_counts)
         self.name = f"collision.{box}"
         self.center = ParameterSpec(f"box.{box}.center", 3, doc="box centre [m]")
         self.half = ParameterSpec(f"box.{box}.half_size", 3, doc="box half-sizes [m]")
@@ -667,11 +666,11 @@ class BoxCollision(_ObstacleCollision):
         return d_sq
 
     def _box_points(self, bx: CollisionBox):
-        return bx.corners if self.thin is None else bx.edge_points()
+        return bx.corners if self.edge_counts is None else bx.edge_points()
 
     def edge_points(self, knot):
-        """A thin box's own corners and edge points in the world (expressions of its parameters)."""
-        return [knot.param(self.center) + knot.param(self.half) * ca.DM(s) for s in thin_box_grid(self.thin)]
+        """The box's own corners and edge points in the world (expressions of its parameters)."""
+        return [knot.param(self.center) + knot.param(self.half) * ca.DM(s) for s in box_point_grid(self.edge_counts)]
 
     def constraint(self, knot):
         """d^2 - r^2 >= 0 per sphere and corner, d the smoothed distance to the box. A point deep
@@ -682,13 +681,15 @@ class BoxCollision(_ObstacleCollision):
         accepts the plain row accepts too (the motion planner turns it on for a segment found
         locally infeasible with a link inside a box, ``motion.push_out``).
 
-        A thin box (``thin``: a board that can pass between a robot box's corners) is kept clear of
+        With edge rows (``edge_counts``: the points on each of its edges) the box is kept clear of
         points along the robot boxes' edges, and its own corners and edge points are kept outside
         every robot box of a link not in contact with it by ``clearance`` (the smoothed distance in
-        that box's frame), so that neither box's edge passes through the other."""
+        that box's frame), so that neither box's edge passes through the other (a board or a
+        table's edge between a sole's corners). Which of these rows a segment keeps is its
+        selection's (``rows``; the motion keeps them for its moving limb's boxes)."""
         g, labels = self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
                                lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
-        if self.thin is not None:
+        if self.edge_counts is not None:
             g2, labels2 = self._edge_rows(knot)
             g, labels = g + g2, labels + labels2
         return ca.vertcat(*g), 0.0, np.inf, labels
@@ -699,7 +700,7 @@ class BoxCollision(_ObstacleCollision):
         for b, bx in enumerate(geo.boxes):
             if bx.link in self.contact_links:
                 continue
-            wanted = [j for j in range(len(thin_box_grid(self.thin)))
+            wanted = [j for j in range(len(box_point_grid(self.edge_counts)))
                       if self.rows is None or (b, j) in self.rows.edges]
             if not wanted:
                 continue

@@ -8,7 +8,7 @@ import casadi as ca
 import numpy as np
 
 from toolbox.kinematics.collision import box_frame
-from toolbox.nlp.constraints import RowSelection, thin_box_grid
+from toolbox.nlp.constraints import RowSelection, box_point_grid
 from toolbox.nlp.stage import self_collision_limbs
 
 __all__ = ["CollisionRows"]
@@ -69,16 +69,19 @@ class CollisionRows:
         return (pts[:, :self.ns].T, np.vstack(corners) if corners else np.zeros((0, 3)),
                 np.vstack(edges) if edges else np.zeros((0, 3)), placements)
 
-    def values(self, q, env, links: dict, swing=None, thin: dict | None = None) -> dict:
+    def values(self, q, env, links: dict, swing=None, edge_boxes: dict | None = None, edge_links=None) -> dict:
         """Row values at q as the terms compute them (>= 0 satisfied): {"floor": (spheres,
         corners, edges), box: (spheres, corners, edges), "self": pairs}; corners of links in
         contact with a body are NaN for that body (the term leaves them out); also "gap": the plain
         distances [m]. ``swing``: (links, clearance [m]) that those links keep more from every
-        surface, or None. ``thin``: {box: edge counts} of the boxes treated as thin
-        (:func:`toolbox.nlp.constraints.thin_boxes`): their "corners" are the robot boxes' edge
+        surface, or None. ``edge_boxes``: {box: edge counts} of the boxes with edge rows
+        (:func:`toolbox.nlp.constraints.edge_boxes`): their "corners" are the robot boxes' edge
         points (ids :attr:`edge_point_ids`), their "edges" their own points inside each robot box
-        ((robot box, point) ids, :meth:`edge_ids`); other bodies have no edges."""
-        geo, thin = self.geo, thin or {}
+        ((robot box, point) ids, :meth:`edge_ids`); other bodies have no edges. ``edge_links``:
+        the links whose boxes have edge rows (None: every box); the others' edge points beyond
+        their corners and their edge rows are NaN (left out)."""
+        geo, thin = self.geo, edge_boxes or {}
+        plain = self._plain_boxes(edge_links)
         c, k, e, placements = self._points(q)
         out, gap = {}, {}
         slack = geo.contact_slack
@@ -101,9 +104,11 @@ class CollisionRows:
             sk = _smooth_sq(pts, b.center, half, geo.beta) - clear ** 2
             ek = _exact(pts, b.center, half) - clear
             skip = np.array([lk in bl for lk in plinks], dtype=bool)  # (0,) for a robot without boxes
+            if counts is not None and plain:  # a box without edge rows keeps its corners only
+                skip |= np.array([bi in plain and ki >= 8 for bi, ki in self.edge_point_ids], dtype=bool)
             sk[skip] = np.nan
             ek[skip] = np.nan
-            se, ee = self._edge_values(b, counts, bl, placements, s_links, s_extra)
+            se, ee = self._edge_values(b, counts, bl, placements, s_links, s_extra, plain)
             out[b.name] = (_smooth_sq(c, b.center, half, geo.beta) - rb ** 2, sk, se)
             gap[b.name] = (_exact(c, b.center, half) - rb, ek, ee)
         i, j = np.array(self.pairs).T
@@ -113,17 +118,24 @@ class CollisionRows:
         out["gap"] = gap
         return out
 
-    def _edge_values(self, box, counts, contact, placements, s_links, s_extra):
-        """A thin box's own points inside each robot box (smoothed rows and plain distances, NaN
-        for a robot box whose link touches it), robot box by robot box as the term has them."""
+    def _plain_boxes(self, edge_links) -> set:
+        """The robot boxes (indices) without edge rows: those whose link is not in ``edge_links``."""
+        if edge_links is None:
+            return set()
+        return {i for i, bx in enumerate(self.geo.boxes) if bx.link not in edge_links}
+
+    def _edge_values(self, box, counts, contact, placements, s_links, s_extra, no_edges=frozenset()):
+        """A box's own points inside each robot box (smoothed rows and plain distances, NaN for a
+        robot box whose link touches it or that has no edge rows), robot box by robot box as the
+        term has them."""
         if counts is None:
             return np.zeros(0), np.zeros(0)
-        pts = box.center + thin_box_grid(counts) * (box.size / 2)
+        pts = box.center + box_point_grid(counts) * (box.size / 2)
         smooth, plain = [], []
-        for bx, (p, R), (centre, axes, half) in zip(self.geo.boxes, placements, self._frames):
+        for i, (bx, (p, R), (centre, axes, half)) in enumerate(zip(self.geo.boxes, placements, self._frames)):
             local = ((pts - p) @ R - centre) @ axes
             clear = self.geo.clearance + (s_extra if bx.link in s_links else 0.0)
-            if bx.link in contact:
+            if bx.link in contact or i in no_edges:
                 smooth.append(np.full(len(pts), np.nan))
                 plain.append(np.full(len(pts), np.nan))
                 continue
@@ -132,26 +144,30 @@ class CollisionRows:
         return np.concatenate(smooth), np.concatenate(plain)
 
     def edge_ids(self, counts) -> list[tuple[int, int]]:
-        """(robot box, thin box point) ids of a thin box's edge rows, in :meth:`values`' order."""
-        n = len(thin_box_grid(counts))
+        """(robot box, box point) ids of a box's edge rows, in :meth:`values`' order."""
+        n = len(box_point_grid(counts))
         return [(b, j) for b in range(len(self.geo.boxes)) for j in range(n)]
 
-    def select(self, qs, env, links_per_knot: list[dict], near: float, swing_per_knot=None, thin=None) -> dict:
+    def select(self, qs, env, links_per_knot: list[dict], near: float, swing_per_knot=None, edge_boxes=None,
+               edge_links=None, edge_near: float | None = None) -> dict:
         """The rows whose distance is below ``near`` [m] at any of the configurations ``qs``
-        (``swing_per_knot``: each knot's ``swing`` of :meth:`values`, or None; ``thin`` as there)."""
+        (``swing_per_knot``: each knot's ``swing`` of :meth:`values`, or None; ``edge_boxes`` and
+        ``edge_links`` as there; the edge rows, the robot boxes' edge points beyond their corners
+        included, below ``edge_near``, default ``near``)."""
         rows = self._empty(env)
+        edge_near = near if edge_near is None else edge_near
         for q, links, swing in zip(qs, links_per_knot, swing_per_knot or [None] * len(qs)):
-            v = self.values(q, env, links, swing, thin)["gap"]
-            self._add(rows, v, lambda x: x < near, thin)
+            v = self.values(q, env, links, swing, edge_boxes, edge_links)["gap"]
+            self._add(rows, v, lambda x: x < near, edge_boxes, lambda x: x < edge_near)
         return rows
 
     def violated(self, qs, env, links_per_knot: list[dict], tol: float = 1e-7, swing_per_knot=None,
-                 thin=None) -> dict:
+                 edge_boxes=None, edge_links=None) -> dict:
         """Every row violated (value < -tol) at any of ``qs``, in the same form as :meth:`select`."""
         rows = self._empty(env)
         for q, links, swing in zip(qs, links_per_knot, swing_per_knot or [None] * len(qs)):
-            v = self.values(q, env, links, swing, thin)
-            self._add(rows, {k: v[k] for k in v if k != "gap"}, lambda x: x < -tol, thin)
+            v = self.values(q, env, links, swing, edge_boxes, edge_links)
+            self._add(rows, {k: v[k] for k in v if k != "gap"}, lambda x: x < -tol, edge_boxes)
         return rows
 
     @staticmethod
@@ -161,8 +177,8 @@ class CollisionRows:
             rows[b.name] = RowSelection(set(), set())
         return rows
 
-    def _add(self, rows, v, pick, thin=None):
-        thin = thin or {}
+    def _add(self, rows, v, pick, edge_boxes=None, pick_edge=None):
+        thin, pick_edge = edge_boxes or {}, pick_edge or pick
         for body, sel in rows.items():
             if body == "self":
                 sel.update(p for p, x in zip(self.pairs, v["self"]) if pick(x))
@@ -170,11 +186,15 @@ class CollisionRows:
             spheres, corners, edges = v[body]
             ids = self.edge_point_ids if body in thin else self.corner_ids
             sel.spheres.update(int(i) for i in np.nonzero(pick(spheres))[0])
-            with np.errstate(invalid="ignore"):
-                sel.corners.update(ids[int(i)] for i in np.nonzero(pick(np.nan_to_num(corners, nan=1e9)))[0])
-                if body in thin:
-                    e_ids = self.edge_ids(thin[body])
-                    sel.edges.update(e_ids[int(i)] for i in np.nonzero(pick(np.nan_to_num(edges, nan=1e9)))[0])
+            corners = np.nan_to_num(corners, nan=1e9)
+            picked = pick(corners)
+            if body in thin:  # a robot box's edge points beyond its corners are edge rows
+                beyond = np.array([k >= 8 for _, k in ids], dtype=bool)
+                picked = np.where(beyond, pick_edge(corners), picked)
+            sel.corners.update(ids[int(i)] for i in np.nonzero(picked)[0])
+            if body in thin:
+                e_ids = self.edge_ids(thin[body])
+                sel.edges.update(e_ids[int(i)] for i in np.nonzero(pick_edge(np.nan_to_num(edges, nan=1e9)))[0])
 
     @staticmethod
     def merge(a: dict, b: dict) -> dict:

@@ -97,7 +97,7 @@ class StageStructure:
     min_load: bool = False  # the least-normal-load term on every loaded contact (planner.min_load)
     push_out: bool = False  # box rows with the depth term that pushes a link found inside out (BoxCollision)
     grasps: tuple[str, ...] = ()  # sites that grasp their surface (Grip instead of friction, load and CoP terms)
-    thin: tuple[tuple[str, tuple[int, int, int]], ...] = ()  # thin boxes and their edge counts (BoxCollision)
+    edge_boxes: tuple[tuple[str, tuple[int, int, int]], ...] = ()  # boxes with edge rows, their edge counts (BoxCollision)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -106,7 +106,7 @@ class StageStructure:
         d["unload"] = list(self.unload)
         d["grasps"] = list(self.grasps)
         d["lifted"] = [list(x) for x in self.lifted]
-        d["thin"] = [[b, list(n)] for b, n in self.thin]
+        d["edge_boxes"] = [[b, list(n)] for b, n in self.edge_boxes]
         d["rows"] = None if self.rows is None else {
             item[0]: ([list(p) for p in item[1]] if item[0] == "self"
                       else {"spheres": list(item[1]), "corners": [list(c) for c in item[2]],
@@ -130,10 +130,10 @@ class StageStructure:
                        tuple((str(a), str(b)) for a, b in d.get("lifted", ())), bool(d.get("pads", False)),
                        bool(d.get("min_load", False)), bool(d.get("push_out", False)),
                        tuple(str(g) for g in d.get("grasps", ())),
-                       tuple((str(b), tuple(int(x) for x in n)) for b, n in d.get("thin", ())))
+                       tuple((str(b), tuple(int(x) for x in n)) for b, n in d.get("edge_boxes", ())))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ToolboxError(f"stage structure: expected contacts, surfaces, boxes, self_collision, collision, "
-                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out, grasps, thin; got {d!r} ({exc})") from None
+                               f"statics, cop_margin, rows, unload, lifted, pads, min_load, push_out, grasps, edge_boxes; got {d!r} ({exc})") from None
 
     def relaxed(self) -> "StageStructure":
         """The same stage without (self-)collision terms."""
@@ -280,8 +280,8 @@ def _body_terms(robot, st: StageStructure, geometry: C.CollisionGeometry, links:
         terms += [C.StaticEquilibrium(), C.TorqueLimits(robot.joint_names)]
     if st.collision:
         terms.append(C.FloorCollision(geometry, links.get("floor", set()), rows.get("floor"), swing_links))
-        thin = dict(st.thin)
-        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links, st.push_out, thin.get(b))
+        edges = dict(st.edge_boxes)
+        terms += [C.BoxCollision(geometry, b, links.get(b, set()), rows.get(b), swing_links, st.push_out, edges.get(b))
                   for b in st.boxes]
     if st.self_collision:
         terms.append(C.SelfCollision(geometry, self_collision_limbs(robot), rows.get("self")))
