@@ -610,9 +610,9 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     structure_links = links_per_knot(builder.robot, st, spec, n)
     swing = swing_per_knot(builder.robot, spec, n, clearance or (clearance_knot(n), n - 1 - clearance_knot(n)),
                            settings.swing_clearance)
-    edges = dict(edge_boxes(env.boxes)) if options.collision and settings.edge_rows else {}
+    edges = dict(edge_boxes(env.boxes)) if options.collision and options.edge_rows else {}
     limb = moving_chain_links(builder.robot, spec)
-    rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing, edges, limb, settings.edge_rows_near)
+    rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing, edges, limb, options.edge_rows_near)
     it, t, build = 0, 0.0, 0.0
     adaptive = False
     small_mu = {"tries": 0, "solved": 0}

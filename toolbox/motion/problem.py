@@ -88,7 +88,7 @@ class _Segment:
                                         options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
                                         push_out=settings.push_out == "always",
                                         grasps=grasping(robot, env, spec.contacts),
-                                        edge_boxes=edge_boxes(env.boxes) if options.collision and settings.edge_rows else ())
+                                        edge_boxes=edge_boxes(env.boxes) if options.collision and options.edge_rows else ())
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)

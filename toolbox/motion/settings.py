@@ -71,18 +71,6 @@ class MotionSettings(SegmentWeights):
                         ("recover", "always", "off"))
     max_rounds: int = opt(3, "max_rounds", "re-solves with more knots when the spacing exceeds max_knot_dt", (int,),
                           minimum=1)
-    edge_rows: bool = opt(True, "edge_rows",
-                          "a swing's moving limb (every link of its chain) also keeps its collision boxes (soles, "
-                          "palms) out of every box between their corners: points along the robot box's edges "
-                          "(every 1 cm) are kept clear of each box, and each box's own corners and edge points "
-                          "(every 1 cm) outside the robot box, by the collision clearance. A box's plain rows hold "
-                          "a sole's corners only, and a board or a table's edge can pass between them: without "
-                          "these rows the CMU ladder's right foot went 87 mm into an 18 mm tread and the 0.20 m "
-                          "table's left foot 23 mm into the table's edge in a knee swing (the statics check's "
-                          "box_overlap_m); false: corners only", (bool,))
-    edge_rows_near: float = opt(0.02, "edge_rows_near",
-                                "edge rows kept when nearer than this along the guess [m] (every one is checked "
-                                "after the solve and the violated ones added, as for near_rows)", _NUM, minimum=0.0)
     near_rows: float = opt(0.05, "near_rows", "collision rows kept when nearer than this along the guess [m]", _NUM,
                            minimum=0.0)
     workers: int = opt(0, "workers", "processes planning stance pairs at once (0: one per CPU core; 1: in this "

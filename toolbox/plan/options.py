@@ -126,6 +126,19 @@ class PlannerOptions(StanceWeights):
                      "a point contact site on a collision sphere (the knees) touches with that sphere's lowest "
                      "point, as in PyBullet, whatever the limb's tilt; false: at the site's frame (the model "
                      "before, under which the default climb's knees rested beyond the table edge)", (bool,))
+    edge_rows: bool = opt(True, "edge_rows",
+                          "the robot's collision boxes (soles, palms) are also kept out of every box between their "
+                          "corners, in the postures and in the motion (there for the moving limb's boxes): points "
+                          "along each robot box's edges (every 1 cm) are kept clear of the box, and the box's own "
+                          "corners and edge points (every 1 cm) outside the robot box, by the collision clearance; "
+                          "the rows nearer than edge_rows_near along the start point are kept, every one checked "
+                          "after the solve and the violated ones added. A box's plain rows hold a sole's corners "
+                          "only, and a board or a table's edge can pass between them: without these rows the CMU "
+                          "ladder's right foot went 87 mm into an 18 mm tread and the 0.20 m table's left foot "
+                          "23 mm into the table's edge in a knee swing (the statics check's box_overlap_m); false: "
+                          "corners only", (bool,))
+    edge_rows_near: float = opt(0.02, "edge_rows_near", "edge rows kept when nearer than this at the start point "
+                                "(postures) or along the guess (motion segments) [m]", _NUM, minimum=0.0)
     collision_rows: str = opt("all", "collision_rows",
                               "collision rows in a posture's NLP: all, or near (only those nearer than "
                               "collision_rows_near at the start point; every row is checked after the solve, the "

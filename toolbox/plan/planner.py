@@ -10,6 +10,7 @@ import numpy as np
 from toolbox.scene.contacts import ContactSpec, grasping
 from toolbox.scene.environment import Environment
 from toolbox.errors import ToolboxError, UnknownNameError
+from toolbox.nlp.constraints import edge_boxes
 from toolbox.nlp.stage import StageBuilder, StageStructure
 from toolbox.nlp.term import StageInputs
 from toolbox.solve.registry import StageSolution, solve_stage
@@ -137,7 +138,8 @@ class Planner:
                               statics and o.stability_margin > 0, unload=tuple(unload) if statics else (),
                               lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads,
                               min_load=statics and o.min_load > 0,
-                              grasps=grasping(self.robot, self.env, contacts) if statics else ())
+                              grasps=grasping(self.robot, self.env, contacts) if statics else (),
+                              edge_boxes=edge_boxes(self.env.boxes) if o.collision and o.edge_rows else ())
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None,
@@ -240,17 +242,21 @@ class Planner:
         return self._collision_rows
 
     def _selects_rows(self, st: StageStructure) -> bool:
-        return self.options.collision_rows == "near" and (st.collision or st.self_collision)
+        near = self.options.collision_rows == "near" and (st.collision or st.self_collision)
+        return near or bool(st.collision and st.edge_boxes)
 
     def near_rows(self, st: StageStructure, q) -> StageStructure:
-        """``st`` keeping the collision rows nearer than ``collision_rows_near`` [m] at ``q`` (all
-        rows with ``collision_rows: all`` or a stage without collision terms)."""
+        """``st`` keeping the collision rows nearer than ``collision_rows_near`` [m] at ``q`` (every
+        plain row with ``collision_rows: all``) and the edge rows nearer than ``edge_rows_near``
+        (``st`` itself, all rows, without either: a stage without collision terms)."""
         if not self._selects_rows(st):
             return st
         from toolbox.nlp.stage import contact_links
 
-        rows = self._rows_fn().select([np.asarray(q, float)], self.env, [contact_links(self.robot, st)],
-                                      self.options.collision_rows_near)
+        o = self.options
+        near = o.collision_rows_near if o.collision_rows == "near" else np.inf
+        rows = self._rows_fn().select([np.asarray(q, float)], self.env, [contact_links(self.robot, st)], near,
+                                      edge_boxes=dict(st.edge_boxes), edge_near=o.edge_rows_near)
         return st.with_rows(rows)
 
     def _solve_rows(self, st: StageStructure, x0, name, parameters_of, tolerance: float = 1e-6,
@@ -277,12 +283,13 @@ class Planner:
             kept = built.structure.row_selection()
             on = _bodies_on(built.structure)  # rows of terms the structure has (collision / self-collision)
             knots = [sol.q] + ([sol.unload["q"]] if sol.unload is not None else [])
-            bad = {body: sel for body, sel in rf.violated(knots, self.env, [links] * len(knots), tolerance).items()
-                   if body in on}
+            edges = dict(built.structure.edge_boxes)
+            bad = {body: sel for body, sel in rf.violated(knots, self.env, [links] * len(knots), tolerance,
+                                                          edge_boxes=edges).items() if body in on}
             bad = {**{body: (set() if body == "self" else type(sel)(set(), set())) for body, sel in kept.items()}, **bad}
             new = CollisionRows.count(CollisionRows.merge(kept, bad)) - CollisionRows.count(kept)
-            worst = max(_worst_row({body: v for body, v in rf.values(qk, self.env, links).items() if body in on})
-                        for qk in knots)
+            worst = max(_worst_row({body: v for body, v in rf.values(qk, self.env, links, edge_boxes=edges).items()
+                                    if body in on}) for qk in knots)
             sol.meta.update({"collision_rows": rows_count(built.structure.rows), "row_rounds": rounds,
                              "collision_rows_worst": worst})
             if new == 0 or not sol.success or rounds >= max_rounds:
