@@ -75,3 +75,41 @@ def test_near_rows_rebuild_from_the_plan_dict(near_plan):
         assert rb.built.structure == live.problem.structure
         sol = rb.solve()
         assert sol.success and np.max(np.abs(sol.q - live.q)) < 1e-9, post["name"]
+
+
+@pytest.fixture(scope="module")
+def edge_plan():
+    from toolbox.kinematics import SymbolicKinematics
+    from toolbox.plan import Planner, plan_stages
+    from toolbox.app.scenario import load_scenario
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
+    assert sc.options.edge_rows and sc.options.collision_rows == "all"
+    kin = SymbolicKinematics(sc.robot.model)
+    planner = Planner(sc.robot, kin, sc.environment, sc.options)
+    return sc, planner, plan_stages(sc.robot, kin, sc.environment, sc.stages[:2], sc.options, planner=planner)
+
+
+def test_postures_keep_every_plain_row_and_the_edge_rows_near_them(edge_plan):
+    """With the defaults (collision_rows all, edge_rows on) a posture's NLP keeps every plain
+    collision row and only the edge rows near its start point (robot box edge points beyond the
+    corners, the table's own points); at the returned posture the full problem, every edge row of
+    every box included, holds."""
+    sc, planner, plan = edge_plan
+    assert plan.success and len(plan.postures) == 3
+    for post in plan.postures:
+        st = post.problem.structure
+        assert st.edge_boxes and st.rows is not None, post.name
+        sel = st.row_selection()
+        plain = planner.builder.get(replace(st, edge_boxes=(), rows=None))
+        n_plain = sum(c.size for n, c in plain.problem.constraints.items() if "collision" in n)
+        edge = {b: len([k for _, k in s.corners if k >= 8]) + len(s.edges) for b, s in sel.items() if b != "self"}
+        assert rows_count(st.rows) - sum(edge.values()) == n_plain, post.name
+        full = planner.builder.get(replace(st, rows=None))
+        n_full = sum(c.size for n, c in full.problem.constraints.items() if "collision" in n)
+        assert sum(edge.values()) < (n_full - n_plain) / 10, post.name
+        p = full.problem.pack_parameters(post.problem.parameters)
+        _, viol, _ = full.problem.evaluate(post.solution.x, p)
+        assert max(viol.values()) <= 1e-6, (post.name, max(viol.items(), key=lambda kv: kv[1]))

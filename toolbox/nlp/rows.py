@@ -186,7 +186,7 @@ class CollisionRows:
             spheres, corners, edges = v[body]
             ids = self.edge_point_ids if body in thin else self.corner_ids
             sel.spheres.update(int(i) for i in np.nonzero(pick(spheres))[0])
-            corners = np.nan_to_num(corners, nan=1e9)
+            corners = np.nan_to_num(corners, nan=np.inf)
             picked = pick(corners)
             if body in thin:  # a robot box's edge points beyond its corners are edge rows
                 beyond = np.array([k >= 8 for _, k in ids], dtype=bool)
@@ -194,7 +194,7 @@ class CollisionRows:
             sel.corners.update(ids[int(i)] for i in np.nonzero(picked)[0])
             if body in thin:
                 e_ids = self.edge_ids(thin[body])
-                sel.edges.update(e_ids[int(i)] for i in np.nonzero(pick_edge(np.nan_to_num(edges, nan=1e9)))[0])
+                sel.edges.update(e_ids[int(i)] for i in np.nonzero(pick_edge(np.nan_to_num(edges, nan=np.inf)))[0])
 
     @staticmethod
     def merge(a: dict, b: dict) -> dict:
