@@ -85,20 +85,21 @@ def test_a_bad_friction_margin_names_the_key(value):
         load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.friction_margin": value})
 
 
-def test_the_friction_free_start_reaches_the_warm_solution_faster(default_plan, tmp_path):
+def test_the_friction_free_start_reaches_the_warm_solution_faster(tmp_path):
     """friction_free (solve without the margin, then with it from there): the default climb's
-    stage 3, which warm_small_mu cannot solve with the margin, is solved by it, and reaches the
-    posture that a plain warm start reaches after several times the iterations (the attempts
-    planner.attempts [warm_small_mu, warm] without the continuation), within 1e-6 rad."""
-    scenario, plan, paths, out = default_plan
-    data = json.loads(paths["plan.json"].read_text())
+    stage 3 planned with corner rows only (planner.edge_rows off; with the edge rows warm_small_mu
+    solves it at once), which warm_small_mu cannot solve with the margin, is solved by it, and
+    reaches the posture that a plain warm start reaches after several times the iterations (the
+    attempts planner.attempts [warm_small_mu, warm] without the continuation), within 1e-6 rad.
+    Five stages: stage 3 then has its look-ahead knot (unloading what stage 4 breaks), as in the
+    whole climb; as the last stage, without it, warm_small_mu solves it at once."""
+    corners = {"planner.edge_rows": False}
+    _, _, data = plan_first_stages(corners, 5, tmp_path / "continuation")
     stage3 = next(p for p in data["postures"] if p["name"] == "stage3")
     ran = [a for a in stage3["attempts"] if a["ran"]]
     assert [a["strategy"] for a in ran] == ["warm_small_mu", "friction_free"]
     assert not ran[0]["success"] and ran[1]["success"] and ran[1]["used"]
-    # five stages: stage 3 then has its look-ahead knot (unloading what stage 4 breaks), as in the
-    # whole climb; as the last stage, without it, warm_small_mu solves it at once
-    _, _, warm = plan_first_stages({"planner.attempts": ["warm_small_mu", "warm"]}, 5, tmp_path)
+    _, _, warm = plan_first_stages({**corners, "planner.attempts": ["warm_small_mu", "warm"]}, 5, tmp_path / "warm")
     plain = next(p for p in warm["postures"] if p["name"] == "stage3")
     assert [a["strategy"] for a in plain["attempts"]] == ["warm_small_mu", "warm"] and plain["attempts"][-1]["success"]
     assert max(abs(plain["joints"][j] - stage3["joints"][j]) for j in plain["joints"]) < 1e-6
