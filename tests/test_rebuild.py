@@ -10,7 +10,7 @@ import pytest
 
 from toolbox.io.plan_json import read_plan_json
 
-from conftest import REPO
+from conftest import REPO, plan_first_stages
 
 
 def test_every_posture_rebuilds_and_resolves_to_itself(default_plan):
@@ -101,7 +101,7 @@ def _postures_beside(plan_json, reference: str, q_tol: float, base_tol: float):
 
 def test_default_plan_matches_the_reference(tmp_path):
     """tests/data/reference_plan.json: the default plan before the term-object redesign, with the
-    options of then (no stability, torque or friction margin, knees at their frames)."""
+    options of then (no stability, torque or friction margin, knees at their frames, corner rows only)."""
     import warnings
 
     from toolbox.app.pipeline import plan_scenario
@@ -112,6 +112,7 @@ def test_default_plan_matches_the_reference(tmp_path):
             "planner.stability_margin": 0.0, "planner.torque_margin": 0.0, "planner.friction_margin": 0.0,
             "planner.lookahead": False,
             "planner.lift_clearance": 0.0, "planner.contact_slack": 0.003, "planner.pads": False,
+            "planner.edge_rows": False,
             "planner.attempts": ["warm", "demonstrator_base", "margin_free", "collision_free"],
             "motion.enabled": False})
     for r, n in _postures_beside(paths["plan.json"], "reference_plan.json", q_tol=1e-5, base_tol=1e-5):
@@ -120,18 +121,19 @@ def test_default_plan_matches_the_reference(tmp_path):
             assert n["terms"][k] == pytest.approx(v, rel=1e-5, abs=1e-9), (n["name"], k)
 
 
-def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
+def test_attempts_stopped_by_the_stall_watch_fail_without_it(tmp_path):
     """planner.stall_iterations (60) stops an attempt whose iterate is stuck on a violated row; in
-    the default climb stage4's first two attempts sink a foot corner into the table. Run again from
+    the default climb's stage4 planned with corner rows only (planner.edge_rows off, as the
+    reference above; with the edge rows adaptive_mu stalls too and demonstrator_base solves it,
+    from another start), its first two attempts sink a foot corner into the table. Run again from
     the same start without the watch, Ipopt takes longer and fails as well, so the watch changed
-    only how soon the next strategy runs (the postures are pinned by the test above)."""
+    only how soon the next strategy runs."""
     from toolbox.kinematics import SymbolicKinematics
     from toolbox.nlp.stage import StageBuilder
     from toolbox.plan import rebuild_stage
     from toolbox.solve.registry import solve_stage
 
-    scenario, plan, paths, out = default_plan
-    data = read_plan_json(paths["plan.json"])
+    scenario, _, data = plan_first_stages({"planner.edge_rows": False}, 6, tmp_path)
     assert data["planner"]["stall_iterations"] == 60
     stopped = {p["name"]: [a for a in p["attempts"] if a["status"].startswith("stalled: ")] for p in data["postures"]}
     stopped = {k: v for k, v in stopped.items() if v}
@@ -144,7 +146,7 @@ def test_attempts_stopped_by_the_stall_watch_fail_without_it(default_plan):
     assert next(a for a in post["attempts"] if a["used"])["strategy"] == "adaptive_mu"
     # warm_small_mu, warm and adaptive_mu start from the same point: the one stored
     builder = StageBuilder(scenario.robot, SymbolicKinematics(scenario.robot.model), **post["problem"]["builder"])
-    rb = rebuild_stage(paths["plan.json"], "stage4", builder)
+    rb = rebuild_stage(data, "stage4", builder)
     for a, extra in zip(stopped["stage4"], ({"ipopt.mu_init": data["planner"]["warm_mu_init"]}, None)):
         sol = solve_stage(rb.built, rb.p, rb.x0, "ipopt", extra=extra)
         assert not sol.success, a["strategy"]
