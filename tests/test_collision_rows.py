@@ -30,6 +30,16 @@ def test_structure_rows_round_trip_through_the_dict():
     assert StageStructure.from_dict(d).rows is None
 
 
+def _every_row(planner, st):
+    """``st`` with every collision row, the edge rows of its edge boxes included (a structure
+    without a selection has every plain row and no edge row)."""
+    from toolbox.nlp.stage import contact_links
+
+    rows = planner._rows_fn().select([planner.robot.q_home], planner.env, [contact_links(planner.robot, st)], np.inf,
+                                     edge_boxes=dict(st.edge_boxes), edge_near=np.inf)
+    return st.with_rows(rows)
+
+
 @pytest.fixture(scope="module")
 def near_plan(tmp_path_factory):
     from toolbox.kinematics import SymbolicKinematics
@@ -53,12 +63,15 @@ def test_near_rows_keep_few_rows_and_every_row_holds(near_plan):
     for post in plan.postures:
         st = post.problem.structure
         assert st.rows is not None, post.name
-        full = planner.builder.get(replace(st, rows=None))
+        full = planner.builder.get(_every_row(planner, st))
+        plain = planner.builder.get(replace(st, rows=None))  # every plain row, no edge row
         kept = planner.builder.get(st)
-        n_full = sum(c.size for n, c in full.problem.constraints.items() if "collision" in n)
+        n_plain = sum(c.size for n, c in plain.problem.constraints.items() if "collision" in n)
         n_kept = sum(c.size for n, c in kept.problem.constraints.items() if "collision" in n)
-        assert n_kept == rows_count(st.rows) < n_full / 4, post.name
-        # the full problem (every collision row) is satisfied at the returned posture
+        n_edge = sum(len([k for _, k in sel.corners if k >= 8]) + len(sel.edges)
+                     for body, sel in st.row_selection().items() if body != "self")
+        assert n_kept == rows_count(st.rows) and n_kept - n_edge < n_plain / 4, post.name
+        # the full problem (every collision row, every edge row too) is satisfied at the returned posture
         p = full.problem.pack_parameters(post.problem.parameters)
         _, viol, _ = full.problem.evaluate(post.solution.x, p)
         assert max(viol.values()) <= 1e-6, (post.name, max(viol.items(), key=lambda kv: kv[1]))
@@ -103,11 +116,11 @@ def test_postures_keep_every_plain_row_and_the_edge_rows_near_them(edge_plan):
         st = post.problem.structure
         assert st.edge_boxes and st.rows is not None, post.name
         sel = st.row_selection()
-        plain = planner.builder.get(replace(st, edge_boxes=(), rows=None))
+        plain = planner.builder.get(replace(st, rows=None))  # no selection: every plain row, no edge row
         n_plain = sum(c.size for n, c in plain.problem.constraints.items() if "collision" in n)
         edge = {b: len([k for _, k in s.corners if k >= 8]) + len(s.edges) for b, s in sel.items() if b != "self"}
         assert rows_count(st.rows) - sum(edge.values()) == n_plain, post.name
-        full = planner.builder.get(replace(st, rows=None))
+        full = planner.builder.get(_every_row(planner, st))
         n_full = sum(c.size for n, c in full.problem.constraints.items() if "collision" in n)
         assert sum(edge.values()) < (n_full - n_plain) / 10, post.name
         p = full.problem.pack_parameters(post.problem.parameters)

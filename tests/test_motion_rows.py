@@ -75,7 +75,11 @@ def _edge_parts(robot, env, push_out=False):
     edges = edge_boxes(env.boxes)
     st = StageStructure((("l_foot", True), ("r_foot", True)), ("floor", "floor"), tuple(b.name for b in env.boxes),
                         push_out=push_out, edge_boxes=edges)
-    return builder.get(st), CollisionRows(builder), contact_links(robot, st), dict(edges)
+    rows, links = CollisionRows(builder), contact_links(robot, st)
+    # every row, the edge rows included (without a selection a structure has no edge row)
+    every = rows.select([robot.q_home], env, [links], np.inf, edge_boxes=dict(edges), edge_near=np.inf)
+    assert builder.get(st).problem.constraints["collision.board"].size < CollisionRows.count({"b": every["board"]})
+    return builder.get(st.with_rows(every)), rows, links, dict(edges)
 
 
 def _box_params(P, env):

@@ -585,8 +585,8 @@ class _ObstacleCollision(ConstraintTerm):
             R, p = knot.rotation(bx.link), knot.position(bx.link)
             extra = self._extra(knot, bx.link)
             for k, corner in enumerate(self._box_points(bx)):
-                if self.rows is not None and (b, k) not in self.rows.corners:
-                    continue
+                if (k >= 8 and self.rows is None) or (self.rows is not None and (b, k) not in self.rows.corners):
+                    continue  # an edge point beyond the corners only when a selection keeps it
                 g.append(corner_row(p + R @ ca.DM(corner), geo.clearance + extra))
                 labels.append(f"{bx.link}.corner{k}")
         return g, labels
@@ -686,7 +686,9 @@ class BoxCollision(_ObstacleCollision):
         every robot box of a link not in contact with it by ``clearance`` (the smoothed distance in
         that box's frame), so that neither box's edge passes through the other (a board or a
         table's edge between a sole's corners). Which of these rows a segment keeps is its
-        selection's (``rows``; the motion keeps them for its moving limb's boxes)."""
+        selection's (``rows``; the motion keeps them for its moving limb's boxes): without a
+        selection (``rows`` None: every plain row) there are none, so a structure built without
+        one (``Planner.structure`` alone) is an NLP of the usual size."""
         g, labels = self._rows(knot, lambda c, r: self._distance_sq(knot, c) - r ** 2,
                                lambda c, clear: self._distance_sq(knot, c) - clear ** 2)
         if self.edge_counts is not None:
@@ -701,7 +703,7 @@ class BoxCollision(_ObstacleCollision):
             if bx.link in self.contact_links:
                 continue
             wanted = [j for j in range(len(box_point_grid(self.edge_counts)))
-                      if self.rows is None or (b, j) in self.rows.edges]
+                      if self.rows is not None and (b, j) in self.rows.edges]
             if not wanted:
                 continue
             points = points if points is not None else self.edge_points(knot)
