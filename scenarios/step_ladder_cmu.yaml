@@ -20,10 +20,5 @@ environment:
 planner:
   solver: ipopt
   transitions: true
-  # corner rows only (the default edge rows off): with them the first foot swing (the right foot
-  # from the floor under step 1's back edge onto its top) did not solve within the plan's 840 s
-  # (2026-12-24: 80 knots, 419 iterations, 408 s; docs/demonstrations.md), and nothing executed;
-  # without them the plan executes through stage3, its right foot then passing through step 2
-  edge_rows: false
 outputs:
   directory: ../out/step_ladder_cmu

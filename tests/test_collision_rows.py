@@ -98,7 +98,7 @@ def edge_plan():
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        sc = load_scenario(REPO / "scenarios" / "table_climb.yaml")
+        sc = load_scenario(REPO / "scenarios" / "table_climb.yaml", {"planner.edge_rows": True})
     assert sc.options.edge_rows and sc.options.collision_rows == "all"
     kin = SymbolicKinematics(sc.robot.model)
     planner = Planner(sc.robot, kin, sc.environment, sc.options)
@@ -106,7 +106,7 @@ def edge_plan():
 
 
 def test_postures_keep_every_plain_row_and_the_edge_rows_near_them(edge_plan):
-    """With the defaults (collision_rows all, edge_rows on) a posture's NLP keeps every plain
+    """With edge rows (collision_rows all, edge_rows on) a posture's NLP keeps every plain
     collision row and only the edge rows near its start point (robot box edge points beyond the
     corners, the table's own points); at the returned posture the full problem, every edge row of
     every box included, holds."""

@@ -5,9 +5,7 @@ base error (to 0.1 mm) agree with ``tests/data/reference/table_climb.json``
 within solver tolerance. A refactor that changes behaviour fails here.
 
 The reference was written from main 067afa7 (before the layout of issue "Architecture you can see")
-by ``summarise`` on its ``climb run scenarios/table_climb.yaml`` output, and stored again on
-2026-12-24 after the edge rows (``planner.edge_rows``: every posture and segment changed within
-their constraints, 18 segments, executed 16.6 / 1.4 mm, every check passed); to store a new one after an
+by ``summarise`` on its ``climb run scenarios/table_climb.yaml`` output; to store a new one after an
 intended change of behaviour: ``write_reference(DIR)`` on a run's folder, and say why in the commit.
 """
 from __future__ import annotations

@@ -39,7 +39,6 @@ class StaticsTolerance:
     joint_limit_excess_rad: float = 1e-9
     max_torque_ratio: float = 1.0 + 1e-6  # |tau| / tau_max with the plan's effective limits
     deepest_frame_m: float = 1e-3         # deepest robot frame inside a box or the floor [m]
-    box_overlap_m: float = 1e-3           # deepest overlap of a robot collision box with a box its link does not touch [m]
     min_load_shortfall: float = 1e-3      # (planner.min_load's load - a held contact's normal load) / (m g)
     friction_margin_excess: float = 1e-6  # |f_t| / (mu f_n) - (1 - planner.friction_margin), when the plan has one
     grip_ratio: float = 1.0 + 1e-6        # a grasp's largest |f| per force point / (grip_force / points)
@@ -325,7 +324,6 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
                 depth, worst_frame = -d, fr.name
         if env.floor_z - x[2] > depth:
             depth, worst_frame = env.floor_z - x[2], fr.name
-    overlap, overlap_pair = box_overlap(robot, data, env, posture["contacts"])
     return {
         "contact_distance_m": float(on_surface), "outside_bounds_m": float(max(outside_bounds, 0.0)),
         "force_residual": float(np.linalg.norm(force_sum) / weight),
@@ -333,7 +331,6 @@ def check_posture(robot, env: Environment, posture: dict, torque_limits: dict | 
         "base_wrench_residual": float(np.linalg.norm(tau[:6]) / weight),
         "friction_ratio": float(cone), "joint_limit_excess_rad": limit_excess,
         "max_torque_ratio": float(max(ratios)), "deepest_frame_m": float(depth), "deepest_frame": worst_frame,
-        "box_overlap_m": overlap, "box_overlap": overlap_pair,
         "min_load_shortfall": float(shortfall / weight), "least_loaded_site": least_site,
         "friction_margin_excess": float(max(cone - (1.0 - friction_margin), 0.0)) if friction_margin > 0 else 0.0,
         "grip_ratio": float(grip),

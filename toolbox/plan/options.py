@@ -126,7 +126,7 @@ class PlannerOptions(StanceWeights):
                      "a point contact site on a collision sphere (the knees) touches with that sphere's lowest "
                      "point, as in PyBullet, whatever the limb's tilt; false: at the site's frame (the model "
                      "before, under which the default climb's knees rested beyond the table edge)", (bool,))
-    edge_rows: bool = opt(True, "edge_rows",
+    edge_rows: bool = opt(False, "edge_rows",
                           "the robot's collision boxes (soles, palms) are also kept out of every box between their "
                           "corners, in the postures and in the motion (there for the moving limb's boxes): points "
                           "along each robot box's edges (every 1 cm) are kept clear of the box, and the box's own "
@@ -135,8 +135,9 @@ class PlannerOptions(StanceWeights):
                           "after the solve and the violated ones added. A box's plain rows hold a sole's corners "
                           "only, and a board or a table's edge can pass between them: without these rows the CMU "
                           "ladder's right foot went 87 mm into an 18 mm tread and the 0.20 m table's left foot "
-                          "23 mm into the table's edge in a knee swing (the statics check's box_overlap_m); false: "
-                          "corners only", (bool,))
+                          "23 mm into the table's edge in a knee swing (toolbox.check.statics.box_overlap). Off by default: "
+                          "on, the scaled 0.362 m climb's stance 3 and the ladder's first foot swing do not solve "
+                          "(docs/motion.md)", (bool,))
     edge_rows_near: float = opt(0.02, "edge_rows_near", "edge rows kept when nearer than this at the start point "
                                 "(postures) or along the guess (motion segments) [m]", _NUM, minimum=0.0)
     collision_rows: str = opt("all", "collision_rows",
