@@ -6,12 +6,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["CollisionSphere", "CollisionBox", "collision_model", "pad_sphere", "edge_counts", "edge_grid", "box_frame"]
+__all__ = ["CollisionSphere", "CollisionBox", "collision_model", "pad_sphere", "edge_counts", "edge_grid", "box_frame", "CORNER_SIGNS"]
 
 #: the spacing of the points sampled along a box's edges [m] (EDGE_STEP apart at most): with the
 #: 5 mm collision clearance, a board of any thickness crossing an edge comes within the clearance
 #: of one of them (a point at most EDGE_STEP / 2 from its mid-plane)
 EDGE_STEP = 0.01
+
+#: the 8 corners of the box [-1, 1]^3, index 4 ix + 2 iy + iz (i = 0 for the - side)
+CORNER_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
 
 
 def edge_counts(size, step: float = EDGE_STEP) -> tuple[int, int, int]:
@@ -92,8 +95,7 @@ def collision_model(robot) -> tuple[list[CollisionSphere], list[CollisionBox]]:
                 spheres.append(CollisionSphere(link.name, T[:3, 3].copy(), float(g.sphere.radius), limb))
             elif g.box is not None:
                 h = np.asarray(g.box.size) / 2
-                signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-                boxes.append(CollisionBox(link.name, (T[:3, :3] @ (signs * h).T).T + T[:3, 3], limb))
+                boxes.append(CollisionBox(link.name, (T[:3, :3] @ (CORNER_SIGNS * h).T).T + T[:3, 3], limb))
     for link, fitted in getattr(robot, "collision_spheres", {}).items():  # robot.yaml's collision_spheres file
         limb = robot.chain_of_link(link) or "body"
         spheres += [CollisionSphere(link, np.asarray(c, float).copy(), float(r), limb) for c, r in fitted]

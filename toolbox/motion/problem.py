@@ -510,7 +510,7 @@ def swing_links(robot, spec: SegmentSpec) -> frozenset:
 
 def moving_chain_links(robot, spec: SegmentSpec) -> frozenset:
     """Every link of a swing's moving limb (the chain of its moving site, with the links fixed to
-    them), whose boxes get the edge rows (motion.edge_rows); empty for a shift or a place."""
+    them), whose boxes get the edge rows (planner.edge_rows); empty for a shift or a place."""
     if spec.kind != "swing" or spec.moving is None:
         return frozenset()
     out: set = set()

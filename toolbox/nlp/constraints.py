@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from toolbox.kinematics.collision import CollisionBox, CollisionSphere, box_frame, edge_grid
+from toolbox.kinematics.collision import CORNER_SIGNS, CollisionBox, CollisionSphere, box_frame, edge_grid
 from toolbox.nlp.term import ConstraintTerm, ParameterSpec, StageInputs
 
 __all__ = ["QuaternionNorm", "OnSurface", "Held", "HeldYaw", "Coincident", "Lifted", "Flat", "Upright", "InsideSurface", "edge_boxes", "box_point_grid", "FrictionCone", "Grip", "MinLoad",
@@ -523,13 +523,10 @@ class RowSelection:
     edges: set = field(default_factory=set)
 
 
-_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-
-
 def box_point_grid(counts) -> np.ndarray:
     """An environment box's own points for its edge rows, in [-1, 1]^3 (scaled by its half-sizes about its centre): its 8
     corners, then :func:`toolbox.kinematics.collision.edge_grid` of ``counts``."""
-    return np.vstack([_SIGNS, edge_grid(counts)])
+    return np.vstack([CORNER_SIGNS, edge_grid(counts)])
 
 
 def edge_boxes(boxes) -> tuple[tuple[str, tuple[int, int, int]], ...]:
@@ -635,7 +632,7 @@ class BoxCollision(_ObstacleCollision):
     """Every collision sphere outside a box (a smoothed box distance >= radius, less
     ``contact_slack`` for links in contact with that box), every box corner of a link not in
     contact with it outside by ``clearance`` [m]; with edge rows (a motion segment's, for its
-    moving limb: ``motion.edge_rows``) also the robot boxes' edge points, and the box's own corners
+    moving limb: ``planner.edge_rows``) also the robot boxes' edge points, and the box's own corners
     and edge points out of every robot box (``<link><<box>.edge<j>``). Parameters ``box.<name>.center`` and
     ``.half_size`` [m]."""
 
