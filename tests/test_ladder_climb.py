@@ -67,5 +67,14 @@ def test_the_postures_hold_and_the_execution_tracks_through_the_second_step(ladd
     through = ex["executed_through"]
     assert ex["executed"] or (through is not None and _stage(through) >= TRACKED_AT_LEAST), \
         (through, ex["reasons"])
+    # the steps executed do not fall below the count docs/demonstrations.md's generated block states
+    from toolbox.app.record import _execution, read_steps_executed, record_block_name, steps_of
+
+    stated = read_steps_executed((REPO / "docs" / "demonstrations.md").read_text(),
+                                 record_block_name("scenarios/step_ladder_cmu.yaml"))
+    assert stated is not None, "docs/demonstrations.md has no generated ladder block with a step count"
+    stage_of = {p["name"]: int(p["stage"]) for p in data["postures"]}
+    done = _execution(ex, stage_of, steps_of(data, scenario.robot))["steps_executed"]
+    assert len(done) >= stated, (done, stated)
     # Bullet caps the grip constraint's force per axis at grip_force (World.grip): at most sqrt(3) x
     assert ex["grasps"] and all(g["max_force_N"] <= 3 ** 0.5 * g["grip_force_N"] + 1e-6 for g in ex["grasps"])

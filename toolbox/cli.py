@@ -337,6 +337,12 @@ def _cmd_run(args) -> int:
     from toolbox.app.pipeline import run_scenario
     from toolbox.app.report import format_execution, format_run
 
+    doc_block = None
+    if args.markdown:  # the block must exist before the run, not after it
+        from toolbox.app.record import record_block_name
+
+        doc_block = args.block or record_block_name(args.scenario)
+        _write_block(args.markdown, doc_block, None)
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
     print(format_run(res["plan"], res["check"], res["statics"]))
@@ -358,6 +364,10 @@ def _cmd_run(args) -> int:
             print(f"wrote {path}")
     for path in res["paths"].get("figures", []):
         print(f"wrote {path}")
+    if doc_block:
+        command = f"climb run {args.scenario} --markdown {args.markdown}" + (f" --block '{doc_block}'" if args.block else "")
+        write_run_record(args.markdown, doc_block, res["paths"]["plan.json"], command)
+        print(f"wrote {args.markdown} (block '{doc_block}')")
     return 0 if res["passed"] else 1
 
 
@@ -397,8 +407,19 @@ def _cmd_execute(args) -> int:
     return 0 if ok else 1
 
 
-def _write_block(path, name: str, text: str) -> None:
-    """Replace the text between ``<!-- name -->`` and ``<!-- /name -->`` in the file ``path``."""
+def write_run_record(path, name: str, plan_json, command: str) -> None:
+    """The run record (toolbox.app.record) of the run whose plan.json is ``plan_json`` into the
+    block ``name`` of the markdown file ``path``, headed by ``command`` and today's date."""
+    import datetime
+
+    from toolbox.app.record import record_markdown, run_record
+
+    _write_block(path, name, record_markdown(run_record(plan_json), command, datetime.date.today().isoformat()))
+
+
+def _write_block(path, name: str, text: str | None) -> None:
+    """Replace the text between ``<!-- name -->`` and ``<!-- /name -->`` in the file ``path``
+    (``text`` None: only check that the block is there)."""
     from toolbox.errors import ToolboxError
 
     path = Path(path)
@@ -406,6 +427,8 @@ def _write_block(path, name: str, text: str) -> None:
     begin, end = f"<!-- {name} -->", f"<!-- /{name} -->"
     if begin not in doc or end not in doc:
         raise ToolboxError(f"{path}: no '{begin}' ... '{end}' block to write the table into")
+    if text is None:
+        return
     a, b = doc.index(begin) + len(begin), doc.index(end)
     path.write_text(doc[:a] + "\n" + text + doc[b:])
 
@@ -588,6 +611,11 @@ def _run_commands(sub) -> None:
     p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--out", default=None, help=OUT_HELP)
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--markdown", default=None, metavar="FILE",
+                   help="also write the run's results table (toolbox.app.record) into FILE's "
+                        "<!-- climb run <scenario stem> --> ... <!-- /climb run <scenario stem> --> block "
+                        "(docs/demonstrations.md holds the ladder's); checked before the run")
+    p.add_argument("--block", default=None, metavar="NAME", help="with --markdown: the block's name instead")
     _planner_flags(p)
     p.set_defaults(func=_cmd_run)
 
