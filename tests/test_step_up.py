@@ -100,3 +100,34 @@ def test_the_right_foot_first_onto_a_higher_box_plans_and_executes_with_the_defa
     ex = check["execution"]
     assert ex["executed"], ex["reasons"]
     assert ex["max_base_deviation_m"] < 0.03 and ex["final_base_error_m"] < 0.02
+
+
+@pytest.mark.slow
+def test_with_edge_rows_the_step_up_swings_low_keeps_the_box_clear_and_executes(tmp_path):
+    """planner.edge_rows on: the coarse problem keeps the corner rows only and the fine solves add
+    the edge rows from its path. With edge rows in the coarse problem too, the left foot's swing
+    kicked up to 0.97 m (78 knots) and the execution fell; measured here independently (Pinocchio
+    frames, the exact box overlap, PyBullet)."""
+    import pinocchio as pin
+
+    from toolbox.app.report import execute_plan_file
+    from toolbox.check.statics import box_overlap, environment_from_plan, motion_knot_postures
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.kinematics.floating_base import posture_q
+
+    scenario, plan, paths = plan_quietly(REPO / "scenarios" / "step_up.yaml", tmp_path, {"planner.edge_rows": True})
+    assert plan.success and plan.motion_plan["success"], plan.failure
+    data, robot = read_plan_json(paths["plan.json"]), scenario.robot
+    env = environment_from_plan(data)
+    frame = robot.model.getFrameId(robot.contact_sites["l_foot"].frame)
+    pd = robot.model.createData()
+    heights, overlaps = [], []
+    for post in motion_knot_postures(data, robot):
+        pin.framesForwardKinematics(robot.model, pd, posture_q(robot.model, post))
+        overlaps.append(box_overlap(robot, pd, env, post["contacts"])[0])
+        if post["name"].startswith("stand->left_up/swing:l_foot@"):
+            heights.append(pd.oMf[frame].translation[2])
+    assert heights and max(heights) < 0.12 + 0.15, max(heights)  # the box's top + 15 cm
+    assert max(overlaps) <= 1e-3, max(overlaps)
+    ex, _ = execute_plan_file(paths["plan.json"], figures=False)
+    assert ex["executed"], ex["reasons"]

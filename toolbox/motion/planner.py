@@ -541,17 +541,23 @@ def _coarse_solve(ctx: _Context, job: _SegmentJob, spec, optional: bool, deadlin
     with the push-out rows when it failed with a link stuck inside a box (motion.push_out), and
     then the rest of the segment keeps them (the fine guess, resampled between coarse knots, may
     cut into the box again). Returns (the context for the rest of the segment, the coarse result
-    with the iterations and times of both solves, the push-out note or None)."""
+    with the iterations and times of both solves, the push-out note or None).
+
+    The coarse problem has the boxes' corner rows only (no planner.edge_rows): it finds the way
+    round the boxes, and the fine solves, from its path, keep the edges clear. Edge rows chosen
+    along the straight guess through a box pulled the scenarios/step_up.yaml swing into a kick
+    (the sole 0.97 m up, 13.5 s, and a fall at execution; with corner rows in the coarse problem
+    0.18 m and executed, docs/motion.md)."""
     settings = ctx.settings
     free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
     qc, fc = _resample(job.qs, job.fs, settings.coarse_knots)
     coarse_job = replace(job, n=settings.coarse_knots, qs=qc, fs=fc)
-    coarse = _solve_with_rows(replace(ctx, settings=free), coarse_job, spec, budget=settings.max_iterations,
-                              deadline=deadline)
+    corners = replace(ctx, settings=free, options=replace(ctx.options, edge_rows=False))
+    coarse = _solve_with_rows(corners, coarse_job, spec, budget=settings.max_iterations, deadline=deadline)
     if not (_push_out_helps(ctx, coarse, optional) and coarse.iterations < settings.max_iterations
             and time.perf_counter() < deadline):
         return ctx, coarse, None
-    pushed = _solve_with_rows(replace(ctx, settings=replace(free, push_out="always")), coarse_job, spec,
+    pushed = _solve_with_rows(replace(corners, settings=replace(free, push_out="always")), coarse_job, spec,
                               budget=settings.max_iterations - coarse.iterations, deadline=deadline)
     note = {"coarse": True, "after": _failure_text(coarse), "solved": pushed.success}
     pushed.iterations += coarse.iterations
