@@ -135,9 +135,9 @@ class PlannerOptions(StanceWeights):
                           "after the solve and the violated ones added. A box's plain rows hold a sole's corners "
                           "only, and a board or a table's edge can pass between them: without these rows the CMU "
                           "ladder's right foot went 87 mm into an 18 mm tread and the 0.20 m table's left foot "
-                          "23 mm into the table's edge in a knee swing (toolbox.check.statics.box_overlap). Off by default: "
-                          "on, the scaled 0.362 m climb's stance 3 and the ladder's first foot swing do not solve "
-                          "(docs/motion.md)", (bool,))
+                          "23 mm into the table's edge in a knee swing (toolbox.check.statics.box_overlap). A motion "
+                          "segment's coarse problem keeps the corner rows only. Off by default: on, the scaled "
+                          "0.362 m climb's stance 3 does not solve (docs/motion.md)", (bool,))
     edge_rows_near: float = opt(0.02, "edge_rows_near", "edge rows kept when nearer than this at the start point "
                                 "(postures) or along the guess (motion segments) [m]", _NUM, minimum=0.0)
     collision_rows: str = opt("all", "collision_rows",
