@@ -1,23 +1,14 @@
 """The real CMU step-ladder climb (scenarios/step_ladder_cmu.yaml) with the planner's and the motion's
 defaults, its hands grasping the holds (``environment.grasp``): every stance and motion segment
-plans, the postures hold in PyBullet, and the execution tracks the plan at least through stage3
-(the right foot on step 1, the left foot on step 2: the second step). What stops it after stage3 is
-in docs/demonstrations.md; this keeps the steps that execute from regressing (slow tier)."""
+plans, the statics hold at every posture and motion knot and no knot has a box overlap over 1 mm
+(its boards get the edge rows, planner.edge_rows_thin), the postures hold in PyBullet, and the
+execution climbs all three steps (docs/demonstrations.md); this keeps the steps that execute from
+regressing (slow tier)."""
 from __future__ import annotations
-
-import re
 
 import pytest
 
 from conftest import REPO, plan_quietly
-
-#: the stances the execution must track (docs/demonstrations.md: measured through stage3)
-TRACKED_AT_LEAST = 3
-
-
-def _stage(name: str) -> int:
-    """The stage number a posture or segment name starts with ("stage3", "stage2->stage3/...")."""
-    return int(re.match(r"stage(\d+)", name).group(1))
 
 
 @pytest.fixture(scope="module")
@@ -43,20 +34,23 @@ def test_the_ladder_plans_every_stance_and_segment_with_its_hands_grasping(ladde
 
 
 @pytest.mark.slow
-def test_statics_hold_at_every_posture_and_at_the_knots_into_the_second_step(ladder):
+def test_statics_hold_at_every_posture_and_knot_and_no_knot_is_in_a_box(ladder):
+    from toolbox.app.record import OVERLAP_COUNTED_M, knot_overlaps
     from toolbox.check.statics import check_motion_statics, check_plan_statics
 
     scenario, data = ladder
     bad = [(r["name"], r["failures"]) for r in check_plan_statics(data, scenario.robot) if not r["passed"]]
     assert not bad, bad
-    early = [r for r in check_motion_statics(data, scenario.robot)
-             if _stage(r["name"]) < TRACKED_AT_LEAST]
-    assert early and not [(r["name"], r["failures"]) for r in early if not r["passed"]]
-    assert max(r["metrics"]["grip_ratio"] for r in early) > 0.0  # the grasps carry load
+    knots = check_motion_statics(data, scenario.robot)
+    assert knots and not [(r["name"], r["failures"]) for r in knots if not r["passed"]]
+    assert max(r["metrics"]["grip_ratio"] for r in knots) > 0.0  # the grasps carry load
+    # the exact box overlap (a tread between a sole's corners, which the frame check cannot see)
+    overlap = knot_overlaps(data, scenario.robot)
+    assert overlap["knots_over_1mm"] == 0 and overlap["worst_m"] <= OVERLAP_COUNTED_M, overlap
 
 
 @pytest.mark.slow
-def test_the_postures_hold_and_the_execution_tracks_through_the_second_step(ladder):
+def test_the_postures_hold_and_the_execution_climbs_every_step(ladder):
     from toolbox.sim.pybullet_check import CheckSettings, check_plan
 
     scenario, data = ladder
@@ -64,9 +58,7 @@ def test_the_postures_hold_and_the_execution_tracks_through_the_second_step(ladd
     held = [(r["name"], r.get("reasons")) for r in result["postures"] if not r["passed"]]
     assert not held, held
     ex = result["execution"]
-    through = ex["executed_through"]
-    assert ex["executed"] or (through is not None and _stage(through) >= TRACKED_AT_LEAST), \
-        (through, ex["reasons"])
+    assert ex["executed"], (ex["executed_through"], ex["reasons"])
     # the steps executed do not fall below the count docs/demonstrations.md's generated block states
     from toolbox.app.record import _execution, read_steps_executed, record_block_name, steps_of
 

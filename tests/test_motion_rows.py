@@ -179,3 +179,18 @@ def test_a_board_between_the_corners_is_caught_by_the_edge_rows(robot, case):
         sel = rows.select([q], env, [{}], 0.05, edge_boxes=edges, edge_links={"LFoot"}, edge_near=0.02)["board"]
         near = {ij for ij, g in zip(rows.edge_ids(edges["board"]), gap[2]) if g < 0.02 and rows.geo.boxes[ij[0]].link == "LFoot"}
         assert sel.edges == near
+
+
+def test_thin_boxes_get_edge_rows_by_default_and_every_box_with_edge_rows_on():
+    """planner.edge_rows_thin (5 cm): a board (a ladder's tread, 18 mm) gets the edge rows with the
+    defaults, a table block does not; edge_rows on: every box; no collision rows: none."""
+    from toolbox.plan.options import PlannerOptions
+    from toolbox.scene.environment import Box
+
+    tread = Box("tread", [0.3, 0.0, 0.2], [0.26, 0.6, 0.018])
+    table = Box("table", [0.5, 0.0, 0.11], [0.4, 0.8, 0.22])
+    names = lambda o: [n for n, _ in o.edge_row_boxes([tread, table])]  # noqa: E731
+    assert names(PlannerOptions()) == ["tread"]
+    assert names(PlannerOptions(edge_rows=True)) == ["tread", "table"]
+    assert names(PlannerOptions(edge_rows_thin=0.0)) == []
+    assert names(PlannerOptions(collision=False, edge_rows=True)) == []

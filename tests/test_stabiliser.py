@@ -66,6 +66,26 @@ def test_a_sole_segment_pushes_through_its_soles_alone(robot, kneeling):
                                                                         s.stabiliser_kd)
 
 
+def test_a_grasping_hand_is_pushed_against_with_the_soles(robot, kneeling):
+    """A hand closed around a box (the execution's grip constraint) is rigid like a sole: one foot
+    and that hand are pushed against; a palm pressing on a box top is still left out."""
+    stab, s = _default_stabiliser(robot), ExecuteSettings()
+    assert stab.support(["l_foot", "l_hand", "r_hand"], grasping={"r_hand": "hold"}) == (
+        ["l_foot", "r_hand"], s.stabiliser_kp, s.stabiliser_kd)
+    # the default climb's stage 1 (standing, the palms on the table), 1 cm behind its plan, the
+    # right hand held rigid: the torque made with the grasp moves the CoM forwards, to the plan
+    plan = json.loads((DATA / "reference_plan.json").read_text())
+    q = posture_q(robot.model, next(p for p in plan["postures"] if p["name"] == "stage1"))
+    contacts = ["l_foot", "r_foot", "r_hand"]
+    behind = q.copy()
+    behind[0] -= 0.01
+    soles_only = _default_stabiliser(robot).torque(0.0, behind, q, contacts)
+    with_grasp = _default_stabiliser(robot).torque(0.0, behind, q, contacts, grasping={"r_hand": "hold"})
+    assert np.abs(with_grasp - soles_only).max() > 1e-3
+    acc = _com_acceleration_from_rest(robot, behind, with_grasp, contacts)
+    assert acc[0] > 0.05 and acc[0] > 3 * abs(acc[1]), acc
+
+
 def test_contacts_that_leave_the_base_free_get_no_correction(robot, kneeling):
     """One point, or two (a line the body can turn about), do not fix the floating base."""
     stab = _default_stabiliser(robot)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["run_record", "record_markdown", "record_block_name", "steps_of", "read_steps_executed"]
+__all__ = ["run_record", "record_markdown", "record_block_name", "steps_of", "read_steps_executed", "knot_overlaps"]
 
 #: a box overlap under this depth [m] is not counted (the planner's 5 mm clearance keeps soles off)
 OVERLAP_COUNTED_M = 1e-3
@@ -47,7 +47,7 @@ def _statics_summary(results: list[dict]) -> dict:
                         for seg, f in bad.items()}}
 
 
-def _overlaps(plan: dict, robot) -> dict:
+def knot_overlaps(plan: dict, robot) -> dict:
     """The box overlap (check.statics.box_overlap) at every motion knot: how many knots exceed
     OVERLAP_COUNTED_M and the deepest one. Measured for the record, not a verdict of the run."""
     import pinocchio as pin
@@ -94,7 +94,7 @@ def run_record(plan_path) -> dict:
         rec["motion"] = {"planned": sum(s["success"] for s in segs), "segments": len(segs),
                          "duration_s": motion["duration_s"], "plan_s": motion["plan_s"], "failure": motion["failure"]}
         rec["statics_knots"] = _statics_summary(check_motion_statics(plan, robot))
-        rec["overlap"] = _overlaps(plan, robot)
+        rec["overlap"] = knot_overlaps(plan, robot)
     if check.get("postures"):
         held = check["postures"]
         rec["holds"] = {"passed": sum(r["passed"] for r in held), "total": len(held),

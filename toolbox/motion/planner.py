@@ -552,7 +552,7 @@ def _coarse_solve(ctx: _Context, job: _SegmentJob, spec, optional: bool, deadlin
     free = replace(settings, joint_speed=1e3, base_speed=1e3, force_rate=1e6)  # step limits off
     qc, fc = _resample(job.qs, job.fs, settings.coarse_knots)
     coarse_job = replace(job, n=settings.coarse_knots, qs=qc, fs=fc)
-    corners = replace(ctx, settings=free, options=replace(ctx.options, edge_rows=False))
+    corners = replace(ctx, settings=free, options=replace(ctx.options, edge_rows=False, edge_rows_thin=0.0))
     coarse = _solve_with_rows(corners, coarse_job, spec, budget=settings.max_iterations, deadline=deadline)
     if not (_push_out_helps(ctx, coarse, optional) and coarse.iterations < settings.max_iterations
             and time.perf_counter() < deadline):
@@ -603,7 +603,6 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     (the fine solves: more knots serve them better). Iterations and times are summed over the solves."""
     from toolbox.nlp.stage import StageStructure
     from toolbox.motion.problem import links_per_knot, min_load_sites, moving_chain_links, swing_per_knot
-    from toolbox.nlp.constraints import edge_boxes
     from toolbox.nlp.rows import CollisionRows
     from toolbox.scene.contacts import grasping
 
@@ -616,7 +615,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     structure_links = links_per_knot(builder.robot, st, spec, n)
     swing = swing_per_knot(builder.robot, spec, n, clearance or (clearance_knot(n), n - 1 - clearance_knot(n)),
                            settings.swing_clearance)
-    edges = dict(edge_boxes(env.boxes)) if options.collision and options.edge_rows else {}
+    edges = dict(options.edge_row_boxes(env.boxes))
     limb = moving_chain_links(builder.robot, spec)
     rows = rows_fn.select(qs, env, structure_links, settings.near_rows, swing, edges, limb, options.edge_rows_near)
     it, t, build = 0, 0.0, 0.0

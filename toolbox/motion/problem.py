@@ -23,7 +23,6 @@ import numpy as np
 
 from toolbox.nlp.problem import StageProblem
 from toolbox.scene.contacts import grasping
-from toolbox.nlp.constraints import edge_boxes
 from toolbox.nlp.stage import StageStructure, bind_terms, knot_terms
 from toolbox.nlp.term import StageInputs
 from toolbox.errors import ToolboxError
@@ -88,7 +87,7 @@ class _Segment:
                                         options.stability_margin > 0, pads=options.pads, min_load=options.min_load > 0,
                                         push_out=settings.push_out == "always",
                                         grasps=grasping(robot, env, spec.contacts),
-                                        edge_boxes=edge_boxes(env.boxes) if options.collision and options.edge_rows else ())
+                                        edge_boxes=options.edge_row_boxes(env.boxes))
         self.name = spec.name.replace("/", "_").replace(">", "").replace("-", "_").replace(":", "_")
         self.touching = touching_links(robot, spec, self.n)
         self.swing_links = swing_links(robot, spec)

@@ -136,8 +136,14 @@ class PlannerOptions(StanceWeights):
                           "only, and a board or a table's edge can pass between them: without these rows the CMU "
                           "ladder's right foot went 87 mm into an 18 mm tread and the 0.20 m table's left foot "
                           "23 mm into the table's edge in a knee swing (toolbox.check.statics.box_overlap). A motion "
-                          "segment's coarse problem keeps the corner rows only. Off by default: on, the scaled "
-                          "0.362 m climb's stance 3 does not solve (docs/motion.md)", (bool,))
+                          "segment's coarse problem keeps the corner rows only. Off by default for boxes at least "
+                          "edge_rows_thin thick: on, the scaled 0.362 m climb's stance 3 does not solve "
+                          "(docs/motion.md)", (bool,))
+    edge_rows_thin: float = opt(0.05, "edge_rows_thin",
+                                "a box whose smallest side is below this (a board: a ladder's tread or hold) gets "
+                                "the edge rows with edge_rows off too; 0: none [m]. With corner rows only, the CMU "
+                                "ladder's right foot went 87 mm into an 18 mm tread and the execution stopped at the "
+                                "second step; with them it executes (docs/demonstrations.md)", _NUM, minimum=0.0)
     edge_rows_near: float = opt(0.02, "edge_rows_near", "edge rows kept when nearer than this at the start point "
                                 "(postures) or along the guess (motion segments) [m]", _NUM, minimum=0.0)
     collision_rows: str = opt("all", "collision_rows",
@@ -155,6 +161,15 @@ class PlannerOptions(StanceWeights):
                     "function evaluations; the first run on a machine compiles (about 14 s per NLP)", (bool,))
     workspace: float = opt(3.0, "workspace", "references farther than this from the origin are rejected [m]", _NUM,
                            minimum=0.0)
+
+    def edge_row_boxes(self, boxes) -> tuple:
+        """The environment boxes that get edge rows (StageStructure.edge_boxes): every box with
+        ``edge_rows``, else those thinner than ``edge_rows_thin``; none without collision rows."""
+        from toolbox.nlp.constraints import edge_boxes
+
+        if not self.collision:
+            return ()
+        return edge_boxes([b for b in boxes if self.edge_rows or min(b.size) < self.edge_rows_thin])
 
     def __post_init__(self):
         check_fields(self, "planner")

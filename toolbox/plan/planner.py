@@ -10,7 +10,6 @@ import numpy as np
 from toolbox.scene.contacts import ContactSpec, grasping
 from toolbox.scene.environment import Environment
 from toolbox.errors import ToolboxError, UnknownNameError
-from toolbox.nlp.constraints import edge_boxes
 from toolbox.nlp.stage import StageBuilder, StageStructure
 from toolbox.nlp.term import StageInputs
 from toolbox.solve.registry import StageSolution, solve_stage
@@ -139,7 +138,7 @@ class Planner:
                               lifted=tuple(lifted) if o.lift_clearance > 0 else (), pads=o.pads,
                               min_load=statics and o.min_load > 0,
                               grasps=grasping(self.robot, self.env, contacts) if statics else (),
-                              edge_boxes=edge_boxes(self.env.boxes) if o.collision and o.edge_rows else ())
+                              edge_boxes=o.edge_row_boxes(self.env.boxes))
 
     def inputs(self, contacts, held_from: dict, q_ref, weights: dict | None = None, tracking: bool = True,
                group_weights: dict | None = None, priority: dict | None = None,

@@ -12,7 +12,9 @@ linearly); after the last sample the final reference is held ``hold_s`` with qd_
 
 Judged (``executed``): the worst base deviation from the planned base position (whole run) <=
 ``max_base_deviation_m``, the final base error <= ``max_final_base_error_m``, every contact of the
-last segment touching at the end, and not fallen. Reported, not judged: per segment realised vs
+last segment touching at the end (a grasped one: its grip closed and its site within
+``grasp_distance_m`` of its box, since the grip constraint holds a hand whether its contact
+points touch or not), and not fallen. Reported, not judged: per segment realised vs
 planned normal force, torque saturation (demanded before clipping), contacts lost or unplanned.
 """
 from __future__ import annotations
@@ -58,6 +60,7 @@ class ExecuteSettings:
     max_base_deviation_m: float = 0.05   # judged: worst |base - planned base| over the run
     max_final_base_error_m: float = 0.03  # judged: |base - final planned base| at the end
     final_window_s: float = 0.1          # the last contacts must touch in >= half of this window
+    grasp_distance_m: float = 0.01       # a grasped last contact: its grip closed and its site this near its box
     lost_fraction: float = 0.9           # reported: a planned contact touching in fewer of its steps is "lost"
     unplanned_min_s: float = 0.02        # reported: unplanned touching shorter than this is ignored
     fallen_height_ratio: float = 0.5     # fallen: base below this fraction of its planned height, or its z-axis
@@ -176,7 +179,7 @@ class _Grips:
         from toolbox.check.statics import environment_from_plan
 
         env = environment_from_plan(plan)
-        self.robot, self.links = robot, links
+        self.robot, self.links, self.boxes = robot, links, {b.name: b for b in env.boxes}
         self.wanted = []  # per segment: {site: box}, a grasp's surface being its box's top (named as the box)
         for seg in segments:
             surfaces = _segment_surfaces(plan, seg, body=False)
@@ -199,6 +202,21 @@ class _Grips:
                        "grip_force_N": self.robot.contact_site(site).grip_force}
                 self.log.append(rec)
                 self.active[site] = (box, world.grip(self.links[site], box, rec["grip_force_N"]), rec)
+
+    def distances(self, q) -> dict[str, float]:
+        """Each closed grasp's site distance [m] from its box's surface at configuration q (the
+        site's frame, Pinocchio): where the hand is held, which a grasp's contact points do not say
+        (the grip constraint holds the hand, touching or not)."""
+        import pinocchio as pin
+
+        model = self.robot.model
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, q)
+        out = {}
+        for site, (box, _, _) in self.active.items():
+            x = data.oMf[model.getFrameId(self.robot.contact_site(site).frame)].translation
+            out[site] = abs(float(self.boxes[box].signed_distance(x)))
+        return out
 
     def measure(self, world) -> None:
         """The largest force each closed grasp's constraint carried so far (PyBullet's reaction)."""
@@ -336,13 +354,14 @@ class _Balance:
     (their torque held in between) on what they see ``stabiliser_latency_s`` late (< 0: the joint
     loop's latency): the base pose, the joint angles (with the joint loop's noise) and the contact points."""
 
-    def __init__(self, robot, m, settings: "ExecuteSettings", links: dict, ref: "_Reference"):
+    def __init__(self, robot, m, settings: "ExecuteSettings", links: dict, ref: "_Reference", grasped=None):
         from dataclasses import replace
 
         from toolbox.sim.stabiliser import CoMStabiliser, WrenchFeedback
 
         dt = settings.time_step
         self.m, self.ref = m, ref
+        self.grasped = grasped or [{} for _ in m.segments]  # per segment: {site: box} closed around a box
         self.every = max(1, int(round(1.0 / (settings.stabiliser_rate_hz * dt))))  # control steps per update
         self.com = CoMStabiliser(robot, m, settings.stabiliser_kp, settings.stabiliser_kd, self.every * dt,
                                  (settings.stabiliser_points_kp, settings.stabiliser_points_kd))
@@ -363,8 +382,9 @@ class _Balance:
         touched = self.touch.push(points) if self.touch is not None else None
         if step % self.every == 0:
             m = self.m
-            contacts = m.segments[m.segment_at(s)]["contacts"]
-            self.tau = self.com.torque(s, q_seen, q_ref, contacts)
+            seg = m.segment_at(s)
+            contacts = m.segments[seg]["contacts"]
+            self.tau = self.com.torque(s, q_seen, q_ref, contacts, self.grasped[min(seg, len(self.grasped) - 1)])
             if self.wrench is not None:
                 self.tau = self.tau + self.wrench.torque(q_seen, self.ref.vectors_at(s), contacts, m.rolling_at(s),
                                                          touched)
@@ -462,13 +482,13 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
     n_motion = int(np.floor(m.duration / dt + 1e-9))
     n_total = n_motion + int(round(settings.hold_s / dt))
     ref, sensor = _Reference(m), _Sensor(settings)
-    balance = _Balance(robot, m, settings, links, ref) if settings.stabiliser else None
+    grips = _Grips(robot, plan, m.segments + [hold_seg], links)
+    balance = _Balance(robot, m, settings, links, ref, grips.wanted) if settings.stabiliser else None
     frame_every = max(1, int(round(1.0 / (frame_rate * dt))))
     trace = _Trace(links, settings)
     final_window = max(1, int(round(settings.final_window_s / dt)))
     final_touch = {s: 0 for s in last["contacts"]}
     fallen, fell_at, max_dev = False, None, 0.0
-    grips = _Grips(robot, plan, m.segments + [hold_seg], links)
     if grips.any and settings.simulator != "pybullet":  # before anything runs, not at the first grasp
         held = sorted({f"{site} on {box}" for w in grips.wanted for site, box in w.items()})
         raise ToolboxError(f"the {settings.simulator} execution has no grasp model, and this plan grasps "
@@ -523,8 +543,13 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             if grips.active:
                 grips.measure(world)
         base_end = world.base()[0]
+        held = grips.distances(world.q()) if grips.active else {}
     final_error = float(np.linalg.norm(base_end - m.q[-1, :3]))
-    final_contacts = {s: (c / final_window >= 0.5) and not fallen for s, c in final_touch.items()}
+    final_contacts = {s: (c / final_window >= 0.5 or held.get(s, np.inf) <= settings.grasp_distance_m) and not fallen
+                      for s, c in final_touch.items()}
+    for rec in grips.log:
+        if rec["to_s"] is None and rec["site"] in held:
+            rec["final_distance_m"] = held[rec["site"]]
     reasons = []
     if fallen:
         reasons.append(f"fell at t = {fell_at:.2f} s")

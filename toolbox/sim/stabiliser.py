@@ -15,11 +15,15 @@ joint torque that pushes the CoM with F against them (a virtual model). Which co
 which gains:
 
 - a segment that holds a sole (a surface site on a leg chain, :func:`~toolbox.io.controller.rigid_site`):
-  the soles alone, as rigid 6-D contacts, with ``kp``, ``kd`` (``stabiliser_kp``/``_kd``,
-  500 N/m, 200 N s/m). The hands a sole segment holds are left out: through them, the torque
-  lands on the light arm joints, and with 2 ms of latency a stiff loop there goes unstable
-  (measured: the scaled climb falls 4.5 s in, in a segment with both feet and both palms held,
-  with 5000 N/m through every contact).
+  the soles, as rigid 6-D contacts, with ``kp``, ``kd`` (``stabiliser_kp``/``_kd``,
+  500 N/m, 200 N s/m). The palms a sole segment holds on a box top are left out: through them,
+  the torque lands on the light arm joints, and with 2 ms of latency a stiff loop there goes
+  unstable (measured: the scaled climb falls 4.5 s in, in a segment with both feet and both palms
+  held, with 5000 N/m through every contact). A hand that grasps (closed around a box, held by
+  the execution's grip constraint) is rigid like a sole and is pushed against with them: on the
+  CMU ladder (its boards with edge rows, ``planner.edge_rows_thin``), hanging on the right hand and standing on the
+  left foot in ``stage3->stage4/swing:r_foot``, the base drifted sideways 138 mm from lift-off
+  with the soles alone, and stays within 9.8 mm of the plan over the whole climb with the grasp.
 - a segment that holds no sole (knees, elbows and palms on the table): every held contact as a
   3-D point, with ``points_gains`` (``stabiliser_points_kp``/``_kd``; their defaults are
   :class:`~toolbox.sim.execute.ExecuteSettings`'s: 5000 N/m, 800 N s/m, critically damped for
@@ -61,19 +65,21 @@ class CoMStabiliser:
     def _com(self, q):
         return self.pin.centerOfMass(self.model, self.data, q).copy()
 
-    def support(self, contacts) -> tuple[list[str], float, float]:
+    def support(self, contacts, grasping=()) -> tuple[list[str], float, float]:
         """The contacts the feedback pushes against in a segment holding ``contacts``, and its
-        gains (kp [N/m], kd [N s/m]): the soles if any is held, else every held contact (a sole
-        the segment's gains treat as rolling is too: :meth:`torque`)."""
+        gains (kp [N/m], kd [N s/m]): the soles and the hands that grasp (``grasping``: closed
+        around a box, rigid as a sole) if any sole is held, else every held contact (a sole the
+        segment's gains treat as rolling is too: :meth:`torque`)."""
         held = [x for x in contacts if x in self.robot.contact_sites]
         soles = [x for x in held if x in self.soles]
         if soles:
-            return soles, self.kp, self.kd
+            return soles + [x for x in held if x in grasping and x not in self.soles], self.kp, self.kd
         return held, self.points_kp, self.points_kd
 
-    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts) -> np.ndarray:
+    def torque(self, s: float, q: np.ndarray, q_ref: np.ndarray, contacts, grasping=()) -> np.ndarray:
         """The joint torques [N m] the feedback adds at time s [s] for the measured configuration q
-        (base included), the planned q_ref and the segment's ``contacts``. A sole the segment's gains
+        (base included), the planned q_ref, the segment's ``contacts`` and the hands among them
+        that grasp (:meth:`support`). A sole the segment's gains
         design as rolling is still pushed against as a rigid 6-D contact here: as a 3-D point
         (measured 2026-12-24, MuJoCo, the default climb with 0.2 deg of joint noise) the worst base
         deviation went from 15.4 to 45.4 mm, in stage0->stage1/swing:r_hand."""
@@ -85,7 +91,7 @@ class CoMStabiliser:
         if self.prev is not None:
             self.rate += self.alpha * ((error - self.prev) / self.dt - self.rate)
         self.prev = error
-        sites, kp, kd = self.support(contacts)
+        sites, kp, kd = self.support(contacts, grasping)
         none = np.zeros(self.model.nv - 6)
         if not sites or (kp == 0 and kd == 0):
             return none
