@@ -384,7 +384,7 @@ class _Balance:
             m = self.m
             seg = m.segment_at(s)
             contacts = m.segments[seg]["contacts"]
-            self.tau = self.com.torque(s, q_seen, q_ref, contacts, self.grasped[min(seg, len(self.grasped) - 1)])
+            self.tau = self.com.torque(s, q_seen, q_ref, contacts, self.grasped[seg])
             if self.wrench is not None:
                 self.tau = self.tau + self.wrench.torque(q_seen, self.ref.vectors_at(s), contacts, m.rolling_at(s),
                                                          touched)
