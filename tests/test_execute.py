@@ -266,6 +266,33 @@ def test_video(stance, robot, tmp_path):
     assert table.sum() > 200 and robot_px.sum() > 200
 
 
+def test_video_rendered_beside_the_execution_matches_one_rendered_in_it(stance, robot, tmp_path):
+    """The renderer process places the robot at the configuration the execution sends; its film is
+    the one the executing process would render itself (same frames, same pictures up to the
+    configuration's round trip through PyBullet's base frame), and the execution is the same."""
+    import imageio.v2 as imageio
+
+    from toolbox.sim.video import record_execution
+
+    short = copy.deepcopy(stance)
+    m = short["motion"]
+    for key in ("t", "base_position", "base_quaternion", "joints", "tau_ff"):
+        m[key] = m[key][:21]
+    m["forces"]["normal"], m["forces"]["vectors"] = m["forces"]["normal"][:21], m["forces"]["vectors"][:21]
+    m["segments"][0]["t1"] = m["t"][-1]
+    films = {}
+    for parallel in (True, False):
+        ex, path = record_execution(short, robot, tmp_path / f"{parallel}.mp4", ExecuteSettings(hold_s=0.1), fps=25,
+                                    width=160, height=96, parallel=parallel)
+        films[parallel] = (ex, [f.astype(int) for f in imageio.get_reader(str(path)).iter_data()])
+    (ex_p, frames_p), (ex_s, frames_s) = films[True], films[False]
+    assert ex_p["video"]["frames"] == ex_s["video"]["frames"] == len(frames_p) == len(frames_s) == 8
+    assert ex_p["max_base_deviation_m"] == ex_s["max_base_deviation_m"]
+    for a, b in zip(frames_p, frames_s):
+        assert np.abs(a - b).mean() < 1.0  # grey levels of 255, the codec's rounding included
+        assert (np.abs(a - b).max(axis=2) > 40).mean() < 0.002  # no robot or table pixel moved
+
+
 def test_plan_mcap_carries_the_motion(stance, robot, tmp_path):
     """After the posture slideshow (1 s per posture), /tf at every motion sample in real time and the
     planned forces as arrows whose lengths are 2 mm per N."""

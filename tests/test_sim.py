@@ -98,6 +98,42 @@ def test_check_is_deterministic(default_plan):
     assert a["postures"] == b["postures"]
 
 
+def test_holds_in_a_second_process_give_the_same_entries(default_plan):
+    """hold_postures splits the postures between this process and a forked child; every entry,
+    and the order, is that of holding them one after the other in one world."""
+    from toolbox.io.controller import default_gains, gain_arrays
+    from toolbox.io.plan_json import read_plan_json
+    from toolbox.sim.controller import effective_torque_limits
+    from toolbox.sim.pybullet_check import hold_postures
+
+    scenario, plan, paths, out = default_plan
+    robot = scenario.robot
+    data = read_plan_json(paths["plan.json"])
+    data["postures"] = data["postures"][:3]
+    limits = effective_torque_limits(robot, data)
+    kp, kd = gain_arrays(default_gains(robot), robot.joint_names)
+    settings = CheckSettings(duration_s=0.5)
+    seen = []
+    split = hold_postures(data, robot, kp, kd, limits, settings, progress=lambda r: seen.append(r["name"]), parallel=True)
+    alone = hold_postures(data, robot, kp, kd, limits, settings, parallel=False)
+    assert split == alone
+    assert seen == [p["name"] for p in data["postures"]]
+
+
+def test_an_error_in_a_forked_child_is_raised_by_name():
+    from toolbox.errors import ToolboxError
+    from toolbox.sim.forked import Forked
+
+    def fails(x):
+        raise ValueError(f"bad {x}")
+
+    assert Forked("doubling", lambda x: 2 * x, 21).result() == 42
+    with pytest.raises(ToolboxError, match="holding: ValueError: bad 3"):
+        Forked("holding", fails, 3).result()
+    with pytest.raises(ToolboxError, match="ended without answering"):
+        Forked("dying", __import__("os")._exit, 3).result()
+
+
 def test_a_bad_posture_fails_the_check(default_plan):
     """An unsupported posture (the stance of stage 1 with the table removed) must not pass."""
     from toolbox.io.plan_json import read_plan_json

@@ -69,5 +69,11 @@ def from_pybullet_base(position, quaternion, root_inertial_xyz, root_inertial_qu
 
 
 def _quat_mul(a, b):
-    av, aw, bv, bw = a[:3], a[3], b[:3], b[3]
-    return np.concatenate([aw * bv + bw * av + np.cross(av, bv), [aw * bw - av @ bv]])
+    """Hamilton product of xyzw quaternions, in scalars (called at every simulation step: numpy's
+    cross and concatenate on 3-vectors cost more than the arithmetic)."""
+    ax, ay, az, aw = (float(v) for v in a)
+    bx, by, bz, bw = (float(v) for v in b)
+    return np.array([aw * bx + bw * ax + (ay * bz - az * by),
+                     aw * by + bw * ay + (az * bx - ax * bz),
+                     aw * bz + bw * az + (ax * by - ay * bx),
+                     aw * bw - (ax * bx + ay * by + az * bz)])

@@ -514,10 +514,10 @@ def execute_motion(plan: dict, robot, settings: ExecuteSettings | None = None,
             kp, kd = (settings.gain_scale * g for g in m.gains(s, settings.gain_blend_s))
             tau = pd_torque(kp, kd, q_ref[7:], qd_ref, qj, vj, ff)
             points = world.contact_points()
-            if balance is not None:
-                tau = tau + balance.torque(step, s, world.base(), joints_now, points, q_ref)
-            ratio = np.abs(tau) / limits
             base, quat = world.base()
+            if balance is not None:
+                tau = tau + balance.torque(step, s, (base, quat), joints_now, points, q_ref)
+            ratio = np.abs(tau) / limits
             dev = float(np.linalg.norm(base - q_ref[:3]))
             max_dev = max(max_dev, dev)
             contacts = world.contacts(points=points)

@@ -33,7 +33,7 @@ from toolbox.io.controller import default_gains, gain_arrays
 from toolbox.sim.controller import effective_torque_limits, pd_torque
 from toolbox.sim.world import World, collision_link, surface_body
 
-__all__ = ["CheckSettings", "check_plan", "hold_posture"]
+__all__ = ["CheckSettings", "check_plan", "hold_posture", "hold_postures"]
 
 
 @dataclass
@@ -150,6 +150,39 @@ def hold_posture(world: World, robot, post: dict, kp, kd, limits, settings: Chec
             "unexpected_contacts": sorted(f"{a}@{b}" for a, b in touching - planned_pairs)}
 
 
+def hold_postures(plan: dict, robot, kp, kd, limits, settings: CheckSettings, progress=None,
+                  parallel: bool | None = None) -> list[dict]:
+    """:func:`hold_posture` for every posture of the plan, in order. ``parallel`` (None: when this
+    process may fork, :func:`toolbox.sim.forked.may_fork`): the second half of the postures is held
+    in a forked child's own world while this process holds the first half. Each hold starts from a
+    rebuilt world (``World.reset``), so a hold's result does not depend on where it runs
+    (``parallel=False`` gives the same entries). ``progress(entry)`` is called in posture order."""
+    from toolbox.sim.forked import Forked, may_fork
+
+    posts = plan["postures"]
+    parallel = may_fork() if parallel is None else parallel
+
+    def hold(part, report=None):
+        out = []
+        with World(robot, plan["environment"], settings.time_step, settings.solver_iterations) as world:
+            for post in part:
+                out.append(hold_posture(world, robot, post, kp, kd, limits, settings))
+                if report:
+                    report(out[-1])
+        return out
+
+    if not parallel or len(posts) < 2:
+        return hold(posts, progress)
+    half = (len(posts) + 1) // 2
+    child = Forked("holding the postures in a second process", hold, posts[half:])
+    results = hold(posts[:half], progress)
+    rest = child.result()
+    for r in rest:
+        if progress:
+            progress(r)
+    return results + rest
+
+
 def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progress=None) -> dict:
     """The check.json content: ``postures`` (one entry per posture, judged), ``dynamics`` (when the
     plan has a motion block: :func:`toolbox.check.dynamics.check_motion_dynamics`, judged),
@@ -161,13 +194,7 @@ def check_plan(plan: dict, robot, settings: CheckSettings | None = None, progres
     settings = settings or CheckSettings()
     limits = effective_torque_limits(robot, plan)
     kp, kd, source = _controller(robot, plan)
-    results = []
-    with World(robot, plan["environment"], settings.time_step, settings.solver_iterations) as world:
-        for post in plan["postures"]:
-            r = hold_posture(world, robot, post, kp, kd, limits, settings)
-            results.append(r)
-            if progress:
-                progress(r)
+    results = hold_postures(plan, robot, kp, kd, limits, settings, progress)
     out = {"settings": {**asdict(settings), "controller": source}, "passed": all(r["passed"] for r in results),
            "postures": results}
     if plan.get("motion") is not None:

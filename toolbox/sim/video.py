@@ -48,40 +48,145 @@ def render_frame(world, camera: Camera) -> np.ndarray:
 
 
 def record_execution(plan: dict, robot, path, settings=None, fps: int = 25, width: int = 640, height: int = 360,
-                     motion=None, still=None) -> tuple[dict, Path]:
+                     motion=None, still=None, parallel: bool | None = None) -> tuple[dict, Path]:
     """Execute the plan's motion (:func:`toolbox.sim.execute.execute_motion`) filming it to
     ``path`` (mp4) at ``fps`` frames per simulated second; ``still``: also save the middle frame
-    as this PNG. Width and height are rounded down to multiples of 8. Returns (execution block, path)."""
-    import imageio.v2 as imageio
+    as this PNG. Width and height are rounded down to multiples of 8. Returns (execution block, path).
 
+    A PyBullet execution is filmed by a second process (``parallel``; None: when this process may
+    have children, i.e. not inside a sweep worker): the execution sends the robot's configuration
+    at each frame time, and the renderer places the same robot in its own PyBullet world of the
+    plan's environment at that configuration and renders it, on the other core, while the
+    execution goes on (the render is as long as the execution on 2 cores; in one process they
+    add up). The picture is the same: a rendered frame depends only on the configuration and the
+    boxes. MuJoCo renders in the executing process (its renderer reads its own world)."""
     from toolbox.io.motion_block import read_motion
-    from toolbox.sim.execute import execute_motion
+    from toolbox.sim.execute import ExecuteSettings, execute_motion
 
+    settings = settings or ExecuteSettings()
     motion = motion if motion is not None else read_motion(plan, robot)
     width, height = width - width % 8, height - height % 8  # H.264 macro blocks: no resizing by imageio
     camera = Camera.for_plan(plan, motion.q[0], width=width, height=height)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    frames = []
-    robot_rgba = [0.35, 0.5, 0.8, 1.0]
-    writer = imageio.get_writer(str(path), fps=fps, codec="libx264", quality=7, macro_block_size=8,
-                                ffmpeg_log_level="error")
-    try:
-        def on_frame(world, t):
-            if hasattr(world, "render"):  # MuJoCo's renderer
-                img = world.render(camera)
-            else:
-                if not frames:  # the URDF's grey primitives, coloured for contrast with the floor
-                    for link in world.link_names:
-                        world.pb.changeVisualShape(world.body, link, rgbaColor=robot_rgba, physicsClientId=world.cid)
-                img = render_frame(world, camera)
-            writer.append_data(img)
-            frames.append(t)
-            if still is not None and abs(t - 0.5 * motion.duration) < 0.5 / fps:
-                imageio.imwrite(str(still), img)
+    still_at = 0.5 * motion.duration
+    if parallel is None:
+        from toolbox.sim.forked import may_fork
 
-        execution = execute_motion(plan, robot, settings, on_frame=on_frame, frame_rate=fps, motion=motion)
-    finally:
-        writer.close()
-    execution["video"] = {"path": path.name, "fps": fps, "frames": len(frames), "size": [width, height]}
+        parallel = may_fork()
+    if parallel and settings.simulator == "pybullet":
+        with _RenderProcess(robot, plan["environment"], camera, path, fps, still, still_at) as film:
+            execution = execute_motion(plan, robot, settings, on_frame=lambda world, t: film.send(t, world.q()),
+                                       frame_rate=fps, motion=motion)
+        frames = film.frames
+    else:
+        with _Film(camera, path, fps, still, still_at) as film:
+            execution = execute_motion(plan, robot, settings, on_frame=film.add, frame_rate=fps, motion=motion)
+        frames = film.frames
+    execution["video"] = {"path": path.name, "fps": fps, "frames": frames, "size": [width, height]}
     return execution, path
+
+
+#: the robot's colour in the films (the URDF's grey primitives, coloured for contrast with the floor)
+ROBOT_RGBA = (0.35, 0.5, 0.8, 1.0)
+
+
+class _Film:
+    """An mp4 writer fed with worlds (PyBullet's or MuJoCo's) at frame times."""
+
+    def __init__(self, camera: Camera, path: Path, fps: int, still=None, still_at: float = 0.0):
+        self.camera, self.path, self.fps, self.still, self.still_at = camera, Path(path), fps, still, still_at
+        self.frames = 0
+        self.writer = None
+
+    def __enter__(self) -> "_Film":
+        import imageio.v2 as imageio
+
+        self.writer = imageio.get_writer(str(self.path), fps=self.fps, codec="libx264", quality=7, macro_block_size=8,
+                                         ffmpeg_log_level="error")
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.writer.close()
+
+    def add(self, world, t: float) -> None:
+        if hasattr(world, "render"):  # MuJoCo's renderer
+            img = world.render(self.camera)
+        else:
+            if not self.frames:
+                for link in world.link_names:
+                    world.pb.changeVisualShape(world.body, link, rgbaColor=list(ROBOT_RGBA), physicsClientId=world.cid)
+            img = render_frame(world, self.camera)
+        self.writer.append_data(img)
+        self.frames += 1
+        if self.still is not None and abs(t - self.still_at) < 0.5 / self.fps:
+            import imageio.v2 as imageio
+
+            imageio.imwrite(str(self.still), img)
+
+
+class _RenderProcess:
+    """A child process (forked: it has the robot already) rendering frames sent to it: each
+    ``send(t, q)`` places the robot at Pinocchio configuration ``q`` in the child's PyBullet world
+    of ``environment`` and appends its picture to the mp4. On leaving, the parent waits for the
+    last frame; an error in the child is raised in the parent as a ToolboxError."""
+
+    def __init__(self, robot, environment: dict, camera: Camera, path: Path, fps: int, still=None,
+                 still_at: float = 0.0):
+        import multiprocessing
+
+        self.frames = 0
+        self._conn, self._child = multiprocessing.Pipe()
+        args = (self._child, robot, environment, camera, Path(path), fps, still, still_at)
+        self._proc = multiprocessing.get_context("fork").Process(target=_render_frames, args=args, daemon=True)
+
+    def __enter__(self) -> "_RenderProcess":
+        self._proc.start()
+        self._child.close()  # the child's end: a renderer that dies is then an EOFError here, not a hang
+        return self
+
+    def send(self, t: float, q) -> None:
+        self._conn.send((float(t), np.asarray(q, float)))
+        self.frames += 1
+
+    def __exit__(self, exc_type, *exc) -> None:
+        from toolbox.errors import ToolboxError
+
+        try:
+            self._conn.send(None)
+            status = self._conn.recv()
+        except (EOFError, BrokenPipeError, ConnectionResetError) as e:
+            status = ("error", f"the renderer process ended early ({type(e).__name__})")
+        self._proc.join(timeout=30)
+        if self._proc.is_alive():
+            self._proc.kill()
+        if exc_type is None and status[0] != "done":
+            raise ToolboxError(f"filming the execution: {status[1]}")
+        if exc_type is None and status[1] != self.frames:
+            raise ToolboxError(f"filming the execution: {status[1]} of {self.frames} frames written")
+
+
+def _render_frames(conn, robot, environment, camera, path, fps, still, still_at) -> None:
+    """The renderer process of :class:`_RenderProcess`. After an error it goes on reading (and
+    dropping) frames until the end, so that the executing parent never blocks on a full pipe, and
+    reports the error then."""
+    from contextlib import ExitStack
+
+    from toolbox.sim.world import World
+
+    error = None
+    with ExitStack() as stack:
+        try:
+            world = stack.enter_context(World(robot, environment, 1e-3))
+            film = stack.enter_context(_Film(camera, path, fps, still, still_at))
+        except Exception as e:  # noqa: BLE001 - reported to the parent, which raises it
+            error = f"{type(e).__name__}: {e}"
+        while (msg := conn.recv()) is not None:
+            if error is None:
+                try:
+                    world.set_state(msg[1])
+                    film.add(world, msg[0])
+                except Exception as e:  # noqa: BLE001
+                    error = f"{type(e).__name__}: {e}"
+    conn.send(("done", film.frames) if error is None else ("error", error))
+    conn.close()
