@@ -358,6 +358,37 @@ def test_a_coarse_problem_found_infeasible_fails_its_segment_at_once(shifted, mo
     assert len([n for name, n in calls if name == failed.spec.name]) > 1  # the fine solves were tried
 
 
+def test_a_coarse_solve_stops_once_its_path_keeps_every_row(shifted, monkeypatch):
+    """motion.coarse_tolerance: the coarse problem only gives the fine solves their guess, so its
+    solve stops (Ipopt's acceptable exit on the violation alone) once the largest violation stayed
+    below the tolerance for 15 iterations, and counts as solved then; the fine solves keep the full
+    convergence test and 1e-6. The motion is then judged as always (statics at every knot)."""
+    import toolbox.motion.problem as pr
+
+    real, solves = pr.SegmentProblem.solve, []
+
+    def recording(self, *args, **kwargs):
+        r = real(self, *args, **kwargs)
+        solves.append((self.n, self.acceptable_viol, r.status, r.iterations, r.max_violation, r.success))
+        return r
+
+    monkeypatch.setattr(pr.SegmentProblem, "solve", recording)
+    runs = {}
+    for tol in (0.0, 5e-2):  # loose: the short swing's coarse solve converges in 18 iterations
+        solves.clear()
+        _, motion = _replanned(shifted, coarse_knots=4, coarse_tolerance=tol)
+        assert motion.success, motion.failure
+        runs[tol] = list(solves)
+    strict = [s for s in runs[0.0] if s[0] == 4]
+    coarse, fine = [s for s in runs[5e-2] if s[0] == 4], [s for s in runs[5e-2] if s[0] != 4]
+    assert coarse and fine and all(s[1] == 5e-2 for s in coarse) and all(s[1] == 0.0 for s in fine)
+    assert all(s[5] == (s[4] <= 5e-2) for s in coarse if s[2] == "Solved_To_Acceptable_Level")
+    assert all(s[4] <= 1e-6 for s in fine if s[5])
+    assert all(s[2] == "Solve_Succeeded" for s in strict), strict
+    assert any(s[2] == "Solved_To_Acceptable_Level" for s in coarse), coarse
+    assert sum(s[3] for s in coarse) < sum(s[3] for s in strict), (coarse, strict)
+
+
 def test_a_segment_stuck_inside_a_box_is_solved_again_with_the_push_out_rows(shifted, monkeypatch):
     """motion.push_out 'recover': a swing whose coarse problem Ipopt reports locally infeasible with
     a box row among the worst-violated (a link stuck inside the table, where the plain row has no

@@ -553,12 +553,14 @@ def _coarse_solve(ctx: _Context, job: _SegmentJob, spec, optional: bool, deadlin
     qc, fc = _resample(job.qs, job.fs, settings.coarse_knots)
     coarse_job = replace(job, n=settings.coarse_knots, qs=qc, fs=fc)
     corners = replace(ctx, settings=free, options=replace(ctx.options, edge_rows=False, edge_rows_thin=0.0))
-    coarse = _solve_with_rows(corners, coarse_job, spec, budget=settings.max_iterations, deadline=deadline)
+    coarse = _solve_with_rows(corners, coarse_job, spec, budget=settings.max_iterations, deadline=deadline,
+                              acceptable_viol=settings.coarse_tolerance)
     if not (_push_out_helps(ctx, coarse, optional) and coarse.iterations < settings.max_iterations
             and time.perf_counter() < deadline):
         return ctx, coarse, None
     pushed = _solve_with_rows(replace(corners, settings=replace(free, push_out="always")), coarse_job, spec,
-                              budget=settings.max_iterations - coarse.iterations, deadline=deadline)
+                              budget=settings.max_iterations - coarse.iterations, deadline=deadline,
+                              acceptable_viol=settings.coarse_tolerance)
     note = {"coarse": True, "after": _failure_text(coarse), "solved": pushed.success}
     pushed.iterations += coarse.iterations
     pushed.time_s += coarse.time_s
@@ -593,7 +595,8 @@ def _rescale_clearance(clearance, n_old: int, n_new: int):
 
 
 def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retry: bool = True,
-                     budget: int = SOLVE_MAX_ITER, deadline: float = float("inf"), retry_infeasible: bool = True):
+                     budget: int = SOLVE_MAX_ITER, deadline: float = float("inf"), retry_infeasible: bool = True,
+                     acceptable_viol: float = 0.0):
     """One segment with ``job.n`` knots: the collision rows near contact along the guess, then every
     row found violated at the solution added and the segment solved again (at most
     ``settings.max_row_rounds`` solves, ``budget`` Ipopt iterations over all of them, each at
@@ -624,6 +627,7 @@ def _solve_with_rows(ctx: _Context, job: _SegmentJob, spec, clearance=None, retr
     for check in range(settings.max_row_rounds):
         problem = SegmentProblem(builder, env, spec, n, options, settings, limits, targets, rows, clearance)
         problem.adaptive_mu = adaptive
+        problem.acceptable_viol = acceptable_viol
         result = None
         if settings.mu_init > 0 and not adaptive and getattr(problem, "solver_name", "ipopt") == "ipopt":
             # a first try with a small initial barrier (the guess is near a solution: the coarse path,

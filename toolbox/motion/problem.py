@@ -272,6 +272,7 @@ class SegmentProblem(_Segment):
     drop_fixed_first = False  # True: leave out knot 0's rows when it is fixed (constants; another Ipopt path)
     adaptive_mu = False  # True: Ipopt's adaptive barrier update (the planner's retry after a failed solve)
     mu_init = None  # Ipopt's initial barrier parameter (None: Ipopt's 0.1); motion.mu_init's first try
+    acceptable_viol = 0.0  # > 0: stop once the violation stayed below it for 15 iterations (motion.coarse_tolerance)
 
     def __init__(self, builder, env, spec: SegmentSpec, n: int, options, settings: MotionSettings,
                  torque_limits: dict, targets: dict, rows: dict | None = None,
@@ -342,7 +343,7 @@ class SegmentProblem(_Segment):
     def _solver(self, include_first: bool, max_iter: int = SOLVE_MAX_ITER):
         from toolbox.solve.registry import solver_options
 
-        key = (self.solver_name, include_first, self.adaptive_mu, self.mu_init, max_iter)
+        key = (self.solver_name, include_first, self.adaptive_mu, self.mu_init, max_iter, self.acceptable_viol)
         if key not in self._solvers:
             from toolbox.solve.callback import DeadlineWatch
 
@@ -359,6 +360,16 @@ class SegmentProblem(_Segment):
                     opts["ipopt.mu_strategy"] = "adaptive"
                 if self.mu_init is not None:
                     opts["ipopt.mu_init"] = float(self.mu_init)
+                if self.acceptable_viol > 0:
+                    # Ipopt's "acceptable" exit on the violation alone (the scaled optimality error and
+                    # the dual infeasibility not judged): a path that keeps every row, not an optimum
+                    opts.update({"ipopt.acceptable_tol": 1e20, "ipopt.acceptable_dual_inf_tol": 1e20,
+                                 "ipopt.acceptable_constr_viol_tol": float(self.acceptable_viol),
+                                 "ipopt.acceptable_compl_inf_tol": 1e20, "ipopt.acceptable_iter": 15,
+                                 # the restoration phase keeps Ipopt's defaults: with these it would
+                                 # stop at once and report the problem infeasible
+                                 "ipopt.resto.acceptable_tol": 1e-6, "ipopt.resto.acceptable_dual_inf_tol": 1e10,
+                                 "ipopt.resto.acceptable_constr_viol_tol": 1e-2, "ipopt.resto.acceptable_iter": 15})
             else:
                 nx, nu, ng = nlp.stages
                 # expand: the MX graph (Function.map inside) becomes one SX graph: a few seconds more to
@@ -431,8 +442,8 @@ class SegmentProblem(_Segment):
             k, best, before = watch.stalled
             status = (f"{STALLED}: constraint violation {best:.1e} at its best after {k} iterations, {before:.1e} "
                       f"{watch.window} iterations before (less than {STALL_GAIN:g}x lower; motion.stall_window)")
-        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= 1e-6, status,
-                             int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
+        return SegmentResult(self.spec, qs, forces, bool(stats.get("success")) and max_v <= max(1e-6, self.acceptable_viol),
+                             status, int(stats.get("iter_count", -1)), solve_s, build_s, max_v, worst, self.n,
                              meta={"solver": self.solver_name})
 
 
