@@ -107,12 +107,38 @@ def test_cmu_written_scenario_validates_with_the_hand_written_stages(ladder_scen
     assert sorted(cfg["environment"]["grasp"]) == ["l_hold1", "l_hold2", "r_hold1", "r_hold2"]
     hand_cfg = yaml.safe_load((REPO / "scenarios" / "step_ladder_cmu.yaml").read_text())
     assert sorted(cfg["environment"]["grasp"]) == sorted(hand_cfg["environment"]["grasp"])
+    header = " ".join(ln[2:] for ln in scenario.read_text().splitlines() if ln.startswith("# "))
+    assert "friction" not in cfg["environment"] and "Friction: the environment's default" in header
     capsys.readouterr()
     assert main(["validate", str(scenario)]) == 0
     written = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("  stage")]
     assert main(["validate", str(REPO / "scenarios" / "step_ladder_cmu.yaml")]) == 0
     hand = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("  stage")]
     assert len(written) == 8 and written == hand
+
+
+def test_the_written_scenario_takes_the_surfaces_friction(ladder_side, tmp_path, capsys):
+    """A recording cannot tell the friction: the written scenario leaves environment.friction out
+    (the default) and says so, or writes the one --friction gives; with the ladder's 0.8 its
+    environment is the hand-written scenario's. A friction that is no coefficient is refused."""
+    shutil.copy(LADDER, tmp_path / "ladder.bvh")
+    (tmp_path / "ladder.demo.yaml").write_text(yaml.safe_dump({k: ladder_side[k] for k in RECORDING_KEYS}))
+    out = tmp_path / "out" / "ladder.yaml"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["demo", "scenario", str(tmp_path / "ladder.bvh"), "--out", str(out), "--friction", "0.8"]) == 0
+        cfg = yaml.safe_load(out.read_text())
+        hand_cfg = yaml.safe_load((REPO / "scenarios" / "step_ladder_cmu.yaml").read_text())
+        assert cfg["environment"]["friction"] == hand_cfg["environment"]["friction"] == 0.8
+        assert "Friction 0.8, given (--friction)" in " ".join(ln[2:] for ln in out.read_text().splitlines()
+                                                            if ln.startswith("# "))
+        capsys.readouterr()
+        for bad in ("0", "-0.3", "nan"):
+            assert main(["demo", "scenario", str(tmp_path / "ladder.bvh"), "--out", str(tmp_path / "bad.yaml"),
+                         "--friction", bad]) == 2
+            err = capsys.readouterr().err
+            assert "bad.yaml: --friction: expected a positive friction coefficient" in err, err
+            assert not (tmp_path / "bad.yaml").exists()
 
 
 @pytest.fixture(scope="module")

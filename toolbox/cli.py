@@ -247,7 +247,7 @@ def _cmd_demo_scenario(args) -> int:
     from toolbox.demo.autoscenario import write_scenario
     from toolbox.demo.obstacles import compare_boxes
 
-    w = write_scenario(args.file, args.out, args.meta, args.robot, args.side, args.front_x, args.force)
+    w = write_scenario(args.file, args.out, args.meta, args.robot, args.side, args.front_x, args.force, args.friction)
     inf = w.inferred
     for note in inf.notes:
         print(f"inferred {note}" if not note.startswith("inferred") else note)
@@ -600,6 +600,11 @@ def _demo_commands(sub) -> None:
     p.add_argument("--side", default=None, help="side file to write (default: <SCENARIO stem>.demo.yaml beside it)")
     p.add_argument("--robot", default=None, help="robot folder or robot.yaml (default: robots/coman)")
     p.add_argument("--front-x", type=float, default=0.25, help="x of the first box's front face in the robot's world [m]")
+    p.add_argument("--friction", type=float, default=None,
+                   help="friction coefficient of the floor and the boxes, written as environment.friction (default: "
+                        "left out, the environment's 0.5; a recording cannot tell it). The CMU ladder excerpt's "
+                        "written scenario plans its stances at 0.8 (the hand-written scenario's) and not at 0.5 "
+                        "(docs/demonstrations.md)")
     p.add_argument("--force", action="store_true", help="overwrite the scenario and side file")
     p.set_defaults(func=_cmd_demo_scenario)
 

@@ -238,7 +238,7 @@ def _min_depth(inferred: InferredDemo, robot) -> tuple[dict[str, float], float]:
 
 
 def _scenario_text(name: str, recording: str, inferred: InferredDemo, rel: dict, min_depth: dict, scale: float,
-                   front_x: float, grips: bool = False) -> str:
+                   front_x: float, grips: bool = False, friction: float | None = None) -> str:
     import textwrap
 
     boxes = ", ".join(f"{b.box.name} {b.box.top_z:.2f} m" for b in inferred.boxes) or "none (a bare floor)"
@@ -249,6 +249,12 @@ def _scenario_text(name: str, recording: str, inferred: InferredDemo, rel: dict,
         text += (f" Treads shorter than the robot's sole plus {TREAD_MARGIN:g} m before and behind are deepened "
                  f"to {max(min_depth.values()):g} m.")
     env: dict = {"floor_z": 0.0}
+    if friction is None:
+        text += (" Friction: the environment's default (a recording cannot tell it; `--friction MU` writes the "
+                 "surfaces' own).")
+    else:
+        env["friction"] = float(friction)
+        text += f" Friction {friction:g}, given (--friction), for the floor and every box."
     if inferred.boxes:
         scaled: dict = {"front_x": front_x}
         if min_depth:
@@ -267,17 +273,22 @@ def _scenario_text(name: str, recording: str, inferred: InferredDemo, rel: dict,
 
 def write_scenario(recording: Path | str, out: Path | str, meta: Path | str | None = None,
                    robot: Path | str | None = None, side_out: Path | str | None = None, front_x: float = 0.25,
-                   force: bool = False) -> WrittenScenario:
+                   force: bool = False, friction: float | None = None) -> WrittenScenario:
     """``climb demo scenario``: infer the recording's offsets, obstacles and tags
     (:func:`infer_demonstration`), write them to ``side_out`` (default ``<out stem>.demo.yaml``
     beside ``out``) and a scenario ``out`` (robot, demonstration, the boxes scaled with the
     first one's front face at ``front_x`` [m] and treads deepened for the robot's sole,
-    planner, outputs). Existing files are kept unless ``force``."""
+    planner, outputs). ``friction``: environment.friction (None: left out, the default). Existing
+    files are kept unless ``force``."""
+    import math
+
     from toolbox.model.robot import Robot
 
     recording, out = Path(recording), Path(out)
     if out.suffix.lower() not in (".yaml", ".yml"):
         raise DemonstrationError(str(out), "--out", "expected a scenario file name ending in .yaml")
+    if friction is not None and not (math.isfinite(friction) and friction > 0):
+        raise DemonstrationError(str(out), "--friction", f"expected a positive friction coefficient, got {friction}")
     side_path = Path(side_out) if side_out else out.with_name(out.stem + ".demo.yaml")
     for p in (out, side_path):
         if p.exists() and not force:
@@ -288,7 +299,7 @@ def write_scenario(recording: Path | str, out: Path | str, meta: Path | str | No
     rel = {"robot": _rel(robot_obj.config_path.parent, out.parent), "file": _rel(recording, out.parent),
            "meta": _rel(side_path, out.parent), "out": f"out/{out.stem}"}
     grips = any(site.grip_force is not None for site in robot_obj.contact_sites.values())
-    text = _scenario_text(out.stem, recording.name, inferred, rel, min_depth, scale, front_x, grips)
+    text = _scenario_text(out.stem, recording.name, inferred, rel, min_depth, scale, front_x, grips, friction)
     out.parent.mkdir(parents=True, exist_ok=True)
     side_path.parent.mkdir(parents=True, exist_ok=True)
     side_path.write_text(_side_text(recording, inferred))
