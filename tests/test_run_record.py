@@ -95,6 +95,14 @@ def test_climb_run_markdown_without_the_block_fails_before_planning(tmp_path, ca
     err = capsys.readouterr().err
     assert "page.md" in err and "<!-- climb run step_up -->" in err
     assert not (tmp_path / "out").exists()
+    # given twice: a page with the wall-time block alone is accepted, the one with neither named
+    readme = tmp_path / "README.md"
+    readme.write_text("(<!-- climb run step_up: wall time -->\n<!-- /climb run step_up: wall time -->)\n")
+    code = main(["run", str(REPO / "scenarios" / "step_up.yaml"), "--out", str(tmp_path / "out"),
+                 "--markdown", str(readme), "--markdown", str(page)])
+    err = capsys.readouterr().err
+    assert code == 2 and "page.md: no '<!-- climb run step_up -->'" in err and "README.md" not in err
+    assert not (tmp_path / "out").exists()
 
 
 def test_the_ladder_page_holds_the_ladder_runs_generated_block():
@@ -143,3 +151,19 @@ def test_climb_run_writes_the_record_of_its_plan_into_the_block(shift_weight_pla
     assert "| motion | 2 of 2 segments plan" in text and "motion knots pass" in text
     assert ("| execution (PyBullet) | executed:" in text) == bool(check["execution"]["executed"])
     assert read_steps_executed(text, "climb run shift_weight") is None  # no box a foot stands on
+    # the README's sentence: the wall time per phase from check.json's run_timings, alone in its block
+    from toolbox.errors import ToolboxError
+
+    readme = tmp_path / "README.md"
+    readme.write_text("It takes (<!-- climb run shift_weight: wall time -->\nold\n"
+                      "<!-- /climb run shift_weight: wall time -->) on 2 cores.\n")
+    with pytest.raises(ToolboxError, match="check.json: no run_timings"):
+        write_run_record(readme, "climb run shift_weight: wall time", shift_weight_plan, "cmd", sentence=True)
+    check["run_timings"] = {"plan_s": 20.4, "motion_s": 49.2, "checks_s": 12.0, "execution_video_s": 27.0,
+                            "robustness_s": 0.0, "figures_s": 6.1, "total_s": 119.3}
+    (shift_weight_plan.parent / "check.json").write_text(json.dumps(check, default=float))
+    write_run_record(readme, "climb run shift_weight: wall time", shift_weight_plan, "cmd", sentence=True)
+    text = readme.read_text()
+    assert text.startswith("It takes (<!-- climb run shift_weight: wall time -->\n119 s: stances 20 s, motion 49 s, "
+                           "checks 12 s, execution and video 27 s, figures 6 s (`cmd`, 20")
+    assert text.endswith("<!-- /climb run shift_weight: wall time -->) on 2 cores.\n") and "old" not in text

@@ -337,12 +337,17 @@ def _cmd_run(args) -> int:
     from toolbox.app.pipeline import run_scenario
     from toolbox.app.report import format_execution, format_run
 
-    doc_block = None
-    if args.markdown:  # the block must exist before the run, not after it
-        from toolbox.app.record import record_block_name
+    pages, table = {}, None  # file -> the blocks it has: the run's table and / or its wall-time sentence
+    if args.markdown:  # the blocks must exist before the run, not after it
+        from toolbox.app.record import record_block_name, wall_time_block_name
 
-        doc_block = args.block or record_block_name(args.scenario)
-        _write_block(args.markdown, doc_block, None)
+        table = args.block or record_block_name(args.scenario)
+        for page in args.markdown:
+            pages[page] = [name for name in (table, wall_time_block_name(table)) if _has_block(page, name)]
+            if not pages[page]:
+                raise ToolboxError(f"{page}: no '<!-- {table} -->' ... '<!-- /{table} -->' block (the run's table) "
+                                   f"and no '<!-- {wall_time_block_name(table)} -->' ... block (its wall time) to "
+                                   "write into")
     res = run_scenario(args.scenario, args.out, _progress_for(args.scenario), figures=not args.no_figures,
                        overrides=planner_overrides(args), check_progress=_sim_progress)
     print(format_run(res["plan"], res["check"], res["statics"]))
@@ -355,19 +360,21 @@ def _cmd_run(args) -> int:
             print(format_robustness(block).replace("robustness:", f"{key}:", 1))
     t = res["check"].get("run_timings")
     if t:
-        print(f"wall time {t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
-              f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, "
-              + (f"robustness {t['robustness_s']:.0f} s, " if t.get("robustness_s") else "")
-              + f"figures {t['figures_s']:.0f} s")
+        from toolbox.app.record import wall_time_text
+
+        print(f"wall time {wall_time_text(t)}")
     for kind, path in res["paths"].items():
         if kind != "figures":
             print(f"wrote {path}")
     for path in res["paths"].get("figures", []):
         print(f"wrote {path}")
-    if doc_block:
-        command = f"climb run {args.scenario} --markdown {args.markdown}" + (f" --block '{doc_block}'" if args.block else "")
-        write_run_record(args.markdown, doc_block, res["paths"]["plan.json"], command)
-        print(f"wrote {args.markdown} (block '{doc_block}')")
+    if pages:
+        command = (f"climb run {args.scenario}" + "".join(f" --markdown {page}" for page in pages)
+                   + (f" --block '{args.block}'" if args.block else ""))
+        for page, names in pages.items():
+            for name in names:
+                write_run_record(page, name, res["paths"]["plan.json"], command, sentence=name != table)
+                print(f"wrote {page} (block '{name}')")
     return 0 if res["passed"] else 1
 
 
@@ -407,14 +414,24 @@ def _cmd_execute(args) -> int:
     return 0 if ok else 1
 
 
-def write_run_record(path, name: str, plan_json, command: str) -> None:
+def write_run_record(path, name: str, plan_json, command: str, sentence: bool = False) -> None:
     """The run record (toolbox.app.record) of the run whose plan.json is ``plan_json`` into the
-    block ``name`` of the markdown file ``path``, headed by ``command`` and today's date."""
+    block ``name`` of the markdown file ``path``, headed by ``command`` and today's date
+    (``sentence``: its wall-time sentence alone)."""
     import datetime
 
-    from toolbox.app.record import record_markdown, run_record
+    from toolbox.app.record import record_markdown, run_record, wall_time_markdown
 
-    _write_block(path, name, record_markdown(run_record(plan_json), command, datetime.date.today().isoformat()))
+    today = datetime.date.today().isoformat()
+    text = (wall_time_markdown(plan_json, command, today) if sentence
+            else record_markdown(run_record(plan_json), command, today))
+    _write_block(path, name, text)
+
+
+def _has_block(path, name: str) -> bool:
+    path = Path(path)
+    doc = path.read_text() if path.is_file() else ""
+    return f"<!-- {name} -->" in doc and f"<!-- /{name} -->" in doc
 
 
 def _write_block(path, name: str, text: str | None) -> None:
@@ -616,11 +633,14 @@ def _run_commands(sub) -> None:
     p.add_argument("scenario", help=SCENARIO_HELP)
     p.add_argument("--out", default=None, help=OUT_HELP)
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
-    p.add_argument("--markdown", default=None, metavar="FILE",
+    p.add_argument("--markdown", default=None, metavar="FILE", action="append",
                    help="also write the run's results table (toolbox.app.record) into FILE's "
                         "<!-- climb run <scenario stem> --> ... <!-- /climb run <scenario stem> --> block "
-                        "(docs/demonstrations.md holds the ladder's); checked before the run")
-    p.add_argument("--block", default=None, metavar="NAME", help="with --markdown: the block's name instead")
+                        "(docs/demonstrations.md holds the ladder's) and its wall time per phase into FILE's "
+                        "<!-- climb run <scenario stem>: wall time --> block (the README's), whichever FILE has; "
+                        "checked before the run; may be given more than once")
+    p.add_argument("--block", default=None, metavar="NAME",
+                   help="with --markdown: the table block's name instead (the wall time's: 'NAME: wall time')")
     _planner_flags(p)
     p.set_defaults(func=_cmd_run)
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-__all__ = ["run_record", "record_markdown", "record_block_name", "steps_of", "read_steps_executed", "knot_overlaps"]
+__all__ = ["run_record", "record_markdown", "record_block_name", "wall_time_block_name", "wall_time_markdown",
+           "wall_time_text", "steps_of", "read_steps_executed", "knot_overlaps"]
 
 #: a box overlap under this depth [m] is not counted (the planner's 5 mm clearance keeps soles off)
 OVERLAP_COUNTED_M = 1e-3
@@ -20,6 +21,31 @@ OVERLAP_COUNTED_M = 1e-3
 def record_block_name(scenario_path) -> str:
     """The docs block a scenario's run record goes in: ``climb run <scenario file stem>``."""
     return f"climb run {Path(scenario_path).stem}"
+
+
+def wall_time_block_name(record_block: str) -> str:
+    """The docs block of a run's wall-time sentence alone (the README's): ``<record block>: wall time``."""
+    return f"{record_block}: wall time"
+
+
+def wall_time_text(t: dict) -> str:
+    """``run_timings`` (check.json) as the phrase the docs use: total, then each phase [s]."""
+    return (f"{t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
+            f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, "
+            + (f"robustness {t['robustness_s']:.0f} s, " if t.get("robustness_s") else "")
+            + f"figures {t['figures_s']:.0f} s")
+
+
+def wall_time_markdown(plan_path, command: str, date: str) -> str:
+    """The wall-time sentence of the run whose plan.json is ``plan_path`` (its check.json's
+    ``run_timings``), saying the command and the date it was measured on."""
+    from toolbox.errors import ToolboxError
+
+    check = Path(plan_path).with_name("check.json")
+    t = json.loads(check.read_text()).get("run_timings") if check.is_file() else None
+    if not t:
+        raise ToolboxError(f"{check}: no run_timings to write the wall time from (a climb run writes them)")
+    return f"{wall_time_text(t)} (`{command}`, {date})\n"
 
 
 def steps_of(plan: dict, robot) -> list[tuple[int, str]]:
@@ -194,9 +220,7 @@ def record_markdown(rec: dict, command: str, date: str) -> str:
     head = f"Measured by `{command}` ({date}"
     t = rec.get("run_timings")
     if t:
-        head += (f"; {t['total_s']:.0f} s: stances {t['plan_s']:.0f} s, motion {t['motion_s']:.0f} s, checks "
-                 f"{t['checks_s']:.0f} s, execution and video {t['execution_video_s']:.0f} s, figures "
-                 f"{t['figures_s']:.0f} s")
+        head += f"; {wall_time_text(t)}"
     lines = [head + "):", "", "| what | result |", "| --- | --- |"]
     lines += [f"| {a} | {b} |" for a, b in rows]
     return "\n".join(lines) + "\n"
