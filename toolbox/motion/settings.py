@@ -49,14 +49,16 @@ class MotionSettings(SegmentWeights):
     coarse_knots: int = opt(14, "coarse_knots", "a swing with more knots (a place with more than twice as many) is "
                             "first solved with this many and no step limits; that path's duration sets the knot "
                             "count and, resampled evenly in time, it is the initial guess (0: off)", (int,), minimum=0)
-    coarse_tolerance: float = opt(1e-4, "coarse_tolerance",
-                                  "the coarse problem is the fine solves' guess: its solve stops (Ipopt's acceptable "
-                                  "exit, Solved_To_Acceptable_Level) once its largest constraint violation has stayed "
-                                  "below this for 15 iterations, optimal or not, and counts as solved; the fine solves "
-                                  "converge fully (0: the coarse one too). The default climb's coarse right-knee swing "
-                                  "sat at 2.5e-5 for 350 iterations while its dual infeasibility oscillated: that "
-                                  "segment 537 -> 242 iterations, 38 -> 17 s, the motion 70 -> 49 s (climb run, "
-                                  "2026-12-25)", _NUM, minimum=0.0)
+    coarse_tolerance: float = opt(0.0, "coarse_tolerance",
+                                  "the coarse problem is the fine solves' guess: with a tolerance > 0 its solve stops "
+                                  "(Ipopt's acceptable exit, Solved_To_Acceptable_Level) once its largest constraint "
+                                  "violation has stayed below it for 15 iterations, optimal or not, and counts as "
+                                  "solved; the fine solves converge fully (0, the default: the coarse one converges "
+                                  "too). At 1e-4 the default climb's coarse right-knee swing (at 2.5e-5 for 350 "
+                                  "iterations while its dual infeasibility oscillated) took 242 iterations instead of "
+                                  "537 and 17 s instead of 38, the motion 49 s instead of 70, executed; not the default: "
+                                  "the scaled climb then inserted stage4_via twice and that posture slipped 13.3 mm in "
+                                  "its hold (CI dry run, 2026-12-25; docs/motion.md)", _NUM, minimum=0.0)
     coarse_fail_fast: bool = opt(True, "coarse_fail_fast",
                                  "a segment whose coarse problem (coarse_knots) Ipopt finds locally infeasible, from the "
                                  "guess and again with the adaptive barrier, fails at once, without the fine solves: the "
