@@ -105,6 +105,30 @@ def test_climb_run_markdown_without_the_block_fails_before_planning(tmp_path, ca
     assert not (tmp_path / "out").exists()
 
 
+def test_the_readme_run_time_and_the_performance_table_come_from_one_run():
+    """The README's run-time sentence and docs/performance.md's default-run table are the blocks
+    one `climb run --markdown README.md --markdown docs/performance.md` wrote: the same command,
+    date and wall times in both."""
+    import re
+
+    readme = (REPO / "README.md").read_text()
+    perf = (REPO / "docs" / "performance.md").read_text()
+
+    def block(doc, name):
+        a, b = doc.index(f"<!-- {name} -->") + len(f"<!-- {name} -->"), doc.index(f"<!-- /{name} -->")
+        return doc[a:b].strip()
+
+    sentence = block(readme, "climb run table_climb: wall time")
+    table = block(perf, "climb run table_climb")
+    m = re.fullmatch(r"(\d+ s: stances \d+ s, motion \d+ s, checks \d+ s, execution and video \d+ s, figures \d+ s) "
+                     r"\(`(climb run scenarios/table_climb\.yaml[^`]*)`, (\d{4}-\d\d-\d\d)\)", sentence)
+    assert m, sentence
+    times, command, date = m.groups()
+    assert "--markdown README.md" in command and "--markdown docs/performance.md" in command
+    assert table.startswith(f"Measured by `{command}` ({date}; {times}):")
+    assert "| execution (PyBullet) | executed:" in table
+
+
 def test_the_ladder_page_holds_the_ladder_runs_generated_block():
     from toolbox.app.record import read_steps_executed, record_block_name
 
