@@ -57,7 +57,7 @@ class MotionSettings(SegmentWeights):
                                   "too). At 1e-4 the default climb's coarse right-knee swing (at 2.5e-5 for 350 "
                                   "iterations while its dual infeasibility oscillated) took 242 iterations instead of "
                                   "537 and 17 s instead of 38, the motion 49 s instead of 70, executed; not the default: "
-                                  "the scaled climb then inserted stage4_via twice and that posture slipped 13.3 mm in "
+                                  "the scaled climb then made stage4_via twice (via_stance remade it) and it slipped 13.3 mm in "
                                   "its hold (CI dry run, 2026-12-25; docs/motion.md)", _NUM, minimum=0.0)
     coarse_fail_fast: bool = opt(True, "coarse_fail_fast",
                                  "a segment whose coarse problem (coarse_knots) Ipopt finds locally infeasible, from the "
