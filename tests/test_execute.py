@@ -244,17 +244,23 @@ def test_cli_execute(stance, robot, tmp_path, capsys, default_plan):
     assert "NOT executed" in capsys.readouterr().out
 
 
+def _first_samples(plan: dict, n: int) -> dict:
+    """A copy of the plan whose motion is its first ``n`` samples (one segment)."""
+    short = copy.deepcopy(plan)
+    m = short["motion"]
+    for key in ("t", "base_position", "base_quaternion", "joints", "tau_ff"):
+        m[key] = m[key][:n]
+    m["forces"]["normal"], m["forces"]["vectors"] = m["forces"]["normal"][:n], m["forces"]["vectors"][:n]
+    m["segments"][0]["t1"] = m["t"][-1]
+    return short
+
+
 def test_video(stance, robot, tmp_path):
     import imageio.v2 as imageio
 
     from toolbox.sim.video import record_execution
 
-    short = copy.deepcopy(stance)
-    m = short["motion"]
-    for key in ("t", "base_position", "base_quaternion", "joints", "tau_ff"):
-        m[key] = m[key][:41]
-    m["forces"]["normal"], m["forces"]["vectors"] = m["forces"]["normal"][:41], m["forces"]["vectors"][:41]
-    m["segments"][0]["t1"] = m["t"][-1]
+    short = _first_samples(stance, 41)
     ex, path = record_execution(short, robot, tmp_path / "climb.mp4", ExecuteSettings(hold_s=0.2), fps=25,
                                 width=320, height=180)
     frames = list(imageio.get_reader(str(path)).iter_data())  # len() of an ffmpeg reader is inf
@@ -274,12 +280,7 @@ def test_video_rendered_beside_the_execution_matches_one_rendered_in_it(stance, 
 
     from toolbox.sim.video import record_execution
 
-    short = copy.deepcopy(stance)
-    m = short["motion"]
-    for key in ("t", "base_position", "base_quaternion", "joints", "tau_ff"):
-        m[key] = m[key][:21]
-    m["forces"]["normal"], m["forces"]["vectors"] = m["forces"]["normal"][:21], m["forces"]["vectors"][:21]
-    m["segments"][0]["t1"] = m["t"][-1]
+    short = _first_samples(stance, 21)
     films = {}
     for parallel in (True, False):
         ex, path = record_execution(short, robot, tmp_path / f"{parallel}.mp4", ExecuteSettings(hold_s=0.1), fps=25,
@@ -291,6 +292,21 @@ def test_video_rendered_beside_the_execution_matches_one_rendered_in_it(stance, 
     for a, b in zip(frames_p, frames_s):
         assert np.abs(a - b).mean() < 1.0  # grey levels of 255, the codec's rounding included
         assert (np.abs(a - b).max(axis=2) > 40).mean() < 0.002  # no robot or table pixel moved
+
+
+def test_a_renderer_that_fails_is_reported_after_the_execution(stance, robot, tmp_path, monkeypatch):
+    """An error in the renderer process does not hang or kill the execution: the renderer drops
+    the remaining frames and the parent raises its error by name."""
+    import toolbox.sim.video as video
+    from toolbox.errors import ToolboxError
+
+    def broken(self, world, t):
+        raise ValueError("no picture")
+
+    monkeypatch.setattr(video._Film, "add", broken)  # before the fork: the child has it too
+    with pytest.raises(ToolboxError, match="filming the execution: ValueError: no picture"):
+        video.record_execution(_first_samples(stance, 11), robot, tmp_path / "x.mp4", ExecuteSettings(hold_s=0.1),
+                               width=160, height=96, parallel=True)
 
 
 def test_plan_mcap_carries_the_motion(stance, robot, tmp_path):

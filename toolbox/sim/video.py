@@ -126,23 +126,24 @@ class _Film:
 
 
 class _RenderProcess:
-    """A child process (forked: it has the robot already) rendering frames sent to it: each
-    ``send(t, q)`` places the robot at Pinocchio configuration ``q`` in the child's PyBullet world
-    of ``environment`` and appends its picture to the mp4. On leaving, the parent waits for the
-    last frame; an error in the child is raised in the parent as a ToolboxError."""
+    """A child process (:class:`toolbox.sim.forked.Forked`: it has the robot already) rendering
+    frames sent to it: each ``send(t, q)`` places the robot at Pinocchio configuration ``q`` in the
+    child's PyBullet world of ``environment`` and appends its picture to the mp4. On leaving, the
+    parent waits for the last frame; an error in the child is raised in the parent as a ToolboxError."""
 
     def __init__(self, robot, environment: dict, camera: Camera, path: Path, fps: int, still=None,
                  still_at: float = 0.0):
-        import multiprocessing
-
         self.frames = 0
-        self._conn, self._child = multiprocessing.Pipe()
-        args = (self._child, robot, environment, camera, Path(path), fps, still, still_at)
-        self._proc = multiprocessing.get_context("fork").Process(target=_render_frames, args=args, daemon=True)
+        self._args = (robot, environment, camera, Path(path), fps, still, still_at)
 
     def __enter__(self) -> "_RenderProcess":
-        self._proc.start()
-        self._child.close()  # the child's end: a renderer that dies is then an EOFError here, not a hang
+        import multiprocessing
+
+        from toolbox.sim.forked import Forked
+
+        frames_in, self._conn = multiprocessing.Pipe(duplex=False)
+        self._child = Forked("filming the execution", _render_frames, frames_in, *self._args)
+        frames_in.close()  # the child's end: a renderer that dies is then a BrokenPipeError here, not a hang
         return self
 
     def send(self, t: float, q) -> None:
@@ -154,22 +155,23 @@ class _RenderProcess:
 
         try:
             self._conn.send(None)
-            status = self._conn.recv()
-        except (EOFError, BrokenPipeError, ConnectionResetError) as e:
-            status = ("error", f"the renderer process ended early ({type(e).__name__})")
-        self._proc.join(timeout=30)
-        if self._proc.is_alive():
-            self._proc.kill()
-        if exc_type is None and status[0] != "done":
-            raise ToolboxError(f"filming the execution: {status[1]}")
-        if exc_type is None and status[1] != self.frames:
-            raise ToolboxError(f"filming the execution: {status[1]} of {self.frames} frames written")
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the child ended: result() says how
+        self._conn.close()
+        try:
+            written = self._child.result()
+        except ToolboxError:
+            if exc_type is None:
+                raise
+            return  # the execution's own error goes on
+        if exc_type is None and written != self.frames:
+            raise ToolboxError(f"filming the execution: {written} of {self.frames} frames written")
 
 
-def _render_frames(conn, robot, environment, camera, path, fps, still, still_at) -> None:
-    """The renderer process of :class:`_RenderProcess`. After an error it goes on reading (and
-    dropping) frames until the end, so that the executing parent never blocks on a full pipe, and
-    reports the error then."""
+def _render_frames(conn, robot, environment, camera, path, fps, still, still_at) -> int:
+    """The renderer process of :class:`_RenderProcess`: the number of frames written. After an
+    error it goes on reading (and dropping) frames until the end, so that the executing parent
+    never blocks on a full pipe, and raises the error then."""
     from contextlib import ExitStack
 
     from toolbox.sim.world import World
@@ -179,14 +181,16 @@ def _render_frames(conn, robot, environment, camera, path, fps, still, still_at)
         try:
             world = stack.enter_context(World(robot, environment, 1e-3))
             film = stack.enter_context(_Film(camera, path, fps, still, still_at))
-        except Exception as e:  # noqa: BLE001 - reported to the parent, which raises it
-            error = f"{type(e).__name__}: {e}"
+        except Exception as e:  # noqa: BLE001 - raised after the last frame
+            error = e
         while (msg := conn.recv()) is not None:
             if error is None:
                 try:
                     world.set_state(msg[1])
                     film.add(world, msg[0])
                 except Exception as e:  # noqa: BLE001
-                    error = f"{type(e).__name__}: {e}"
-    conn.send(("done", film.frames) if error is None else ("error", error))
+                    error = e
     conn.close()
+    if error is not None:
+        raise error
+    return film.frames
